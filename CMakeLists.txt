@@ -1,0 +1,75 @@
+cmake_minimum_required(VERSION 3.25)
+project(terminus VERSION 0.1.0 LANGUAGES CXX)
+
+# The build: terminus_core (the engine), terminus_blocks (the block library),
+# the terminus command, tests, benchmarks and examples.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
+
+option(TERMINUS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TERMINUS_BUILD_TESTS "Build the tests" ON)
+if(TERMINUS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Debian 12's SuiteSparse 5 ships no CMake package: find its parts directly.
+find_path(SUITESPARSE_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
+foreach(part klu cholmod umfpack amd colamd btf suitesparseconfig)
+  find_library(SUITESPARSE_${part}_LIBRARY ${part} REQUIRED)
+  list(APPEND SUITESPARSE_LIBRARIES ${SUITESPARSE_${part}_LIBRARY})
+endforeach()
+add_library(terminus_suitesparse INTERFACE)
+target_include_directories(terminus_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(terminus_suitesparse INTERFACE ${SUITESPARSE_LIBRARIES})
+
+set(TERMINUS_WARNINGS -Wall -Wextra -Wpedantic -Wno-sign-compare)
+
+# ---- the engine ------------------------------------------------------------
+file(GLOB TERMINUS_CORE_SOURCES CONFIGURE_DEPENDS
+  core/*.cpp core/solvers/*.cpp core/output/*.cpp core/language/*.cpp)
+add_library(terminus_core STATIC ${TERMINUS_CORE_SOURCES})
+target_include_directories(terminus_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/terminus>)
+target_link_libraries(terminus_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_options(terminus_core PRIVATE ${TERMINUS_WARNINGS})
+
+# ---- the block library -------------------------------------------------------
+# Blocks register themselves from static initialisers, so every object file is
+# linked (WHOLE_ARCHIVE) even though nothing names a block directly.
+file(GLOB TERMINUS_BLOCK_SOURCES CONFIGURE_DEPENDS blocks/*.cpp blocks/*/*.cpp)
+add_library(terminus_blocks STATIC ${TERMINUS_BLOCK_SOURCES})
+target_link_libraries(terminus_blocks PUBLIC terminus_core PRIVATE terminus_suitesparse)
+target_compile_options(terminus_blocks PRIVATE ${TERMINUS_WARNINGS})
+
+add_library(terminus INTERFACE)
+add_library(terminus::terminus ALIAS terminus)
+target_link_libraries(terminus INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,terminus_blocks>" terminus_core)
+
+# ---- the command -------------------------------------------------------------
+file(GLOB TERMINUS_CLI_SOURCES CONFIGURE_DEPENDS core/cli/*.cpp)
+add_executable(terminus_cli ${TERMINUS_CLI_SOURCES})
+set_target_properties(terminus_cli PROPERTIES OUTPUT_NAME terminus)
+target_link_libraries(terminus_cli PRIVATE terminus CLI11::CLI11)
+target_compile_options(terminus_cli PRIVATE ${TERMINUS_WARNINGS})
+
+# ---- examples ----------------------------------------------------------------
+add_executable(harmonic_oscillator examples/harmonic_oscillator.cpp)
+target_link_libraries(harmonic_oscillator PRIVATE terminus)
+
+if(TERMINUS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,122 @@
+// Linear algebra: solve(M, B) = M \ B, and norms.
+#include "blocks/leibniz.hpp"
+#include "core/error.hpp"
+#include "core/registry.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace terminus {
+namespace {
+
+// solve — X = M \ B for a square M, by LU with partial pivoting (Eigen). A singular or
+// badly conditioned M (reciprocal condition below `rcond_min`) stops the run.
+class Solve final : public Block {
+ public:
+  explicit Solve(const Params& p) : rcond_min_(p.scalar("rcond_min", 1e-14, Range::closed(0.0, 1.0))) {
+    m_ = declare_input("M");
+    b_ = declare_input("B");
+    x_ = declare_output("X", [this](const ShapeQuery& q) {
+      Shape m = q[m_], b = q[b_];
+      if (!m.is_square()) throw ShapeError("the matrix of solve(M, B) must be square", {m_});
+      if (m.rows != b.rows) throw ShapeError("solve(M, B) needs as many rows in B as in M", {m_, b_});
+      return Shape::dense(b.rows, b.cols);
+    });
+  }
+  void check_shapes(const ShapeQuery& q) const override {
+    if (q[m_].sparse || q[b_].sparse) throw ShapeError("sparse solve is not available yet", {m_});
+  }
+  void prepare(const Context& c) override {
+    const Index n = c.input_shape(m_).rows;
+    lu_ = Eigen::PartialPivLU<Matrix>(n);
+    rhs_.resize(n, c.input_shape(b_).cols);
+  }
+  void output(const Context& c) override {
+    const Matrix& m = c.in(m_);
+    lu_.compute(m);
+    const double rcond = m.size() == 0 ? 1.0 : lu_.rcond();
+    if (!(rcond >= rcond_min_)) {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "matrix is singular (rcond %.2g)", rcond);
+      throw BlockFault(buf);
+    }
+    c.out(x_).noalias() = lu_.solve(c.in(b_));
+  }
+  // d^k X = M \ (d^k B - sum_{j=1..k} C(k, j) d^j M d^(k-j) X), with the factorisation of M
+  void output_derivative(const Context& c, int order) override {
+    if (c.din_is_zero(b_, order)) rhs_.setZero(); else rhs_ = c.din(b_, order);
+    for (int j = 1; j <= order; ++j) {
+      if (c.din_is_zero(m_, j)) continue;
+      const Matrix& xj = order - j == 0 ? c.out(x_) : c.dout(x_, order - j);
+      rhs_.noalias() -= binomial(order, j) * (c.din(m_, j) * xj);
+    }
+    c.dout(x_, order).noalias() = lu_.solve(rhs_);
+  }
+  int derivative_order() const override { return any_order; }
+
+ private:
+  double rcond_min_;
+  Eigen::PartialPivLU<Matrix> lu_;
+  Matrix rhs_;
+  InputPort m_, b_;
+  OutputPort x_;
+};
+TERMINUS_REGISTER_BLOCK(Solve, {.name = "solve",
+                                .summary = "linear solve; `M \\ B`",
+                                .formula = "X = M \\ B (dense LU with partial pivoting)",
+                                .derivative_rule = "dX = M \\ (dB - dM*X)",
+                                .inputs = {{"M", "n x n"}, {"B", "n x p"}},
+                                .outputs = {{"X", "n x p"}},
+                                .params = {{"rcond_min", "1e-14", "smallest reciprocal condition estimate accepted"}},
+                                .family = "linalg"});
+
+// norm — the Frobenius (default), infinity, or vector 2-norm of a signal.
+class Norm final : public Block {
+ public:
+  explicit Norm(const Params& p) : kind_(p.choice("type", "fro", {"fro", "2", "inf"})) {
+    u_ = declare_input("u");
+    y_ = declare_output("y", shape_rules::fixed(Shape::scalar()));
+  }
+  void check_shapes(const ShapeQuery& q) const override {
+    if (kind_ == "2" && q[u_].rows != 1 && q[u_].cols != 1)
+      throw ShapeError("the 2-norm of a matrix is not available; use type = \"fro\"", {u_});
+  }
+  void output(const Context& c) override {
+    const Matrix& u = c.in(u_);
+    c.out(y_)(0, 0) = kind_ == "inf" ? (u.size() ? u.cwiseAbs().rowwise().sum().maxCoeff() : 0.0) : u.norm();
+  }
+  // Frobenius: d|U| = <U, dU> / |U| (0 at U = 0, where the norm has no derivative)
+  void output_derivative(const Context& c, int) override {
+    const Matrix& u = c.in(u_);
+    const Matrix& du = c.din(u_, 1);
+    double d = 0;
+    if (kind_ == "inf") {
+      if (u.size()) {
+        Index row;
+        u.cwiseAbs().rowwise().sum().maxCoeff(&row);
+        for (Index j = 0; j < u.cols(); ++j) d += (u(row, j) > 0 ? 1 : u(row, j) < 0 ? -1 : 0) * du(row, j);
+      }
+    } else {
+      const double n = u.norm();
+      d = n > 0 ? u.cwiseProduct(du).sum() / n : 0.0;
+    }
+    c.dout(y_, 1)(0, 0) = d;
+  }
+  int derivative_order() const override { return 1; }
+
+ private:
+  std::string kind_;
+  InputPort u_;
+  OutputPort y_;
+};
+TERMINUS_REGISTER_BLOCK(Norm, {.name = "norm",
+                               .summary = "matrix or vector norm",
+                               .formula = "y = |u| (Frobenius by default; \"inf\": largest row sum; \"2\": vectors)",
+                               .derivative_rule = "dy = <u, du>/|u| (Frobenius); sign(u_i*)·du_i* on the largest row (inf)",
+                               .inputs = {{"u", "any dense shape"}},
+                               .outputs = {{"y", "1x1"}},
+                               .params = {{"type", "\"fro\"", "\"fro\", \"2\" or \"inf\""}},
+                               .family = "linalg"});
+
+}  // namespace
+}  // namespace terminus

@@ -1,0 +1,174 @@
+// The interface every block implements: ports, shapes, state, evaluation and derivative rules.
+//
+// A block declares its ports and states in its constructor (as Drake's systems do),
+// with the shape of each output given by a rule over the input shapes and, per input
+// port, whether the input feeds through directly to the outputs. The engine owns every
+// buffer; a block computes into them through a Context and never allocates per step.
+#pragma once
+
+#include "core/value.hpp"
+
+#include <functional>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace terminus {
+
+// Whether an input's value is needed to compute the block's outputs at the same
+// instant. Integrators (and any block whose outputs depend only on its state) have
+// Feedthrough::none on their inputs, and so break feedback loops.
+enum class Feedthrough { direct, none };
+
+struct InputPort { int index = -1; };
+struct OutputPort { int index = -1; };
+struct StatePort { int index = -1; };
+
+// Input shapes, as seen by a shape rule. Asking for a shape not yet inferred
+// suspends the rule; the compiler retries it once more shapes are known.
+class ShapeQuery {
+ public:
+  virtual ~ShapeQuery() = default;
+  virtual Shape operator[](InputPort u) const = 0;
+  // An output's own inferred shape (in check_shapes, where all are known).
+  virtual Shape output(OutputPort y) const = 0;
+  virtual int input_count() const = 0;
+  // True when inference has stalled on a feedback loop: a rule that can fall back on a
+  // default (an integrator's 1x1 initial value taken as its shape) should do so now.
+  virtual bool stalled() const = 0;
+};
+
+using ShapeRule = std::function<Shape(const ShapeQuery&)>;
+
+// Thrown by shape rules and Block::check_shapes; the compiler adds the blocks
+// that drive the named ports, their shapes and their places in the file.
+class ShapeError : public std::runtime_error {
+ public:
+  ShapeError(std::string message, std::vector<InputPort> ports = {})
+      : std::runtime_error(std::move(message)), ports_(std::move(ports)) {}
+  const std::vector<InputPort>& ports() const { return ports_; }
+
+ private:
+  std::vector<InputPort> ports_;
+};
+
+// The instant being evaluated, shared by every block's Context.
+struct EvaluationPoint {
+  double time = 0.0;
+  const double* state = nullptr;     // the whole diagram's continuous state
+  double* state_derivative = nullptr;
+  double* initial_state = nullptr;   // only while initial values are written
+};
+
+// A block's view of its buffers during evaluation. order 0 is the value,
+// order k the k-th time derivative.
+class Context {
+ public:
+  double time() const { return point_->time; }
+
+  const Matrix& in(InputPort u) const { return inputs_[u.index][0]->dense; }
+  const SparseMatrix& in_sparse(InputPort u) const { return inputs_[u.index][0]->sparse; }
+  const Shape& input_shape(InputPort u) const { return inputs_[u.index][0]->shape; }
+  const Matrix& din(InputPort u, int order = 1) const { return inputs_[u.index][order]->dense; }
+  const SparseMatrix& din_sparse(InputPort u, int order = 1) const { return inputs_[u.index][order]->sparse; }
+  // True when the compiler proved this derivative identically zero (a constant input).
+  bool din_is_zero(InputPort u, int order = 1) const { return input_zero_[u.index][order]; }
+
+  Matrix& out(OutputPort y) const { return outputs_[y.index][0]->dense; }
+  SparseMatrix& out_sparse(OutputPort y) const { return outputs_[y.index][0]->sparse; }
+  const Shape& output_shape(OutputPort y) const { return outputs_[y.index][0]->shape; }
+  Matrix& dout(OutputPort y, int order = 1) const { return outputs_[y.index][order]->dense; }
+  SparseMatrix& dout_sparse(OutputPort y, int order = 1) const { return outputs_[y.index][order]->sparse; }
+
+  Eigen::Map<const Matrix> state(StatePort s) const {
+    const Slot& k = states_[s.index];
+    return {point_->state + k.offset, k.rows, k.cols};
+  }
+  Eigen::Map<Matrix> dstate(StatePort s) const {
+    const Slot& k = states_[s.index];
+    return {point_->state_derivative + k.offset, k.rows, k.cols};
+  }
+  Eigen::Map<Matrix> initial_state(StatePort s) const {
+    const Slot& k = states_[s.index];
+    return {point_->initial_state + k.offset, k.rows, k.cols};
+  }
+
+ private:
+  friend class ContextWiring;
+  struct Slot {
+    Index offset = 0, rows = 0, cols = 0;
+  };
+  const EvaluationPoint* point_ = nullptr;
+  std::vector<std::vector<const Signal*>> inputs_;  // [port][order]
+  std::vector<std::vector<char>> input_zero_;       // [port][order]
+  std::vector<std::vector<Signal*>> outputs_;       // [port][order]
+  std::vector<Slot> states_;
+};
+
+class Block {
+ public:
+  // Blocks whose derivative rule holds at every order (linear blocks, polynomials in t).
+  static constexpr int any_order = std::numeric_limits<int>::max();
+
+  virtual ~Block() = default;
+
+  // y = g(t, x, u): write every output.
+  virtual void output(const Context& c) = 0;
+  // The k-th time derivative of every output, from the inputs' derivatives up to k
+  // (up to k-1 for inputs without feedthrough), the state, and the outputs' lower orders.
+  virtual void output_derivative(const Context& c, int order);
+  // dx/dt = f(t, x, u), called after every output of the diagram is computed.
+  virtual void state_derivative(const Context&) {}
+  // x(0), written through c.initial_state().
+  virtual void initial_state(const Context&) {}
+  // Called once after shapes are known and buffers are allocated, in evaluation
+  // order: size work buffers, fix sparse output patterns, do symbolic analyses.
+  virtual void prepare(const Context&) {}
+  // Validate input shapes once all are known; throw ShapeError naming the ports.
+  virtual void check_shapes(const ShapeQuery&) const {}
+
+  // The highest order output_derivative() handles; 0 means the block has no rule.
+  virtual int derivative_order() const { return 0; }
+  // True for blocks whose outputs depend on t explicitly (the clock, noise, steps).
+  virtual bool depends_on_time() const { return false; }
+
+  int input_count() const { return static_cast<int>(inputs_.size()); }
+  int output_count() const { return static_cast<int>(outputs_.size()); }
+  int state_count() const { return static_cast<int>(states_.size()); }
+  const std::string& input_name(int i) const { return inputs_[i].name; }
+  Feedthrough feedthrough(int i) const { return inputs_[i].feedthrough; }
+  const std::string& output_name(int i) const { return outputs_[i].name; }
+  const ShapeRule& output_shape_rule(int i) const { return outputs_[i].rule; }
+  const std::string& state_name(int i) const { return states_[i].name; }
+  const ShapeRule& state_shape_rule(int i) const { return states_[i].rule; }
+  int find_input(const std::string& name) const;   // -1 when absent
+  int find_output(const std::string& name) const;  // -1 when absent
+
+ protected:
+  InputPort declare_input(std::string name, Feedthrough feedthrough = Feedthrough::direct);
+  OutputPort declare_output(std::string name, ShapeRule rule);
+  StatePort declare_state(std::string name, ShapeRule rule);
+
+ private:
+  struct InputDecl {
+    std::string name;
+    Feedthrough feedthrough;
+  };
+  struct ShapedDecl {
+    std::string name;
+    ShapeRule rule;
+  };
+  std::vector<InputDecl> inputs_;
+  std::vector<ShapedDecl> outputs_;
+  std::vector<ShapedDecl> states_;
+};
+
+// Shape rules shared by many blocks.
+namespace shape_rules {
+ShapeRule fixed(Shape s);
+ShapeRule same_as(InputPort u);
+ShapeRule dense_like(InputPort u);  // the size of u, always dense
+}  // namespace shape_rules
+
+}  // namespace terminus

@@ -1,0 +1,72 @@
+#include "core/compiled_diagram.hpp"
+
+#include "core/error.hpp"
+
+namespace terminus {
+
+void CompiledDiagram::initial_state(Vector& x0) {
+  x0.setZero(state_size_);
+  point_.initial_state = x0.data();
+  for (int b : stateful_blocks_) diagram_.block(b).block->initial_state(contexts_[b]);
+  point_.initial_state = nullptr;
+}
+
+void CompiledDiagram::evaluate(double t, const double* x, double* xdot) {
+  point_.time = t;
+  point_.state = x;
+  point_.state_derivative = xdot;
+  int current = -1;
+  try {
+    for (const Step& s : steps_) {
+      current = s.block_id;
+      if (s.order == 0)
+        s.block->output(*s.context);
+      else
+        s.block->output_derivative(*s.context, s.order);
+    }
+    for (int b : stateful_blocks_) {
+      current = b;
+      diagram_.block(b).block->state_derivative(contexts_[b]);
+    }
+  } catch (const BlockFault& e) {
+    throw SimulationError(t, describe_block(current) + ": " + e.what());
+  }
+}
+
+const Signal& CompiledDiagram::signal(SignalRef s) const {
+  const auto& slots = signals_.at(s.block).at(s.port);
+  if (s.order >= static_cast<int>(slots.size()) || !slots[s.order])
+    throw std::out_of_range("signal " + diagram_.signal_name(s) + " was not compiled");
+  return *slots[s.order];
+}
+
+std::string CompiledDiagram::describe_block(int b) const {
+  if (b < 0) return "diagram";
+  const DiagramBlock& e = diagram_.block(b);
+  std::string s = e.type + " '" + e.info.label + "'";
+  if (e.info.location.known()) s += " (" + e.info.location.file_line() + ")";
+  return s;
+}
+
+std::string CompiledDiagram::find_non_finite() const {
+  auto check = [&](const Node& n) -> std::string {
+    const DiagramBlock& e = diagram_.block(n.block);
+    for (int p = 0; p < e.block->output_count(); ++p) {
+      const auto& slots = signals_[n.block][p];
+      if (n.order < static_cast<int>(slots.size()) && slots[n.order] && !slots[n.order]->all_finite()) {
+        const Signal& s = *slots[n.order];
+        bool nan = s.shape.sparse ? false : s.dense.hasNaN();
+        return describe_block(n.block) + ": " + diagram_.signal_name({n.block, p, n.order}) + " holds " +
+               (nan ? "NaN" : "a non-finite value");
+      }
+    }
+    return "";
+  };
+  for (const Node& n : constants_)
+    if (auto s = check(n); !s.empty()) return s;
+  for (const Node& n : order_)
+    if (auto s = check(n); !s.empty()) return s;
+  return "";
+}
+
+}  // namespace terminus

@@ -1,0 +1,390 @@
+// The compiler: connections, shape inference, der() expansion into derivative nodes,
+// constant detection, evaluation order with algebraic-loop detection, buffer wiring.
+#include "core/compiled_diagram.hpp"
+#include "core/error.hpp"
+
+#include <algorithm>
+#include <map>
+#include <optional>
+
+namespace terminus {
+
+// Gives the compiler write access to a Context's wiring.
+class ContextWiring {
+ public:
+  explicit ContextWiring(Context& c) : c_(c) {}
+  void point(const EvaluationPoint* p) { c_.point_ = p; }
+  void inputs(int ports) {
+    c_.inputs_.resize(ports);
+    c_.input_zero_.resize(ports);
+  }
+  void input(int port, int order, const Signal* s, bool zero) {
+    auto& v = c_.inputs_[port];
+    auto& z = c_.input_zero_[port];
+    if (static_cast<int>(v.size()) <= order) {
+      v.resize(order + 1, nullptr);
+      z.resize(order + 1, 0);
+    }
+    v[order] = s;
+    z[order] = zero;
+  }
+  void outputs(int ports) { c_.outputs_.resize(ports); }
+  void output(int port, int order, Signal* s) {
+    auto& v = c_.outputs_[port];
+    if (static_cast<int>(v.size()) <= order) v.resize(order + 1, nullptr);
+    v[order] = s;
+  }
+  void state(Index offset, Shape s) { c_.states_.push_back({offset, s.rows, s.cols}); }
+
+ private:
+  Context& c_;
+};
+
+namespace {
+
+// Highest derivative order the compiler will expand; deeper requests mean a signal
+// depends on its own derivative.
+constexpr int max_derivative_order = 16;
+
+struct Pending {};  // a shape rule asked for a shape not yet known
+
+}  // namespace
+
+class Compiler {
+ public:
+  explicit Compiler(Diagram d) : result_(new CompiledDiagram) { result_->diagram_ = std::move(d); }
+
+  std::unique_ptr<CompiledDiagram> run() {
+    check_connections();
+    flush();
+    infer_shapes();
+    flush();
+    analyse_constants();
+    schedule();
+    flush();
+    allocate_and_wire();
+    prepare_blocks();
+    evaluate_constants();
+    return std::move(result_);
+  }
+
+ private:
+  Diagram& d() { return result_->diagram_; }
+  const DiagramBlock& entry(int b) { return d().block(b); }
+  Block& block(int b) { return *d().block(b).block; }
+
+  std::string describe(int b) {
+    const DiagramBlock& e = entry(b);
+    return e.type + " '" + e.info.label + "'";
+  }
+
+  void error(const SourceLocation& at, std::string message, std::vector<std::string> notes = {}) {
+    diagnostics_.push_back({at, std::move(message), std::move(notes)});
+  }
+  void flush() {
+    if (!diagnostics_.empty()) throw DiagramError(std::move(diagnostics_));
+  }
+
+  // ---- connections -------------------------------------------------------
+  void check_connections() {
+    for (int b = 0; b < d().size(); ++b) {
+      const DiagramBlock& e = entry(b);
+      for (int u = 0; u < e.block->input_count(); ++u) {
+        if (!e.inputs[u])
+          error(e.info.location, "input '" + e.block->input_name(u) + "' of " + describe(b) + " is not connected");
+        else if (e.inputs[u]->order > max_derivative_order)
+          error(e.input_locations[u], "derivative of order " + std::to_string(e.inputs[u]->order) +
+                                          " exceeds the limit of " + std::to_string(max_derivative_order));
+      }
+    }
+    for (const auto& l : d().logs())
+      if (l.signal.block < 0 || l.signal.block >= d().size())
+        error(l.location, "logged signal '" + l.name + "' does not exist");
+  }
+
+  // ---- shapes ------------------------------------------------------------
+  class Query : public ShapeQuery {
+   public:
+    Query(Compiler& c, int b, bool stalled = false) : c_(c), b_(b), stalled_(stalled) {}
+    Shape operator[](InputPort u) const override {
+      if (u.index < 0 || u.index >= input_count()) throw std::logic_error("shape rule asked for a port that does not exist");
+      SignalRef s = *c_.entry(b_).inputs[u.index];
+      const auto& shape = c_.output_shapes_[s.block][s.port];
+      if (!shape) throw Pending{};
+      return *shape;
+    }
+    int input_count() const override { return c_.block(b_).input_count(); }
+    bool stalled() const override { return stalled_; }
+    Shape output(OutputPort y) const override {
+      const auto& shape = c_.output_shapes_[b_].at(y.index);
+      if (!shape) throw Pending{};
+      return *shape;
+    }
+
+   private:
+    Compiler& c_;
+    int b_;
+    bool stalled_;
+  };
+
+  std::string shape_error_text(int b, const ShapeError& e) {
+    std::string text = describe(b) + ": " + e.what();
+    std::string parts;
+    for (InputPort u : e.ports()) {
+      SignalRef s = *entry(b).inputs[u.index];
+      const auto& shape = output_shapes_[s.block][s.port];
+      parts += (parts.empty() ? "" : ", ") + d().signal_name(s) + " is " + (shape ? shape->str() : "unknown");
+    }
+    return parts.empty() ? text : text + ": " + parts;
+  }
+
+  void infer_shapes() {
+    const int n = d().size();
+    output_shapes_.assign(n, {});
+    state_shapes_.assign(n, {});
+    std::vector<char> failed(n, 0);
+    for (int b = 0; b < n; ++b) {
+      output_shapes_[b].resize(block(b).output_count());
+      state_shapes_[b].resize(block(b).state_count());
+    }
+    auto try_rule = [&](int b, const ShapeRule& rule, std::optional<Shape>& slot, bool stalled = false) -> bool {
+      if (slot || failed[b]) return false;
+      try {
+        Shape s = rule(Query(*this, b, stalled));
+        if (s.rows < 0 || s.cols < 0) throw ShapeError("negative dimension");
+        slot = s;
+        return true;
+      } catch (const Pending&) {
+        return false;
+      } catch (const ShapeError& e) {
+        failed[b] = 1;
+        error(entry(b).info.location, shape_error_text(b, e));
+        return false;
+      }
+    };
+    auto propagate = [&](bool stalled) {
+      bool progress = false;
+      for (int b = 0; b < n; ++b) {
+        bool block_progress = false;
+        for (int p = 0; p < block(b).output_count(); ++p)
+          block_progress |= try_rule(b, block(b).output_shape_rule(p), output_shapes_[b][p], stalled);
+        for (int s = 0; s < block(b).state_count(); ++s)
+          block_progress |= try_rule(b, block(b).state_shape_rule(s), state_shapes_[b][s], stalled);
+        progress |= block_progress;
+        if (stalled && block_progress) return true;  // one fallback at a time, then propagate again
+      }
+      return progress;
+    };
+    while (propagate(false) || propagate(true)) {
+    }
+    for (int b = 0; b < n; ++b) {
+      if (failed[b]) continue;
+      bool known = true;
+      for (const auto& s : output_shapes_[b]) known = known && s.has_value();
+      for (const auto& s : state_shapes_[b]) known = known && s.has_value();
+      if (!known) {
+        error(entry(b).info.location, "cannot infer the shape of " + describe(b),
+              {"its shape depends on itself through a feedback loop; give the loop's integrator an explicit initial value"});
+        continue;
+      }
+      try {
+        block(b).check_shapes(Query(*this, b));
+      } catch (const ShapeError& e) {
+        error(entry(b).info.location, shape_error_text(b, e));
+      } catch (const Pending&) {
+        // an input's shape is unknown: already reported at its source
+      }
+    }
+  }
+
+  // ---- which derivatives vanish, which blocks are constant --------------
+  bool time_varying_source(int b) { return block(b).state_count() > 0 || block(b).depends_on_time(); }
+
+  // Inputs' derivative orders that node (b, k) reads: [0, k] with feedthrough, [0, k-1] without.
+  int input_order_limit(int b, int u, int k) { return block(b).feedthrough(u) == Feedthrough::direct ? k : k - 1; }
+
+  // The k-th derivative (k >= 1) of block b's outputs is identically zero.
+  bool is_zero(int b, int k) {
+    if (k == 0) return false;
+    auto key = std::make_pair(b, k);
+    if (auto it = zero_.find(key); it != zero_.end()) return it->second;
+    zero_[key] = false;  // in progress: a cycle through here is not provably zero
+    bool zero = !time_varying_source(b);
+    for (int u = 0; zero && u < block(b).input_count(); ++u) {
+      SignalRef s = *entry(b).inputs[u];
+      for (int j = 1; zero && j <= input_order_limit(b, u, k); ++j)
+        if (s.order + j <= max_derivative_order + 1) zero = is_zero(s.block, s.order + j);
+    }
+    return zero_[key] = zero;
+  }
+  bool is_zero(SignalRef s) { return is_zero(s.block, s.order); }
+
+  void analyse_constants() {
+    const int n = d().size();
+    constant_.assign(n, -1);
+    for (int b = 0; b < n; ++b) is_constant(b);
+  }
+  bool is_constant(int b) {
+    if (constant_[b] >= 0) return constant_[b];
+    constant_[b] = 0;  // in progress
+    bool c = !time_varying_source(b);
+    for (int u = 0; c && u < block(b).input_count(); ++u) {
+      SignalRef s = *entry(b).inputs[u];
+      c = s.order == 0 ? is_constant(s.block) : is_zero(s);
+    }
+    return constant_[b] = c;
+  }
+
+  // ---- evaluation order --------------------------------------------------
+  enum class Mark : char { unvisited, active, done };
+
+  void schedule() {
+    for (int b = 0; b < d().size(); ++b) visit(b, 0);
+    for (int b = 0; b < d().size(); ++b)
+      if (block(b).state_count() > 0)
+        for (int u = 0; u < block(b).input_count(); ++u) visit(*entry(b).inputs[u]);
+    for (const auto& l : d().logs()) visit(l.signal.block, l.signal.order);
+  }
+  void visit(SignalRef s) { visit(s.block, s.order); }
+
+  void visit(int b, int k) {
+    if (loop_found_ || is_zero(b, k)) return;
+    auto key = std::make_pair(b, k);
+    Mark& mark = marks_[key];
+    if (mark == Mark::done) return;
+    if (mark == Mark::active) return report_loop(b, k);
+    if (k > max_derivative_order) return report_order_overflow(b);
+    if (k > 0 && k > block(b).derivative_order()) {
+      error(entry(b).info.location, "der() needs the derivative" + (k > 1 ? " of order " + std::to_string(k) : std::string()) +
+                                        " of " + describe(b) + ", which has no derivative rule" +
+                                        (block(b).derivative_order() > 0 ? " of that order" : ""));
+      marks_[key] = Mark::done;
+      return;
+    }
+    mark = Mark::active;
+    stack_.push_back({b, k});
+    for (int u = 0; u < block(b).input_count(); ++u) {
+      SignalRef s = *entry(b).inputs[u];
+      for (int j = 0; j <= input_order_limit(b, u, k); ++j) visit(s.block, s.order + j);
+    }
+    for (int j = 0; j < k; ++j) visit(b, j);
+    stack_.pop_back();
+    marks_[key] = Mark::done;
+    if (loop_found_) return;
+    highest_order_[b] = std::max(highest_order_.count(b) ? highest_order_[b] : 0, k);
+    (k == 0 && constant_[b] ? result_->constants_ : result_->order_).push_back({b, k});
+  }
+
+  void report_loop(int b, int k) {
+    loop_found_ = true;
+    auto start = std::find_if(stack_.begin(), stack_.end(), [&](const CompiledDiagram::Node& n) { return n.block == b && n.order == k; });
+    std::vector<std::string> notes;
+    for (auto it = start; it != stack_.end(); ++it) {
+      const DiagramBlock& e = entry(it->block);
+      std::string what = it->order == 0 ? describe(it->block) : "der" + std::string(it->order > 1 ? "^" + std::to_string(it->order) : "") + " of " + describe(it->block);
+      notes.push_back(what + (e.info.location.known() ? " at " + e.info.location.str() : std::string()));
+    }
+    notes.push_back("which needs " + describe(b) + " again");
+    notes.push_back("every signal in the loop depends on itself at the same instant; break the loop with an integrator, "
+                    "or write the implicit equation as solve(M, B) (M \\ B)");
+    error(entry(b).info.location, "algebraic loop through " + std::to_string(notes.size() - 2) + " block" +
+                                      (notes.size() - 2 == 1 ? "" : "s"), notes);
+  }
+
+  void report_order_overflow(int b) {
+    loop_found_ = true;
+    error(entry(b).info.location, "derivative order exceeds " + std::to_string(max_derivative_order) + " at " + describe(b),
+          {"a signal depends on its own time derivative: that is an algebraic loop through der()"});
+  }
+
+  // ---- buffers and wiring --------------------------------------------------
+  Signal* new_signal(const Shape& s) {
+    result_->storage_.push_back(std::make_unique<Signal>());
+    result_->storage_.back()->allocate(s);
+    return result_->storage_.back().get();
+  }
+
+  // The buffer of signal (b, p, k): a computed one, or a zero-filled one for a vanishing derivative.
+  Signal* signal_for(int b, int p, int k) {
+    auto& slots = result_->signals_[b][p];
+    if (static_cast<int>(slots.size()) <= k) slots.resize(k + 1, nullptr);
+    if (!slots[k]) slots[k] = new_signal(*output_shapes_[b][p]);
+    return slots[k];
+  }
+
+  void allocate_and_wire() {
+    CompiledDiagram& r = *result_;
+    const int n = d().size();
+    r.signals_.resize(n);
+    r.contexts_.resize(n);
+    r.state_offset_.assign(n, 0);
+    r.constant_block_.assign(constant_.begin(), constant_.end());
+    for (int b = 0; b < n; ++b) r.signals_[b].resize(block(b).output_count());
+    for (int b = 0; b < n; ++b) {
+      ContextWiring w(r.contexts_[b]);
+      w.point(&r.point_);
+      int top = highest_order_.count(b) ? highest_order_[b] : 0;
+      w.outputs(block(b).output_count());
+      for (int p = 0; p < block(b).output_count(); ++p)
+        for (int k = 0; k <= top; ++k) w.output(p, k, signal_for(b, p, k));
+      w.inputs(block(b).input_count());
+      for (int u = 0; u < block(b).input_count(); ++u) {
+        SignalRef s = *entry(b).inputs[u];
+        for (int j = 0; j <= std::max(0, input_order_limit(b, u, top)); ++j)
+          w.input(u, j, signal_for(s.block, s.port, s.order + j), is_zero(s.block, s.order + j));
+      }
+      r.state_offset_[b] = r.state_size_;
+      for (int s = 0; s < block(b).state_count(); ++s) {
+        w.state(r.state_size_, *state_shapes_[b][s]);
+        r.state_size_ += state_shapes_[b][s]->size();
+      }
+      if (block(b).state_count() > 0) r.stateful_blocks_.push_back(b);
+    }
+    for (const auto& l : d().logs()) signal_for(l.signal.block, l.signal.port, l.signal.order);
+    for (const auto& node : r.order_) r.steps_.push_back({&block(node.block), &r.contexts_[node.block], node.order, node.block});
+  }
+
+  void prepare_blocks() {
+    CompiledDiagram& r = *result_;
+    std::vector<char> prepared(d().size(), 0);
+    auto prepare = [&](int b) {
+      if (prepared[b]) return;
+      prepared[b] = 1;
+      try {
+        block(b).prepare(r.contexts_[b]);
+      } catch (const std::exception& e) {
+        error(entry(b).info.location, describe(b) + ": " + e.what());
+      }
+    };
+    for (const auto& node : r.constants_) prepare(node.block);
+    for (const auto& node : r.order_) prepare(node.block);
+    for (int b = 0; b < d().size(); ++b) prepare(b);
+    flush();
+  }
+
+  void evaluate_constants() {
+    CompiledDiagram& r = *result_;
+    for (const auto& node : r.constants_) {
+      try {
+        block(node.block).output(r.contexts_[node.block]);
+      } catch (const std::exception& e) {
+        error(entry(node.block).info.location, describe(node.block) + ": " + e.what());
+      }
+    }
+    flush();
+  }
+
+  std::unique_ptr<CompiledDiagram> result_;
+  std::vector<Diagnostic> diagnostics_;
+  std::vector<std::vector<std::optional<Shape>>> output_shapes_, state_shapes_;
+  std::map<std::pair<int, int>, bool> zero_;
+  std::vector<signed char> constant_;
+  std::map<std::pair<int, int>, Mark> marks_;
+  std::map<int, int> highest_order_;
+  std::vector<CompiledDiagram::Node> stack_;
+  bool loop_found_ = false;
+};
+
+std::unique_ptr<CompiledDiagram> compile(Diagram diagram) { return Compiler(std::move(diagram)).run(); }
+
+}  // namespace terminus

@@ -1,0 +1,90 @@
+#include "core/diagram.hpp"
+
+#include "core/error.hpp"
+#include "core/registry.hpp"
+
+namespace terminus {
+
+int Diagram::add(const std::string& type, const std::string& name, const Params& params, BlockInfo info) {
+  const BlockRegistry& registry = BlockRegistry::instance();
+  if (!registry.has(type)) {
+    std::string hint = closest_match(type, registry.names());
+    throw DiagramError(info.location, "unknown block type '" + type + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+  }
+  std::unique_ptr<Block> block;
+  try {
+    block = registry.create(type, params);
+  } catch (const ParameterError& e) {
+    throw DiagramError(info.location, type + (name.empty() ? "" : " '" + name + "'") + ": " + e.what());
+  }
+  return add(std::move(block), type, name, std::move(info));
+}
+
+int Diagram::add(std::unique_ptr<Block> block, const std::string& type, const std::string& name, BlockInfo info) {
+  std::string unique = name.empty() ? type + "#" + std::to_string(blocks_.size() + 1) : name;
+  if (find(unique) >= 0) throw DiagramError(info.location, "a block named '" + unique + "' already exists");
+  if (info.label.empty()) info.label = unique;
+  DiagramBlock entry;
+  entry.name = unique;
+  entry.type = type;
+  entry.inputs.resize(block->input_count());
+  entry.input_locations.resize(block->input_count());
+  entry.block = std::move(block);
+  entry.info = std::move(info);
+  blocks_.push_back(std::move(entry));
+  return size() - 1;
+}
+
+SignalRef Diagram::output(int id, const std::string& port) const {
+  const DiagramBlock& b = block(id);
+  if (port.empty()) {
+    if (b.block->output_count() != 1)
+      throw DiagramError(b.info.location, "block '" + b.name + "' has " + std::to_string(b.block->output_count()) +
+                                              " outputs; name the one you mean");
+    return {id, 0, 0};
+  }
+  int p = b.block->find_output(port);
+  if (p < 0) throw DiagramError(b.info.location, "block '" + b.name + "' (" + b.type + ") has no output '" + port + "'");
+  return {id, p, 0};
+}
+
+InputRef Diagram::input(int id, const std::string& port) const {
+  const DiagramBlock& b = block(id);
+  int p = b.block->find_input(port);
+  if (p < 0) throw DiagramError(b.info.location, "block '" + b.name + "' (" + b.type + ") has no input '" + port + "'");
+  return {id, p};
+}
+
+void Diagram::connect(SignalRef from, InputRef to, SourceLocation where) {
+  DiagramBlock& b = block(to.block);
+  if (from.block < 0 || from.block >= size() || from.port < 0 || from.port >= block(from.block).block->output_count())
+    throw DiagramError(where, "connection from a port that does not exist");
+  if (to.port < 0 || to.port >= b.block->input_count())
+    throw DiagramError(where, "connection to a port that block '" + b.name + "' does not have");
+  if (b.inputs[to.port])
+    throw DiagramError(where, "input '" + b.block->input_name(to.port) + "' of block '" + b.name + "' is connected twice");
+  b.inputs[to.port] = from;
+  b.input_locations[to.port] = std::move(where);
+}
+
+void Diagram::log(const std::string& name, SignalRef signal, SourceLocation where) {
+  for (const auto& l : logs_)
+    if (l.name == name) throw DiagramError(where, "signal '" + name + "' is logged twice");
+  logs_.push_back({name, signal, std::move(where)});
+}
+
+int Diagram::find(const std::string& name) const {
+  for (int i = 0; i < size(); ++i)
+    if (blocks_[i].name == name) return i;
+  return -1;
+}
+
+std::string Diagram::signal_name(SignalRef s) const {
+  const DiagramBlock& b = block(s.block);
+  std::string n = b.info.label;
+  if (b.block->output_count() > 1) n += "." + b.block->output_name(s.port);
+  for (int k = 0; k < s.order; ++k) n = "der(" + n + ")";
+  return n;
+}
+
+}  // namespace terminus

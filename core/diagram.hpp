@@ -1,0 +1,88 @@
+// A block diagram before compilation: blocks, the connections between their ports,
+// and what to log. Built by the language front end or directly from C++.
+#pragma once
+
+#include "core/block.hpp"
+#include "core/params.hpp"
+#include "core/source_location.hpp"
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace terminus {
+
+// An output port of a block, or one of its time derivatives (order > 0), as der() gives.
+struct SignalRef {
+  int block = -1;
+  int port = 0;
+  int order = 0;
+  bool operator==(const SignalRef&) const = default;
+};
+
+// d/dt of a signal reference: the same port, one order higher.
+inline SignalRef der(SignalRef s, int times = 1) {
+  s.order += times;
+  return s;
+}
+
+struct InputRef {
+  int block = -1;
+  int port = 0;
+};
+
+// Where a block came from, for error messages, `check` and `graph`.
+struct BlockInfo {
+  SourceLocation location;
+  std::string label;               // what the user wrote, "A*X"; defaults to the name
+  std::vector<std::string> scope;  // enclosing subsystem instances, outermost first
+};
+
+struct DiagramBlock {
+  std::string name;  // unique within the diagram
+  std::string type;  // the registry name, or the C++ class's label for custom blocks
+  std::unique_ptr<Block> block;
+  BlockInfo info;
+  std::vector<std::optional<SignalRef>> inputs;  // the source driving each input port
+  std::vector<SourceLocation> input_locations;   // where each connection was written
+};
+
+struct LoggedSignal {
+  std::string name;
+  SignalRef signal;
+  SourceLocation location;
+};
+
+class Diagram {
+ public:
+  // A block from the registry. Throws DiagramError (located by info) for unknown
+  // types and bad parameters. Names must be unique; "" picks "type#N".
+  int add(const std::string& type, const std::string& name = "", const Params& params = {}, BlockInfo info = {});
+  // A block built in C++ (a user's own block type, not in the registry).
+  int add(std::unique_ptr<Block> block, const std::string& type, const std::string& name = "", BlockInfo info = {});
+
+  // The output port named `port` of block id ("" for a block's only output).
+  SignalRef output(int block, const std::string& port = "") const;
+  InputRef input(int block, const std::string& port) const;
+  InputRef input(int block, int port) const { return {block, port}; }
+
+  void connect(SignalRef from, InputRef to, SourceLocation where = {});
+  void log(const std::string& name, SignalRef signal, SourceLocation where = {});
+
+  int find(const std::string& name) const;  // -1 when absent
+  int size() const { return static_cast<int>(blocks_.size()); }
+  const DiagramBlock& block(int id) const { return blocks_.at(id); }
+  DiagramBlock& block(int id) { return blocks_.at(id); }
+  const std::vector<LoggedSignal>& logs() const { return logs_; }
+  std::vector<DiagramBlock>& blocks() { return blocks_; }
+
+  // "E", "A.dy", "der(X)": a readable name for a signal reference.
+  std::string signal_name(SignalRef s) const;
+
+ private:
+  std::vector<DiagramBlock> blocks_;
+  std::vector<LoggedSignal> logs_;
+};
+
+}  // namespace terminus

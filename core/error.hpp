@@ -1,0 +1,70 @@
+// Errors with the place they came from, and the CLI's exit codes.
+#pragma once
+
+#include "core/source_location.hpp"
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace terminus {
+
+// Documented exit codes of the terminus command.
+enum ExitCode : int {
+  exit_success = 0,
+  exit_simulation_failed = 1,  // a numerical fault or an interrupt during a run
+  exit_bad_input = 2,          // bad usage, a malformed diagram, a bad parameter
+};
+
+struct Diagnostic {
+  SourceLocation location;
+  std::string message;
+  std::vector<std::string> notes;  // extra lines, printed indented below the caret
+
+  // GCC style: "file:line:col: error: message", the source line, a caret under the column.
+  std::string format() const;
+};
+
+// A diagram that cannot be compiled: one or more located diagnostics. Exit code 2.
+class DiagramError : public std::runtime_error {
+ public:
+  explicit DiagramError(std::vector<Diagnostic> diagnostics);
+  DiagramError(SourceLocation where, std::string message, std::vector<std::string> notes = {});
+  const std::vector<Diagnostic>& diagnostics() const { return diagnostics_; }
+  std::string format() const;  // every diagnostic, each followed by a newline
+
+ private:
+  std::vector<Diagnostic> diagnostics_;
+};
+
+// A fault while simulating: names the block, the time, the value. Exit code 1.
+class SimulationError : public std::runtime_error {
+ public:
+  SimulationError(double time, std::string message);
+  double time() const { return time_; }
+
+ private:
+  double time_;
+};
+
+// A fault a block reports from its evaluation; the engine adds the block's name, place and the time.
+class BlockFault : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A parameter that is missing, of the wrong kind or out of range; the compiler adds the block.
+class ParameterError : public std::runtime_error {
+ public:
+  ParameterError(std::string parameter, std::string message)
+      : std::runtime_error(std::move(message)), parameter_(std::move(parameter)) {}
+  const std::string& parameter() const { return parameter_; }
+
+ private:
+  std::string parameter_;
+};
+
+// Closest candidate by edit distance, for "did you mean" hints; "" when none is close.
+std::string closest_match(const std::string& word, const std::vector<std::string>& candidates);
+
+}  // namespace terminus

@@ -1,0 +1,50 @@
+#include "core/output/csv_writer.hpp"
+
+#include "core/output/atomic_file.hpp"
+
+#include <charconv>
+
+namespace terminus {
+
+std::string format_number(double v) {
+  char buf[32];
+  auto result = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, result.ptr);
+}
+
+std::vector<std::string> column_names(const LogChannel& c) {
+  std::vector<std::string> names;
+  if (c.shape.is_scalar()) return {c.name};
+  for (Index j = 0; j < c.shape.cols; ++j)
+    for (Index i = 0; i < c.shape.rows; ++i)
+      names.push_back(c.shape.cols == 1 ? c.name + "(" + std::to_string(i + 1) + ")"
+                                        : c.name + "(" + std::to_string(i + 1) + "," + std::to_string(j + 1) + ")");
+  return names;
+}
+
+void write_csv(std::ostream& out, const SimulationLog& log) {
+  out << "t";
+  for (const auto& c : log.channels)
+    for (const auto& n : column_names(c)) out << ',' << n;
+  out << '\n';
+  char buf[32];
+  for (size_t i = 0; i < log.times.size(); ++i) {
+    auto r = std::to_chars(buf, buf + sizeof buf, log.times[i]);
+    out.write(buf, r.ptr - buf);
+    for (const auto& c : log.channels) {
+      const size_t n = static_cast<size_t>(c.shape.size());
+      for (size_t k = 0; k < n; ++k) {
+        out.put(',');
+        r = std::to_chars(buf, buf + sizeof buf, c.values[i * n + k]);
+        out.write(buf, r.ptr - buf);
+      }
+    }
+    out.put('\n');
+  }
+}
+
+void write_csv_file(const std::string& path, const SimulationLog& log) {
+  write_file_atomically(path, [&](std::ostream& out) { write_csv(out, log); });
+}
+
+}  // namespace terminus

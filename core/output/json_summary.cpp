@@ -1,0 +1,51 @@
+#include "core/output/json_summary.hpp"
+
+namespace terminus {
+
+nlohmann::json run_summary_json(const std::string& diagram_name, const SimulationSettings& settings,
+                                const RunSummary& summary, const SimulationLog& log) {
+  using nlohmann::json;
+  json solver = {{"name", settings.solver}};
+  const bool adaptive = settings.solver == "ode23" || settings.solver == "ode45";
+  if (adaptive) {
+    solver["rtol"] = settings.solver_options.rtol;
+    solver["atol"] = settings.solver_options.atol;
+  } else {
+    solver["step"] = settings.solver_options.step;
+  }
+  json signals = json::object();
+  for (const auto& c : log.channels) {
+    json entry = {{"rows", c.shape.rows}, {"cols", c.shape.cols}};
+    if (c.samples() > 0) {
+      Matrix last = c.sample(c.samples() - 1);
+      json rows = json::array();
+      for (Index i = 0; i < last.rows(); ++i) {
+        json row = json::array();
+        for (Index j = 0; j < last.cols(); ++j) row.push_back(last(i, j));
+        rows.push_back(row);
+      }
+      entry["final"] = rows;
+      entry["norm"] = last.norm();
+    }
+    signals[c.name] = entry;
+  }
+  return {
+      {"diagram", diagram_name},
+      {"status", to_string(summary.status)},
+      {"message", summary.message},
+      {"solver", solver},
+      {"start", settings.start},
+      {"stop", settings.stop},
+      {"end_time", summary.end_time},
+      {"statistics",
+       {{"steps", summary.stats.steps},
+        {"rejected_steps", summary.stats.rejected_steps},
+        {"derivative_evaluations", summary.stats.derivative_evaluations},
+        {"output_evaluations", summary.output_evaluations}}},
+      {"wall_time_s", summary.wall_seconds},
+      {"logged_samples", log.times.size()},
+      {"signals", signals},
+  };
+}
+
+}  // namespace terminus

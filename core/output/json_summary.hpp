@@ -1,0 +1,17 @@
+// The machine-readable summary of a run (`terminus run --json`).
+#pragma once
+
+#include "core/simulation.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace terminus {
+
+// Solver, settings, statistics, wall time, status, and for each logged signal its
+// shape, final value (rows of the matrix) and Frobenius norm.
+nlohmann::json run_summary_json(const std::string& diagram_name, const SimulationSettings& settings,
+                                const RunSummary& summary, const SimulationLog& log);
+
+}  // namespace terminus

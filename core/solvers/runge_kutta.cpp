@@ -1,0 +1,205 @@
+#include "core/solvers/runge_kutta.hpp"
+
+#include "core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace terminus {
+
+RungeKuttaSolver::RungeKuttaSolver(std::string name, const ButcherTableau& tableau, bool adaptive,
+                                   const SolverOptions& options)
+    : name_(std::move(name)), tableau_(tableau), adaptive_(adaptive) {
+  options_ = options;
+  real_stages_ = tableau.first_same_as_last ? tableau.stages() - 1 : tableau.stages();
+}
+
+void RungeKuttaSolver::start(OdeSystem& system, double t0, const Vector& x0, double t_end) {
+  Solver::start(system, t0, x0, t_end);
+  const Index n = x0.size();
+  k_.assign(tableau_.stages(), Vector::Zero(n));
+  k_accepted_ = k_;
+  x_stage_.resize(n);
+  x_new_.resize(n);
+  error_.resize(n);
+  step_index_ = 0;
+  h_ = 0;
+  rejected_last_ = false;
+}
+
+void RungeKuttaSolver::combine(double h, const std::vector<double>& weights, int stages, Vector& out) const {
+  out = x_;
+  for (int j = 0; j < stages; ++j)
+    if (weights[j] != 0.0) out.noalias() += (h * weights[j]) * k_[j];
+}
+
+void RungeKuttaSolver::step() {
+  if (done()) return;
+  if (options_.max_steps > 0 && stats_.steps + stats_.rejected_steps >= options_.max_steps)
+    throw SimulationError(t_, "the maximum number of steps (" + std::to_string(options_.max_steps) +
+                                  ") was reached before the stop time");
+  adaptive_ ? adaptive_step() : fixed_step();
+}
+
+void RungeKuttaSolver::fixed_step() {
+  // Steps land on t0 + i*h exactly (no accumulated drift); the last one on t_end.
+  double t_next = t_start_ + static_cast<double>(step_index_ + 1) * options_.step;
+  if (t_next >= t_end_ - 1e-9 * options_.step) t_next = t_end_;
+  const double h = t_next - t_;
+  k_[0] = f_;
+  for (int i = 1; i < real_stages_; ++i) {
+    combine(h, tableau_.a[i], i, x_stage_);
+    evaluate(t_ + tableau_.c[i] * h, x_stage_, k_[i]);
+  }
+  combine(h, tableau_.b, real_stages_, x_new_);
+  x_previous_.swap(x_);
+  x_.swap(x_new_);
+  f_previous_.swap(f_);
+  t_previous_ = t_;
+  t_ = t_next;
+  evaluate(t_, x_, f_);
+  ++step_index_;
+  ++stats_.steps;
+}
+
+double RungeKuttaSolver::initial_step() {
+  if (options_.initial_step > 0) return options_.initial_step;
+  // Hairer, Nørsett & Wanner, Solving ODEs I, II.4: from the sizes of x, f and f'.
+  const Index n = x_.size();
+  if (n == 0) return (t_end_ - t_) / 10;
+  auto rms = [&](const Vector& v) {
+    double s = 0;
+    for (Index i = 0; i < n; ++i) {
+      double scale = options_.atol + options_.rtol * std::abs(x_[i]);
+      s += (v[i] / scale) * (v[i] / scale);
+    }
+    return std::sqrt(s / static_cast<double>(n));
+  };
+  const double d0 = rms(x_), d1 = rms(f_);
+  double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+  h0 = std::min(h0, t_end_ - t_);
+  x_stage_ = x_ + h0 * f_;
+  evaluate(t_ + h0, x_stage_, k_[1]);
+  const double d2 = rms(k_[1] - f_) / h0;
+  const double p = tableau_.error_order + 1;
+  const double h1 = std::max(d1, d2) <= 1e-15 ? std::max(1e-6, h0 * 1e-3) : std::pow(0.01 / std::max(d1, d2), 1.0 / p);
+  return std::min(100 * h0, h1);
+}
+
+double RungeKuttaSolver::error_norm(double h) {
+  error_.setZero();
+  for (int j = 0; j < tableau_.stages(); ++j)
+    if (tableau_.b_error[j] != 0.0) error_.noalias() += (h * tableau_.b_error[j]) * k_[j];
+  double worst = 0;
+  for (Index i = 0; i < x_.size(); ++i) {
+    double scale = options_.atol + options_.rtol * std::max(std::abs(x_[i]), std::abs(x_new_[i]));
+    worst = std::max(worst, std::abs(error_[i]) / scale);
+  }
+  return std::isfinite(worst) ? worst : std::numeric_limits<double>::infinity();
+}
+
+void RungeKuttaSolver::adaptive_step() {
+  const double max_step = options_.max_step > 0 ? options_.max_step : (t_end_ - t_start_) / 10;
+  if (h_ <= 0) h_ = std::min(initial_step(), max_step);
+  const double exponent = 1.0 / (tableau_.error_order + 1);
+  for (;;) {
+    double h = std::min(h_, max_step);
+    bool last = t_ + 1.1 * h >= t_end_;  // stretch the last step to land on t_end (as MATLAB does)
+    if (last) h = t_end_ - t_;
+    const double min_step = std::max(options_.min_step, 16 * std::numeric_limits<double>::epsilon() * std::abs(t_));
+    if (h < min_step && !last) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "step size %.3g fell below the minimum %.3g: the solution may be singular here, or the tolerances too tight", h, min_step);
+      throw SimulationError(t_, buf);
+    }
+    k_[0] = f_;
+    for (int i = 1; i < real_stages_; ++i) {
+      combine(h, tableau_.a[i], i, x_stage_);
+      evaluate(t_ + tableau_.c[i] * h, x_stage_, k_[i]);
+    }
+    combine(h, tableau_.b, real_stages_, x_new_);
+    const double t_new = last ? t_end_ : t_ + h;
+    evaluate(t_new, x_new_, k_[real_stages_]);  // FSAL: f at the new point
+    const double err = error_norm(h);
+    if (err <= 1.0) {
+      double factor = err == 0 ? 5.0 : std::clamp(0.9 * std::pow(err, -exponent), 0.2, 5.0);
+      if (rejected_last_) factor = std::min(1.0, factor);
+      rejected_last_ = false;
+      x_previous_.swap(x_);
+      x_.swap(x_new_);
+      f_previous_.swap(f_);
+      f_ = k_[real_stages_];
+      k_accepted_.swap(k_);
+      t_previous_ = t_;
+      t_ = t_new;
+      h_ = h * factor;
+      ++stats_.steps;
+      return;
+    }
+    ++stats_.rejected_steps;
+    rejected_last_ = true;
+    h_ = h * std::max(0.2, 0.9 * std::pow(err, -exponent));
+    if (options_.max_steps > 0 && stats_.steps + stats_.rejected_steps >= options_.max_steps)
+      throw SimulationError(t_, "the maximum number of steps (" + std::to_string(options_.max_steps) +
+                                    ") was reached before the stop time");
+  }
+}
+
+void RungeKuttaSolver::interpolate(double t, Vector& x) const {
+  if (!(adaptive_ && tableau_.order == 5)) return Solver::interpolate(t, x);
+  // The fourth-order continuous extension of Dormand–Prince used by MATLAB's ode45.
+  static const double bi[7][4] = {{1.0, -183.0 / 64, 37.0 / 12, -145.0 / 128},
+                                  {0.0, 0.0, 0.0, 0.0},
+                                  {0.0, 1500.0 / 371, -1000.0 / 159, 1000.0 / 371},
+                                  {0.0, -125.0 / 32, 125.0 / 12, -375.0 / 64},
+                                  {0.0, 9477.0 / 3392, -729.0 / 106, 25515.0 / 6784},
+                                  {0.0, -11.0 / 7, 11.0 / 3, -55.0 / 28},
+                                  {0.0, 3.0 / 2, -4.0, 5.0 / 2}};
+  const double h = t_ - t_previous_;
+  if (h <= 0) {
+    x = x_;
+    return;
+  }
+  const double s = (t - t_previous_) / h;
+  const double powers[4] = {s, s * s, s * s * s, s * s * s * s};
+  x = x_previous_;
+  for (int i = 0; i < 7; ++i) {
+    double w = 0;
+    for (int j = 0; j < 4; ++j) w += bi[i][j] * powers[j];
+    if (w != 0.0) x.noalias() += (h * w) * k_accepted_[i];
+  }
+}
+
+const std::vector<std::string>& solver_names() {
+  static const std::vector<std::string> names{"ode1", "ode2", "ode3", "ode4", "ode5", "ode23", "ode45"};
+  return names;
+}
+
+std::unique_ptr<Solver> make_solver(const std::string& name, const SolverOptions& options) {
+  auto positive = [](double v, const char* what) {
+    if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument(std::string(what) + " must be positive and finite");
+  };
+  const bool adaptive = name == "ode23" || name == "ode45";
+  if (adaptive) {
+    positive(options.rtol, "rtol");
+    positive(options.atol, "atol");
+    if (options.initial_step < 0 || options.max_step < 0 || options.min_step < 0)
+      throw std::invalid_argument("step limits must not be negative");
+  } else {
+    positive(options.step, "step");
+  }
+  if (name == "ode1") return std::make_unique<RungeKuttaSolver>(name, euler_tableau(), false, options);
+  if (name == "ode2") return std::make_unique<RungeKuttaSolver>(name, heun_tableau(), false, options);
+  if (name == "ode3") return std::make_unique<RungeKuttaSolver>(name, bogacki_shampine_tableau(), false, options);
+  if (name == "ode4") return std::make_unique<RungeKuttaSolver>(name, classic_rk4_tableau(), false, options);
+  if (name == "ode5") return std::make_unique<RungeKuttaSolver>(name, dormand_prince_tableau(), false, options);
+  if (name == "ode23") return std::make_unique<RungeKuttaSolver>(name, bogacki_shampine_tableau(), true, options);
+  if (name == "ode45") return std::make_unique<RungeKuttaSolver>(name, dormand_prince_tableau(), true, options);
+  std::string list;
+  for (const auto& n : solver_names()) list += (list.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown solver '" + name + "'; known solvers: " + list);
+}
+
+}  // namespace terminus

@@ -1,0 +1,73 @@
+// ODE solvers with Simulink's names: fixed-step ode1..ode5, adaptive ode23 and ode45.
+#pragma once
+
+#include "core/value.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace terminus {
+
+// dx/dt = f(t, x). The engine's diagrams implement it; tests use closed-form ones.
+class OdeSystem {
+ public:
+  virtual ~OdeSystem() = default;
+  virtual void derivatives(double t, const Vector& x, Vector& xdot) = 0;
+};
+
+struct SolverOptions {
+  double step = 1e-3;         // fixed-step methods: the step
+  double rtol = 1e-3;         // adaptive methods: MATLAB's defaults
+  double atol = 1e-6;
+  double initial_step = 0.0;  // 0: chosen from the problem (Hairer & Wanner II.4)
+  double max_step = 0.0;      // 0: a tenth of the interval, as MATLAB does
+  double min_step = 0.0;      // 0: 16 eps |t|; a step collapsing below it stops the run
+  long max_steps = 0;         // 0: no limit
+};
+
+struct SolverStats {
+  long steps = 0;
+  long rejected_steps = 0;
+  long derivative_evaluations = 0;
+};
+
+class Solver {
+ public:
+  virtual ~Solver() = default;
+  virtual std::string name() const = 0;
+  virtual bool adaptive() const = 0;
+  virtual int order() const = 0;
+
+  // Sets the initial point and evaluates f there.
+  virtual void start(OdeSystem& system, double t0, const Vector& x0, double t_end);
+  // Advances one step, never past t_end. Afterwards the last evaluation of f was at
+  // (time(), state()), so the system's signals belong to the new point.
+  virtual void step() = 0;
+  // Dense output: x(t) for t in [previous_time(), time()].
+  virtual void interpolate(double t, Vector& x) const;
+
+  double time() const { return t_; }
+  double previous_time() const { return t_previous_; }
+  double end_time() const { return t_end_; }
+  bool done() const { return t_ >= t_end_; }
+  const Vector& state() const { return x_; }
+  const SolverStats& stats() const { return stats_; }
+
+ protected:
+  void evaluate(double t, const Vector& x, Vector& xdot);
+
+  OdeSystem* system_ = nullptr;
+  SolverOptions options_;
+  SolverStats stats_;
+  double t_ = 0, t_previous_ = 0, t_end_ = 0, t_start_ = 0;
+  Vector x_, x_previous_;
+  Vector f_, f_previous_;  // f at the current and the previous point, for Hermite interpolation
+};
+
+// Names accepted by make_solver, in the order `terminus run --help` lists them.
+const std::vector<std::string>& solver_names();
+// Throws std::invalid_argument for an unknown name or options out of range.
+std::unique_ptr<Solver> make_solver(const std::string& name, const SolverOptions& options);
+
+}  // namespace terminus

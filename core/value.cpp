@@ -1,0 +1,32 @@
+#include "core/value.hpp"
+
+namespace terminus {
+
+std::string Shape::str() const {
+  std::string s = std::to_string(rows) + "x" + std::to_string(cols);
+  return sparse ? s + " sparse" : s;
+}
+
+void Signal::allocate(const Shape& s) {
+  shape = s;
+  if (s.sparse) {
+    sparse.resize(s.rows, s.cols);
+    dense.resize(0, 0);
+  } else {
+    dense.setZero(s.rows, s.cols);
+  }
+}
+
+bool Signal::all_finite() const {
+  if (shape.sparse) {
+    const double* v = sparse.valuePtr();
+    for (Index i = 0; i < sparse.nonZeros(); ++i)
+      if (!std::isfinite(v[i])) return false;
+    return true;
+  }
+  return dense.allFinite();
+}
+
+Matrix Signal::to_dense() const { return shape.sparse ? Matrix(sparse) : dense; }
+
+}  // namespace terminus

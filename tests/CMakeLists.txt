@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests of the engine's parts and of the block families, and whole-diagram tests.
+file(GLOB TERMINUS_TEST_SOURCES CONFIGURE_DEPENDS core/*_test.cpp blocks/*_test.cpp diagrams/*_test.cpp)
+list(FILTER TERMINUS_TEST_SOURCES EXCLUDE REGEX "allocation_test.cpp$")
+add_executable(terminus_tests ${TERMINUS_TEST_SOURCES})
+target_link_libraries(terminus_tests PRIVATE terminus GTest::gtest_main)
+target_compile_definitions(terminus_tests PRIVATE
+  TERMINUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TERMINUS_CLI="$<TARGET_FILE:terminus_cli>")
+add_dependencies(terminus_tests terminus_cli)
+gtest_discover_tests(terminus_tests DISCOVERY_TIMEOUT 60)
+
+# Counts heap allocations by replacing operator new, so it is a program of its own.
+add_executable(allocation_test core/allocation_test.cpp)
+target_link_libraries(allocation_test PRIVATE terminus GTest::gtest_main)
+gtest_discover_tests(allocation_test DISCOVERY_TIMEOUT 60)
+
+# The C++ example checks itself against the exact solution.
+add_test(NAME example.harmonic_oscillator COMMAND harmonic_oscillator)
