@@ -70,6 +70,75 @@ TERMINUS_REGISTER_BLOCK(Solve, {.name = "solve",
                                 .params = {{"rcond_min", "1e-14", "smallest reciprocal condition estimate accepted"}},
                                 .family = "linalg"});
 
+// mrdivide — X = B / M, the solution of X M = B (B / m for a 1x1 m), by LU of M'.
+class RightSolve final : public Block {
+ public:
+  explicit RightSolve(const Params& p) : rcond_min_(p.scalar("rcond_min", 1e-14, Range::closed(0.0, 1.0))) {
+    b_ = declare_input("B");
+    m_ = declare_input("M");
+    x_ = declare_output("X", [this](const ShapeQuery& q) {
+      Shape b = q[b_], m = q[m_];
+      if (m.is_scalar()) return Shape::dense(b.rows, b.cols);
+      if (!m.is_square()) throw ShapeError("the matrix of B / M must be square", {m_});
+      if (b.cols != m.rows) throw ShapeError("B / M needs as many columns in B as rows in M", {b_, m_});
+      return Shape::dense(b.rows, b.cols);
+    });
+  }
+  void prepare(const Context& c) override {
+    const Index n = c.input_shape(m_).rows;
+    lu_ = Eigen::PartialPivLU<Matrix>(n);
+    rhs_.resize(c.input_shape(b_).rows, c.input_shape(b_).cols);
+    mt_.resize(n, n);
+  }
+  void output(const Context& c) override {
+    const Matrix& m = c.in(m_);
+    if (m.size() == 1) {
+      if (m(0, 0) == 0.0 || !std::isfinite(m(0, 0))) throw BlockFault("division by zero");
+      c.out(x_).noalias() = c.in(b_) / m(0, 0);
+      return;
+    }
+    mt_ = m.transpose();
+    lu_.compute(mt_);
+    const double rcond = lu_.rcond();
+    if (!(rcond >= rcond_min_)) {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "matrix is singular (rcond %.2g)", rcond);
+      throw BlockFault(buf);
+    }
+    c.out(x_).noalias() = lu_.solve(c.in(b_).transpose()).transpose();
+  }
+  // X M = B: d^k X = (d^k B - sum_{j>=1} C(k, j) d^(k-j) X d^j M) / M
+  void output_derivative(const Context& c, int order) override {
+    if (c.din_is_zero(b_, order)) rhs_.setZero(); else rhs_ = c.din(b_, order);
+    for (int j = 1; j <= order; ++j) {
+      if (c.din_is_zero(m_, j)) continue;
+      const Matrix& xj = order - j == 0 ? c.out(x_) : c.dout(x_, order - j);
+      const Matrix& mj = c.din(m_, j);
+      if (mj.size() == 1) rhs_.noalias() -= (binomial(order, j) * mj(0, 0)) * xj;
+      else rhs_.noalias() -= binomial(order, j) * (xj * mj);
+    }
+    const Matrix& m = c.in(m_);
+    if (m.size() == 1) c.dout(x_, order).noalias() = rhs_ / m(0, 0);
+    else c.dout(x_, order).noalias() = lu_.solve(rhs_.transpose()).transpose();
+  }
+  int derivative_order() const override { return any_order; }
+
+ private:
+  double rcond_min_;
+  Eigen::PartialPivLU<Matrix> lu_;
+  Matrix rhs_, mt_;
+  InputPort b_, m_;
+  OutputPort x_;
+};
+TERMINUS_REGISTER_BLOCK(RightSolve, {.name = "mrdivide",
+                                     .summary = "right division; `B / M`",
+                                     .formula = "X = B / M, so that X*M = B (B divided by m for a 1x1 m)",
+                                     .derivative_rule = "dX = (dB - X*dM) / M",
+                                     .inputs = {{"B", "p x n"}, {"M", "n x n, or 1x1"}},
+                                     .outputs = {{"X", "p x n"}},
+                                     .params = {{"rcond_min", "1e-14", "smallest reciprocal condition estimate accepted"}},
+                                     .family = "linalg"});
+
 // norm — the Frobenius (default), infinity, or vector 2-norm of a signal.
 class Norm final : public Block {
  public:

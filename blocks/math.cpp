@@ -4,6 +4,7 @@
 #include "core/registry.hpp"
 
 #include <cmath>
+#include <optional>
 
 namespace terminus {
 namespace {
@@ -287,6 +288,178 @@ TERMINUS_REGISTER_BLOCK(Concat, {.name = "concat",
                                  .outputs = {{"y", "the assembled matrix"}},
                                  .params = {{"layout", "", "number of blocks in each block row, e.g. [2, 2]"}},
                                  .family = "math"});
+
+}  // namespace
+}  // namespace terminus
+
+namespace terminus {
+namespace {
+
+// index — selected elements of a signal: X(i), X(i, j), X(:, j), with 1-based indices.
+class Selection final : public Block {
+ public:
+  explicit Selection(const Params& p) {
+    if (p.has("elements")) {
+      linear_ = true;
+      if (p.has("rows") || p.has("cols")) throw ParameterError("elements", "give either 'elements' or 'rows'/'cols'");
+      all_elements_ = std::holds_alternative<std::string>(p.values().at("elements"));
+      if (all_elements_) {
+        if (p.text("elements") != ":") throw ParameterError("elements", "parameter 'elements' must be indices or \":\"");
+      } else {
+        elements_ = indices(p, "elements");
+      }
+    } else {
+      if (p.has("rows")) rows_ = indices(p, "rows");
+      if (p.has("cols")) cols_ = indices(p, "cols");
+    }
+    u_ = declare_input("u");
+    y_ = declare_output("y", [this](const ShapeQuery& q) {
+      Shape u = q[u_];
+      if (linear_) {
+        Index n = all_elements_ ? u.size() : static_cast<Index>(elements_.size());
+        return u.rows == 1 && !all_elements_ ? Shape::dense(1, n) : Shape::dense(n, 1);
+      }
+      return Shape::dense(rows_ ? rows_->size() : u.rows, cols_ ? cols_->size() : u.cols);
+    });
+  }
+  void check_shapes(const ShapeQuery& q) const override {
+    Shape u = q[u_];
+    if (u.sparse) throw ShapeError("indexing a sparse matrix is not supported", {u_});
+    auto check = [&](const std::vector<Index>& list, Index bound, const char* what) {
+      for (auto i : list)
+        if (i >= bound) throw ShapeError(std::string(what) + " " + std::to_string(i + 1) + " is out of bounds for a " + u.str() + " signal", {u_});
+    };
+    if (linear_) check(elements_, u.size(), "index");
+    if (rows_) check(*rows_, u.rows, "row index");
+    if (cols_) check(*cols_, u.cols, "column index");
+  }
+  void output(const Context& c) override { select(c.in(u_), c.out(y_)); }
+  void output_derivative(const Context& c, int order) override { select(c.din(u_, order), c.dout(y_, order)); }
+  int derivative_order() const override { return any_order; }
+
+ private:
+  static std::vector<Index> indices(const Params& p, const char* name) {
+    Matrix m = p.matrix(name);
+    std::vector<Index> out;
+    for (Index i = 0; i < m.size(); ++i) {
+      double v = m(i);
+      if (v < 1 || v != std::floor(v) || v > 1e9) throw ParameterError(name, std::string("indices must be whole numbers >= 1 (they are 1-based)"));
+      out.push_back(static_cast<Index>(v) - 1);
+    }
+    return out;
+  }
+  void select(const Matrix& u, Matrix& y) const {
+    if (linear_) {
+      if (all_elements_) y = u.reshaped(u.size(), 1);
+      else for (size_t k = 0; k < elements_.size(); ++k) y(static_cast<Index>(k)) = u(elements_[k]);
+      return;
+    }
+    for (Index j = 0; j < y.cols(); ++j) {
+      Index cj = cols_ ? (*cols_)[j] : j;
+      for (Index i = 0; i < y.rows(); ++i) y(i, j) = u(rows_ ? (*rows_)[i] : i, cj);
+    }
+  }
+  bool linear_ = false, all_elements_ = false;
+  std::vector<Index> elements_;
+  std::optional<std::vector<Index>> rows_, cols_;
+  InputPort u_;
+  OutputPort y_;
+};
+TERMINUS_REGISTER_BLOCK(Selection, {.name = "index",
+                                .summary = "selected elements; `X(i)`, `X(i, j)`, `X(:, j)`, 1-based as in MATLAB",
+                                .formula = "y = u(rows, cols), or u(elements) in column-major order",
+                                .derivative_rule = "dy = du(rows, cols), at every order",
+                                .inputs = {{"u", "any dense shape"}},
+                                .outputs = {{"y", "the selection"}},
+                                .params = {{"rows", "all", "1-based row indices"},
+                                           {"cols", "all", "1-based column indices"},
+                                           {"elements", "", "1-based linear indices, or \":\" for all (a column)"}},
+                                .family = "math"});
+
+// rdivide — y = a ./ b, element by element (1x1 operands broadcast).
+class ElementwiseDivide final : public Block {
+ public:
+  explicit ElementwiseDivide(const Params&) {
+    a_ = declare_input("a");
+    b_ = declare_input("b");
+    y_ = declare_output("y", [this](const ShapeQuery& q) {
+      Shape a = q[a_], b = q[b_];
+      if (a.is_scalar()) return Shape::dense(b.rows, b.cols);
+      if (!b.is_scalar() && !a.same_size(b)) throw ShapeError("shapes do not match for ./", {a_, b_});
+      return Shape::dense(a.rows, a.cols);
+    });
+  }
+  void output(const Context& c) override { divide(c.in(a_), c, c.out(y_)); }
+  // y .* b = a, so d^k y = (d^k a - sum_{j>=1} C(k, j) d^j b .* d^(k-j) y) ./ b
+  void output_derivative(const Context& c, int order) override {
+    Matrix& y = c.dout(y_, order);
+    if (c.din_is_zero(a_, order)) y.setZero(); else broadcast_assign(c.din(a_, order), y);
+    for (int j = 1; j <= order; ++j) {
+      if (c.din_is_zero(b_, j)) continue;
+      const Matrix& yj = order - j == 0 ? c.out(y_) : c.dout(y_, order - j);
+      const Matrix& bj = c.din(b_, j);
+      if (bj.size() == 1) y.noalias() -= (binomial(order, j) * bj(0, 0)) * yj;
+      else y.array() -= binomial(order, j) * bj.array() * yj.array();
+    }
+    divide(y, c, y);
+  }
+  int derivative_order() const override { return any_order; }
+
+ private:
+  static void broadcast_assign(const Matrix& a, Matrix& y) {
+    if (a.size() == 1) y.setConstant(a(0, 0)); else y = a;
+  }
+  void divide(const Matrix& a, const Context& c, Matrix& y) const {
+    const Matrix& b = c.in(b_);
+    if (&a != &y) broadcast_assign(a, y);
+    if (b.size() == 1) y /= b(0, 0); else y.array() /= b.array();
+  }
+  InputPort a_, b_;
+  OutputPort y_;
+};
+TERMINUS_REGISTER_BLOCK(ElementwiseDivide, {.name = "rdivide",
+                                            .summary = "element-wise division; `a ./ b`",
+                                            .formula = "y = a ./ b",
+                                            .derivative_rule = "dy = (da - db .* y) ./ b (and higher orders by Leibniz)",
+                                            .inputs = {{"a", "any shape, or 1x1"}, {"b", "shape of a, or 1x1"}},
+                                            .outputs = {{"y", "shape of a"}},
+                                            .family = "math"});
+
+// power — y = u .^ p for a constant exponent p.
+class Power final : public Block {
+ public:
+  explicit Power(const Params& p) : p_(p.scalar("p")) {
+    u_ = declare_input("u");
+    y_ = declare_output("y", shape_rules::dense_like(u_));
+  }
+  void output(const Context& c) override { c.out(y_) = c.in(u_).array().pow(p_).matrix(); }
+  // dy = p u^(p-1) du; d2y = p(p-1) u^(p-2) du^2 + p u^(p-1) d2u
+  void output_derivative(const Context& c, int order) override {
+    const auto u = c.in(u_).array();
+    const auto du = c.din(u_, 1).array();
+    Matrix& y = c.dout(y_, order);
+    if (order == 1) {
+      y = (p_ * u.pow(p_ - 1) * du).matrix();
+    } else {
+      y = (p_ * (p_ - 1) * u.pow(p_ - 2) * du * du).matrix();
+      if (!c.din_is_zero(u_, 2)) y.array() += p_ * u.pow(p_ - 1) * c.din(u_, 2).array();
+    }
+  }
+  int derivative_order() const override { return 2; }
+
+ private:
+  double p_;
+  InputPort u_;
+  OutputPort y_;
+};
+TERMINUS_REGISTER_BLOCK(Power, {.name = "power",
+                                .summary = "element-wise power with a constant exponent; `u .^ p`",
+                                .formula = "y = u .^ p",
+                                .derivative_rule = "dy = p u.^(p-1) .* du; second order too",
+                                .inputs = {{"u", "any dense shape"}},
+                                .outputs = {{"y", "shape of u"}},
+                                .params = {{"p", "", "the exponent"}},
+                                .family = "math"});
 
 }  // namespace
 }  // namespace terminus

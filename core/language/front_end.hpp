@@ -1,0 +1,40 @@
+// The language front end: a diagram file (and the files it uses) to a Diagram, with
+// the run settings and parameters it declares.
+#pragma once
+
+#include "core/diagram.hpp"
+#include "core/language/parser.hpp"
+#include "core/simulation.hpp"
+
+#include <map>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace terminus::language {
+
+struct LoadOptions {
+  // --set NAME=VALUE: VALUE is an expression, evaluated like the param's own value.
+  std::vector<std::pair<std::string, std::string>> overrides;
+  ParseLimits limits;
+  size_t max_blocks = 1'000'000;
+  int max_subsystem_depth = 64;
+  int max_use_depth = 32;
+};
+
+struct LoadedDiagram {
+  Diagram diagram;
+  SimulationSettings settings;          // defaults, updated by the file's simulate statement
+  std::set<std::string> settings_given;  // names the file's simulate statement set
+  std::map<std::string, ParamValue> params;  // the file's top-level params, after overrides
+};
+
+// Throws DiagramError with every independent problem found, located in the files.
+LoadedDiagram load_diagram_file(const std::string& path, const LoadOptions& options = {});
+LoadedDiagram load_diagram_text(const std::string& name, std::string text, const LoadOptions& options = {});
+
+// The names `simulate` accepts.
+const std::vector<std::string>& setting_names();
+
+}  // namespace terminus::language

@@ -1,0 +1,19 @@
+// The lexer: diagram text to tokens. Lexical errors are collected, not thrown,
+// so that one bad character does not hide the rest of the file's problems.
+#pragma once
+
+#include "core/error.hpp"
+#include "core/language/token.hpp"
+
+#include <memory>
+#include <vector>
+
+namespace terminus::language {
+
+// Tokens of the whole file, ending with end_of_file. Comments run from # (or %) to
+// the end of the line; strings are in double quotes; ' is the transpose.
+std::vector<Token> tokenize(const std::shared_ptr<const SourceFile>& file, std::vector<Diagnostic>& errors);
+
+bool is_keyword(const std::string& word);
+
+}  // namespace terminus::language
