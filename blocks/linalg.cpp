@@ -9,6 +9,23 @@
 namespace terminus {
 namespace {
 
+// Eigen's estimate reports 1 for an exactly singular matrix: a zero pivot is rcond 0.
+double reciprocal_condition(const Eigen::PartialPivLU<Matrix>& lu) {
+  const auto pivots = lu.matrixLU().diagonal();
+  for (Index i = 0; i < pivots.size(); ++i)
+    if (pivots[i] == 0.0 || !std::isfinite(pivots[i])) return 0.0;
+  return lu.rcond();
+}
+
+void check_condition(const Eigen::PartialPivLU<Matrix>& lu, double rcond_min) {
+  const double rcond = reciprocal_condition(lu);
+  if (!(rcond >= rcond_min)) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "matrix is singular (rcond %.2g)", rcond);
+    throw BlockFault(buf);
+  }
+}
+
 // solve — X = M \ B for a square M, by LU with partial pivoting (Eigen). A singular or
 // badly conditioned M (reciprocal condition below `rcond_min`) stops the run.
 class Solve final : public Block {
@@ -34,12 +51,7 @@ class Solve final : public Block {
   void output(const Context& c) override {
     const Matrix& m = c.in(m_);
     lu_.compute(m);
-    const double rcond = m.size() == 0 ? 1.0 : lu_.rcond();
-    if (!(rcond >= rcond_min_)) {
-      char buf[128];
-      std::snprintf(buf, sizeof buf, "matrix is singular (rcond %.2g)", rcond);
-      throw BlockFault(buf);
-    }
+    if (m.size() > 0) check_condition(lu_, rcond_min_);
     c.out(x_).noalias() = lu_.solve(c.in(b_));
   }
   // d^k X = M \ (d^k B - sum_{j=1..k} C(k, j) d^j M d^(k-j) X), with the factorisation of M
@@ -99,12 +111,7 @@ class RightSolve final : public Block {
     }
     mt_ = m.transpose();
     lu_.compute(mt_);
-    const double rcond = lu_.rcond();
-    if (!(rcond >= rcond_min_)) {
-      char buf[128];
-      std::snprintf(buf, sizeof buf, "matrix is singular (rcond %.2g)", rcond);
-      throw BlockFault(buf);
-    }
+    check_condition(lu_, rcond_min_);
     c.out(x_).noalias() = lu_.solve(c.in(b_).transpose()).transpose();
   }
   // X M = B: d^k X = (d^k B - sum_{j>=1} C(k, j) d^(k-j) X d^j M) / M

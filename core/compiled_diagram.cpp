@@ -2,6 +2,8 @@
 
 #include "core/error.hpp"
 
+#include <cmath>
+
 namespace terminus {
 
 void CompiledDiagram::initial_state(Vector& x0) {
@@ -48,17 +50,28 @@ std::string CompiledDiagram::describe_block(int b) const {
   return s;
 }
 
+// "NaN at (2,1)", "-Inf at (1)": the first bad element, 1-based as in MATLAB.
+static std::string first_bad_element(const Signal& s) {
+  Matrix m = s.to_dense();
+  for (Index j = 0; j < m.cols(); ++j)
+    for (Index i = 0; i < m.rows(); ++i) {
+      double v = m(i, j);
+      if (std::isfinite(v)) continue;
+      std::string what = std::isnan(v) ? "NaN" : (v > 0 ? "Inf" : "-Inf");
+      if (m.size() == 1) return what;
+      return what + " at (" + std::to_string(i + 1) + (m.cols() == 1 ? "" : "," + std::to_string(j + 1)) + ")";
+    }
+  return "a non-finite value";
+}
+
 std::string CompiledDiagram::find_non_finite() const {
   auto check = [&](const Node& n) -> std::string {
     const DiagramBlock& e = diagram_.block(n.block);
     for (int p = 0; p < e.block->output_count(); ++p) {
       const auto& slots = signals_[n.block][p];
-      if (n.order < static_cast<int>(slots.size()) && slots[n.order] && !slots[n.order]->all_finite()) {
-        const Signal& s = *slots[n.order];
-        bool nan = s.shape.sparse ? false : s.dense.hasNaN();
+      if (n.order < static_cast<int>(slots.size()) && slots[n.order] && !slots[n.order]->all_finite())
         return describe_block(n.block) + ": " + diagram_.signal_name({n.block, p, n.order}) + " holds " +
-               (nan ? "NaN" : "a non-finite value");
-      }
+               first_bad_element(*slots[n.order]);
     }
     return "";
   };

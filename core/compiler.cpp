@@ -57,10 +57,11 @@ class Compiler {
   std::unique_ptr<CompiledDiagram> run() {
     check_connections();
     flush();
-    infer_shapes();
-    flush();
+    // Loops first: a loop of blocks also leaves their shapes undetermined, and the loop is the real error.
     analyse_constants();
     schedule();
+    flush();
+    infer_shapes();
     flush();
     allocate_and_wire();
     prepare_blocks();

@@ -6,6 +6,8 @@ file(GLOB TERMINUS_TEST_SOURCES CONFIGURE_DEPENDS core/*_test.cpp blocks/*_test.
 list(FILTER TERMINUS_TEST_SOURCES EXCLUDE REGEX "allocation_test.cpp$")
 add_executable(terminus_tests ${TERMINUS_TEST_SOURCES})
 target_link_libraries(terminus_tests PRIVATE terminus GTest::gtest_main)
+target_include_directories(terminus_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(terminus_tests PRIVATE GTest::gmock)
 target_compile_definitions(terminus_tests PRIVATE
   TERMINUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TERMINUS_CLI="$<TARGET_FILE:terminus_cli>")
@@ -15,6 +17,7 @@ gtest_discover_tests(terminus_tests DISCOVERY_TIMEOUT 60)
 # Counts heap allocations by replacing operator new, so it is a program of its own.
 add_executable(allocation_test core/allocation_test.cpp)
 target_link_libraries(allocation_test PRIVATE terminus GTest::gtest_main)
+target_compile_definitions(allocation_test PRIVATE TERMINUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(allocation_test DISCOVERY_TIMEOUT 60)
 
 # The C++ example checks itself against the exact solution.

@@ -40,7 +40,8 @@ const char* describe(TokenKind k) {
 }
 
 bool is_keyword(const std::string& w) {
-  return w == "param" || w == "use" || w == "log" || w == "simulate" || w == "subsystem" || w == "end" || w == "as";
+  // 'log' is not reserved: it starts a log statement, and is also the logarithm.
+  return w == "param" || w == "use" || w == "simulate" || w == "subsystem" || w == "end" || w == "as";
 }
 
 namespace {

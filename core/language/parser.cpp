@@ -44,6 +44,11 @@ class Parser {
   }
   bool at(TokenKind k) { return peek().kind == k; }
   bool at_keyword(const char* w) { return peek().kind == TokenKind::keyword && peek().text == w; }
+  // "log X, E": a statement; "log(x)" or "log = ..." elsewhere are the function and a name.
+  bool at_log_statement() {
+    return peek().kind == TokenKind::identifier && peek().text == "log" && peek_next().kind != TokenKind::equals &&
+           peek_next().kind != TokenKind::comma && !(peek_next().kind == TokenKind::left_paren && !peek_next().space_before);
+  }
   const Token& take() {
     const Token& t = peek();
     if (t.kind != TokenKind::end_of_file) ++pos_;
@@ -108,7 +113,7 @@ class Parser {
       if (accept(TokenKind::newline) || accept(TokenKind::semicolon)) return;
       if (at_keyword("param")) return param(p.params);
       if (at_keyword("use")) return use(p);
-      if (at_keyword("log")) return log(p);
+      if (at_log_statement()) return log(p);
       if (at_keyword("simulate")) return simulate(p);
       if (at_keyword("subsystem")) return subsystem(p);
       if (at_keyword("end")) fail(peek(), "'end' without a subsystem to close");
@@ -219,7 +224,7 @@ class Parser {
       try {
         if (accept(TokenKind::newline) || accept(TokenKind::semicolon)) continue;
         if (at_keyword("subsystem")) fail(peek(), "subsystems cannot be defined inside subsystems; define it at the top level");
-        if (at_keyword("param") || at_keyword("log") || at_keyword("simulate") || at_keyword("use"))
+        if (at_keyword("param") || at_log_statement() || at_keyword("simulate") || at_keyword("use"))
           fail(peek(), "'" + peek().text + "' is not allowed inside a subsystem; parameters go in its header: subsystem " + s.name + "(inputs; parameters)");
         s.body.push_back(definition());
       } catch (const SyntaxError& e) {

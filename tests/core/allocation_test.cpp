@@ -1,2 +1,87 @@
+// After compilation, evaluating the diagram allocates nothing: this program replaces
+// operator new to count heap allocations while the figure-2 network is evaluated.
+#include "core/compiled_diagram.hpp"
+#include "core/language/front_end.hpp"
+#include "core/solvers/solver.hpp"
+
 #include <gtest/gtest.h>
-TEST(Placeholder, Builds) {}
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace terminus;
+
+namespace {
+
+std::unique_ptr<CompiledDiagram> figure2() {
+  return compile(language::load_diagram_file(std::string(TERMINUS_SOURCE_DIR) + "/diagrams/inverse_terminal.tdl").diagram);
+}
+
+long allocations_during(const std::function<void()>& work) {
+  allocations = 0;
+  counting = true;
+  work();
+  counting = false;
+  return allocations.load();
+}
+
+TEST(Allocation, CountingWorks) {
+  EXPECT_GT(allocations_during([] { std::make_unique<Matrix>(3, 3).reset(); }), 0);
+}
+
+TEST(Allocation, DiagramEvaluationAllocatesNothing) {
+  auto c = figure2();
+  Vector x, xdot(c->state_size());
+  c->initial_state(x);
+  x.setConstant(0.3);
+  c->evaluate(0.0, x.data(), xdot.data());  // the first evaluation may settle lazy state
+  long n = allocations_during([&] {
+    for (int i = 1; i <= 1000; ++i) c->evaluate(1e-3 * i, x.data(), xdot.data());
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_TRUE(xdot.allFinite());
+}
+
+class DiagramSystem : public OdeSystem {
+ public:
+  explicit DiagramSystem(CompiledDiagram& c) : c_(c) {}
+  void derivatives(double t, const Vector& x, Vector& xdot) override { c_.evaluate(t, x.data(), xdot.data()); }
+  CompiledDiagram& c_;
+};
+
+TEST(Allocation, FixedAndAdaptiveStepsAllocateNothing) {
+  auto c = figure2();
+  DiagramSystem f(*c);
+  Vector x0;
+  c->initial_state(x0);
+  for (const char* name : {"ode4", "ode45"}) {
+    SolverOptions o;
+    o.step = 1e-3;
+    auto s = make_solver(name, o);
+    s->start(f, 0.0, x0, 1.0);
+    s->step();
+    long n = allocations_during([&] {
+      for (int i = 0; i < 50 && !s->done(); ++i) s->step();
+    });
+    EXPECT_EQ(n, 0) << name;
+  }
+}
+
+}  // namespace
