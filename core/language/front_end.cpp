@@ -327,11 +327,8 @@ class Lowerer {
                          (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
         continue;
       }
-      auto file = std::make_shared<SourceFile>(SourceFile{"--set " + name, text});
-      std::vector<Diagnostic> parse_errors;
-      Program p = parse(file, parse_errors);
-      (void)p;
       // Parse the value as the right-hand side of a definition.
+      std::vector<Diagnostic> parse_errors;
       auto def_file = std::make_shared<SourceFile>(SourceFile{"--set " + name, "value = " + text + "\n"});
       Program def = parse(def_file, parse_errors);
       if (!parse_errors.empty() || def.definitions.size() != 1) {
