@@ -14,7 +14,7 @@ class Sum final : public Block {
  public:
   explicit Sum(const Params& p) {
     const std::string s = p.text("signs", "++");
-    if (s.empty() || s.size() > 1000) throw ParameterError("signs", "parameter 'signs' must have 1 to 1000 characters of + and -");
+    if (s.empty() || s.size() > 100000) throw ParameterError("signs", "parameter 'signs' must have 1 to 100000 characters of + and -");
     for (char ch : s) {
       if (ch != '+' && ch != '-') throw ParameterError("signs", "parameter 'signs' = \"" + s + "\" may hold only + and -");
       signs_.push_back(ch == '+' ? 1.0 : -1.0);
@@ -428,9 +428,13 @@ TERMINUS_REGISTER_BLOCK(ElementwiseDivide, {.name = "rdivide",
 // power — y = u .^ p for a constant exponent p.
 class Power final : public Block {
  public:
-  explicit Power(const Params& p) : p_(p.scalar("p")) {
+  explicit Power(const Params& p) : p_(p.scalar("p")), scalar_only_(p.scalar("scalar", 0.0) != 0.0) {
     u_ = declare_input("u");
     y_ = declare_output("y", shape_rules::dense_like(u_));
+  }
+  void check_shapes(const ShapeQuery& q) const override {
+    if (scalar_only_ && !q[u_].is_scalar())
+      throw ShapeError("A ^ p with p not a whole number from 1 to 64 needs a scalar A (use .^ for element-wise powers)", {u_});
   }
   void output(const Context& c) override { c.out(y_) = c.in(u_).array().pow(p_).matrix(); }
   // dy = p u^(p-1) du; d2y = p(p-1) u^(p-2) du^2 + p u^(p-1) d2u
@@ -449,6 +453,7 @@ class Power final : public Block {
 
  private:
   double p_;
+  bool scalar_only_;
   InputPort u_;
   OutputPort y_;
 };
@@ -458,7 +463,7 @@ TERMINUS_REGISTER_BLOCK(Power, {.name = "power",
                                 .derivative_rule = "dy = p u.^(p-1) .* du; second order too",
                                 .inputs = {{"u", "any dense shape"}},
                                 .outputs = {{"y", "shape of u"}},
-                                .params = {{"p", "", "the exponent"}},
+                                .params = {{"p", "", "the exponent"}, {"scalar", "0", "1: require a scalar u (how `u ^ p` lowers)"}},
                                 .family = "math"});
 
 }  // namespace

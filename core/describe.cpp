@@ -25,7 +25,10 @@ std::string shapes_of(const CompiledDiagram& c, int b, int order) {
 }
 
 std::string node_name(const CompiledDiagram& c, const CompiledDiagram::Node& n) {
-  std::string label = c.diagram().block(n.block).info.label;
+  const BlockInfo& info = c.diagram().block(n.block).info;
+  std::string label;
+  for (const auto& instance : info.scope) label += instance + "/";
+  label += info.label;
   for (int k = 0; k < n.order; ++k) label = "der(" + label + ")";
   return label;
 }

@@ -118,8 +118,7 @@ class Lowerer {
       (void)decl;
       if (auto v = param_value(global, name, decl->location)) out.params[name] = *v;
     }
-    for (const auto& d : program.definitions)
-      for (const auto& n : d.names) lower_name(global, n);
+    lower_definitions(global, program.definitions);
     for (const auto& item : program.logs) log(global, item);
     resolve_pending(target);
     settings(global, program, out);
@@ -234,6 +233,24 @@ class Lowerer {
     }
   }
 
+  // Lowers every definition of a scope; a name that is only an alias of itself
+  // (x = x, or a = b with b = a) is reported here, since no block would ever see it.
+  void lower_definitions(Scope& s, const std::vector<Definition>& defs) {
+    for (const auto& d : defs)
+      for (const auto& n : d.names)
+        if (auto it = s.definitions.find(n); it != s.definitions.end() && it->second == &d) lower_name(s, n);
+    for (const auto& d : defs)
+      for (size_t i = 0; i < d.names.size(); ++i) {
+        auto it = s.values.find(d.names[i]);
+        if (it == s.values.end() || it->second.kind != Value::Kind::forward) continue;
+        try {
+          it->second = resolve(it->second);
+        } catch (const Abort&) {
+          it->second = Value::poison();
+        }
+      }
+  }
+
   Value lower_name(Scope& s, const std::string& name) {
     if (auto it = s.values.find(name); it != s.values.end()) return it->second;
     const Definition* d = s.definitions.at(name);
@@ -327,16 +344,15 @@ class Lowerer {
                          (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
         continue;
       }
-      // Parse the value as the right-hand side of a definition.
+      auto file = std::make_shared<SourceFile>(SourceFile{"--set " + name, text});
       std::vector<Diagnostic> parse_errors;
-      auto def_file = std::make_shared<SourceFile>(SourceFile{"--set " + name, "value = " + text + "\n"});
-      Program def = parse(def_file, parse_errors);
-      if (!parse_errors.empty() || def.definitions.size() != 1) {
-        error(where, "--set " + name + "=" + text + ": the value is not an expression");
+      ExprPtr value = parse_expression(file, parse_errors);
+      if (!value) {
+        for (auto& d : parse_errors) errors_.push_back(std::move(d));
         continue;
       }
-      global.override_files[name] = def_file;
-      global.override_exprs[name] = std::move(def.definitions[0].value);
+      global.override_files[name] = file;
+      global.override_exprs[name] = std::move(value);
     }
   }
 
@@ -474,7 +490,13 @@ class Lowerer {
       return operation(s, "power", hint, Params{{"p", p}}, e, {a});
     }
     if (op == "^") {
-      long n = constant_integer(*b, s, "the exponent of ^ (matrix power)", 1, 64);
+      // A whole exponent multiplies (square matrices or scalars); any other exponent needs a scalar base.
+      Matrix p = constant_matrix(*b, s, "the exponent of ^");
+      if (p.size() != 1) fail(b->location, "the exponent of ^ must be a scalar constant");
+      const double q = p(0, 0);
+      if (!(q >= 1 && q <= 64 && q == std::floor(q)))
+        return operation(s, "power", hint, Params{{"p", p}, {"scalar", Matrix::Constant(1, 1, 1.0)}}, e, {a});
+      const long n = static_cast<long>(q);
       if (n == 1) return lower(*a, s, hint);
       Value base = lower(*a, s);
       Value product = base;
@@ -683,8 +705,7 @@ class Lowerer {
         fail(e.location, "subsystem '" + sub.name + "' needs parameter '" + p.name + "'", {"defined at " + p.location.str()});
     define_all(inner, sub.body);
     instantiating_.push_back(sub.name);
-    for (const auto& d : sub.body)
-      for (const auto& n : d.names) lower_name(inner, n);
+    lower_definitions(inner, sub.body);
     instantiating_.pop_back();
     Value out;
     out.kind = Value::Kind::multi;

@@ -48,13 +48,13 @@ namespace {
 
 class Lexer {
  public:
-  Lexer(const std::shared_ptr<const SourceFile>& file, std::vector<Diagnostic>& errors)
-      : file_(file), text_(file->text), errors_(errors) {}
+  Lexer(const std::shared_ptr<const SourceFile>& file, std::vector<Diagnostic>& errors, size_t max_errors)
+      : file_(file), text_(file->text), errors_(errors), max_errors_(errors.size() + max_errors) {}
 
   std::vector<Token> run() {
     std::vector<Token> out;
     bool space = false;
-    while (pos_ < text_.size()) {
+    while (pos_ < text_.size() && errors_.size() < max_errors_) {
       char ch = text_[pos_];
       if (ch == ' ' || ch == '\t' || ch == '\r') {
         advance();
@@ -244,14 +244,15 @@ class Lexer {
   std::shared_ptr<const SourceFile> file_;
   const std::string& text_;
   std::vector<Diagnostic>& errors_;
+  size_t max_errors_;
   size_t pos_ = 0;
   int line_ = 1, column_ = 1;
 };
 
 }  // namespace
 
-std::vector<Token> tokenize(const std::shared_ptr<const SourceFile>& file, std::vector<Diagnostic>& errors) {
-  return Lexer(file, errors).run();
+std::vector<Token> tokenize(const std::shared_ptr<const SourceFile>& file, std::vector<Diagnostic>& errors, size_t max_errors) {
+  return Lexer(file, errors, max_errors).run();
 }
 
 }  // namespace terminus::language

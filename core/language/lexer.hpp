@@ -12,7 +12,8 @@ namespace terminus::language {
 
 // Tokens of the whole file, ending with end_of_file. Comments run from # (or %) to
 // the end of the line; strings are in double quotes; ' is the transpose.
-std::vector<Token> tokenize(const std::shared_ptr<const SourceFile>& file, std::vector<Diagnostic>& errors);
+// Stops (with a final end_of_file) once max_errors errors have been collected.
+std::vector<Token> tokenize(const std::shared_ptr<const SourceFile>& file, std::vector<Diagnostic>& errors, size_t max_errors = 20);
 
 bool is_keyword(const std::string& word);
 

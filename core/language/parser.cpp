@@ -17,6 +17,21 @@ class Parser {
          const ParseLimits& limits)
       : file_(std::move(file)), tokens_(std::move(tokens)), errors_(errors), limits_(limits) {}
 
+  ExprPtr single_expression() {
+    try {
+      while (accept(TokenKind::newline)) {
+      }
+      ExprPtr e = expression();
+      while (accept(TokenKind::newline)) {
+      }
+      if (!at(TokenKind::end_of_file)) fail(peek(), "expected the end of the value, found " + found(peek()));
+      return e;
+    } catch (const SyntaxError& e) {
+      errors_.push_back(e.diagnostic);
+      return nullptr;
+    }
+  }
+
   Program run() {
     Program p;
     p.file = file_;
@@ -484,7 +499,7 @@ class Parser {
     };
     for (;;) {
       if (at(TokenKind::right_bracket)) break;
-      if (at(TokenKind::end_of_file)) fail(open, "'[' is not closed");
+      if (at(TokenKind::end_of_file) || at(TokenKind::equals)) fail(open, "'[' is not closed");
       if (accept(TokenKind::semicolon) || accept(TokenKind::newline)) {
         end_row();
         continue;
@@ -519,6 +534,14 @@ class Parser {
 
 }  // namespace
 
+ExprPtr parse_expression(const std::shared_ptr<const SourceFile>& file, std::vector<Diagnostic>& errors) {
+  ParseLimits limits;
+  const size_t before = errors.size();
+  std::vector<Token> tokens = tokenize(file, errors);
+  if (errors.size() > before) return nullptr;
+  return Parser(file, std::move(tokens), errors, limits).single_expression();
+}
+
 Program parse(const std::shared_ptr<const SourceFile>& file, std::vector<Diagnostic>& errors, const ParseLimits& limits) {
   if (file->text.size() > limits.max_file_bytes) {
     Diagnostic too_large;
@@ -530,8 +553,9 @@ Program parse(const std::shared_ptr<const SourceFile>& file, std::vector<Diagnos
     return p;
   }
   const size_t before = errors.size();
-  std::vector<Token> tokens = tokenize(file, errors);
+  std::vector<Token> tokens = tokenize(file, errors, limits.max_errors);
   if (errors.size() - before >= limits.max_errors) {
+    errors.push_back({errors.back().location, "too many errors; stopping here", {}});
     Program p;
     p.file = file;
     return p;

@@ -22,4 +22,7 @@ struct ParseLimits {
 Program parse(const std::shared_ptr<const SourceFile>& file, std::vector<Diagnostic>& errors,
               const ParseLimits& limits = {});
 
+// Parses a file holding one expression (a --set value); null with errors if it is not one.
+ExprPtr parse_expression(const std::shared_ptr<const SourceFile>& file, std::vector<Diagnostic>& errors);
+
 }  // namespace terminus::language

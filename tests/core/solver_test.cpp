@@ -154,7 +154,8 @@ TEST_P(Adaptive, RejectsStepsOnASharpTransient) {
   EXPECT_NEAR(s->state()[0], c * std::exp(-100.0) + particular, 1e-5);
 }
 
-INSTANTIATE_TEST_SUITE_P(Solvers, Adaptive, ::testing::Values("ode23", "ode45"));
+INSTANTIATE_TEST_SUITE_P(Solvers, Adaptive, ::testing::Values("ode23", "ode45"),
+                         [](const auto& info) { return std::string(info.param); });
 
 TEST(Adaptive, Ode45IsFifthOrderAtFixedStepsToo) {
   // ode5 (fixed) and ode45 share the Dormand–Prince tableau: same state after the same steps.
