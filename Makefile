@@ -4,11 +4,13 @@ JOBS ?= $(shell nproc)
 SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 
 # Debian packages the build and the tests need.
-PACKAGES = cmake make g++ pkg-config \
+PACKAGES = cmake make g++ pkg-config clang libclang-rt-14-dev \
   libeigen3-dev libsuitesparse-dev libopenblas0-pthread \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
 
-.PHONY: deps build test demo clean
+FUZZ_SECONDS ?= 600
+
+.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build
 
 # Installs only what is missing; does nothing when everything is present.
 deps:
@@ -29,5 +31,18 @@ test: build
 demo: build
 	$(BUILD)/terminus run diagrams/inverse_terminal.tdl
 
+# The libFuzzer target, built with clang and ASan/UBSan in build-fuzz/.
+fuzz-build: deps
+	cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DTERMINUS_FUZZ=ON -DTERMINUS_BUILD_TESTS=OFF >/dev/null
+	cmake --build build-fuzz -j$(JOBS) --target diagram_fuzz
+
+fuzz: fuzz-build
+	tests/fuzz/run $(FUZZ_SECONDS)
+
+# A short fuzz run, as CI does after the tests.
+fuzz-smoke:
+	$(MAKE) fuzz FUZZ_SECONDS=30
+
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) build-fuzz

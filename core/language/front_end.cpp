@@ -23,6 +23,7 @@ const std::vector<std::string>& setting_names() {
 namespace {
 
 struct Scope;
+struct NamedOutput;
 
 // What an expression lowers to.
 struct Value {
@@ -35,18 +36,26 @@ struct Value {
   std::vector<std::string> fields;
   int order = 0;
   // multi: the named outputs of a block or subsystem instance
-  std::vector<std::pair<std::string, Value>> outputs;
+  std::vector<NamedOutput> outputs;
   std::string text;
   SourceLocation location;
 
-  static Value of(SignalRef s) {
-    Value v;
-    v.kind = Kind::signal;
-    v.signal = s;
-    return v;
-  }
-  static Value poison() { return {}; }
+  static Value of(SignalRef s);
+  static Value poison();
 };
+
+struct NamedOutput {
+  std::string first;  // the output's name
+  Value second;
+};
+
+Value Value::of(SignalRef s) {
+  Value v;
+  v.kind = Kind::signal;
+  v.signal = s;
+  return v;
+}
+Value Value::poison() { return {}; }
 
 struct Scope {
   std::string prefix;              // block-name prefix: "", "znn#1/"
@@ -518,7 +527,8 @@ class Lowerer {
     if (step == 0 || !std::isfinite(first) || !std::isfinite(step) || !std::isfinite(last))
       fail(e.location, "a range needs finite bounds and a non-zero step");
     double count = std::floor((last - first) / step + 1e-10) + 1;
-    if (count > 1e7) fail(e.location, "range has more than 10^7 elements");
+    if (count > options_.max_matrix_elements)
+      fail(e.location, "range has more than " + std::to_string(static_cast<long>(options_.max_matrix_elements)) + " elements");
     if (count < 0) count = 0;
     Matrix m(1, static_cast<Index>(count));
     for (Index i = 0; i < m.cols(); ++i) m(0, i) = first + static_cast<double>(i) * step;
@@ -609,7 +619,9 @@ class Lowerer {
       arity(1, 2);
       long rows = constant_integer(*positional[0], s, "a dimension", 0, 100000);
       long cols = positional.size() == 2 ? constant_integer(*positional[1], s, "a dimension", 0, 100000) : rows;
-      if (static_cast<double>(rows) * static_cast<double>(cols) > 1e8) fail(e.location, "matrix larger than 10^8 elements");
+      if (static_cast<double>(rows) * static_cast<double>(cols) > options_.max_matrix_elements)
+        fail(e.location, "matrix of " + std::to_string(rows) + "x" + std::to_string(cols) + " elements is larger than the limit of " +
+                             std::to_string(static_cast<long>(options_.max_matrix_elements)));
       Matrix m = f == "eye" ? Matrix(Matrix::Identity(rows, cols)) : f == "zeros" ? Matrix(Matrix::Zero(rows, cols)) : Matrix(Matrix::Ones(rows, cols));
       return constant_block(s, m, hint, e);
     }

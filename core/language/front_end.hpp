@@ -19,6 +19,7 @@ struct LoadOptions {
   std::vector<std::pair<std::string, std::string>> overrides;
   ParseLimits limits;
   size_t max_blocks = 1'000'000;
+  double max_matrix_elements = 1e7;  // eye, zeros, ones and ranges
   int max_subsystem_depth = 64;
   int max_use_depth = 32;
 };
