@@ -641,6 +641,29 @@ class Lowerer {
     if (BlockRegistry::instance().has(f)) {
       Params params;
       for (size_t i = 0; i < named.size(); ++i) params.set(named[i].first, constant_value(*named[i].second, s));
+      // Positional arguments past the block's inputs are its parameters in documented
+      // order, so terminal(E, 0.5) reads as terminal(E, delta = 0.5).
+      const BlockDoc& doc = BlockRegistry::instance().doc(f);
+      size_t input_count = doc.inputs.size();
+      try {
+        input_count = static_cast<size_t>(BlockRegistry::instance().create(f, params)->input_count());
+      } catch (const std::exception&) {
+      }
+      if (positional.size() > input_count && doc.params.empty())
+        fail(callee.location, "'" + f + "' takes " + std::to_string(input_count) + " input" + (input_count == 1 ? "" : "s") + ", " +
+                                  std::to_string(positional.size()) + " given");
+      if (positional.size() > input_count) {
+        size_t next = 0;
+        for (size_t i = input_count; i < positional.size(); ++i) {
+          while (next < doc.params.size() && params.has(doc.params[next].name)) ++next;
+          if (next == doc.params.size())
+            fail(positional[i]->location, "'" + f + "' takes " + std::to_string(input_count) + " input" + (input_count == 1 ? "" : "s") +
+                                              " and " + std::to_string(doc.params.size()) + " parameter" + (doc.params.size() == 1 ? "" : "s") +
+                                              "; this argument is one too many");
+          params.set(doc.params[next].name, constant_value(*positional[i], s));
+        }
+        positional.resize(input_count);
+      }
       std::vector<Value> inputs;
       for (const Expr* p : positional) inputs.push_back(lower(*p, s));
       int id = add_block(s, f, hint, params, e);

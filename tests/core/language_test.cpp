@@ -106,6 +106,16 @@ TEST(Language, DerIsExactForTimeFunctions) {
   EXPECT_DOUBLE_EQ(value_at("y = der(der(sin(t)))\nlog y\n", "y", t)(0), -std::sin(t));
 }
 
+TEST(Language, PositionalArgumentsAfterTheInputsAreParametersInOrder) {
+  // terminal(e, 0.3) = terminal(e, delta = 0.3) = sqrt(|e| / (|e| + 1/0.3)) sgn(e)
+  Matrix y = value_at("e = [2; -0.5]\ny = terminal(e, 0.3)\nlog y\n", "y");
+  EXPECT_DOUBLE_EQ(y(0), std::sqrt(2 / (2 + 1 / 0.3)));
+  EXPECT_DOUBLE_EQ(y(1), -std::sqrt(0.5 / (0.5 + 1 / 0.3)));
+  EXPECT_EQ(value_at("g = gain(t, 3)\nlog g\n", "g")(0), 3 * t0);
+  EXPECT_THAT(compile_error("e = [2; -0.5]\ny = terminal(e, 0.3, 1e-6, 4)\n"),
+              HasSubstr("test.tdl:2:28: error: 'terminal' takes 1 input and 2 parameters; this argument is one too many"));
+}
+
 TEST(Language, OrderOfDefinitionsDoesNotMatter) {
   const std::string forward = "x = integrator(u, initial = [1; 0])\nu = [x(2); -k*x(1)]\nk = 4\nlog x\nsimulate stop = 2, solver = ode4, step = 0.01\n";
   const std::string backward = "simulate stop = 2, solver = ode4, step = 0.01\nlog x\nk = 4\nu = [x(2); -k*x(1)]\nx = integrator(u, initial = [1; 0])\n";
