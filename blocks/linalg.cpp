@@ -26,62 +26,6 @@ void check_condition(const Eigen::PartialPivLU<Matrix>& lu, double rcond_min) {
   }
 }
 
-// solve — X = M \ B for a square M, by LU with partial pivoting (Eigen). A singular or
-// badly conditioned M (reciprocal condition below `rcond_min`) stops the run.
-class Solve final : public Block {
- public:
-  explicit Solve(const Params& p) : rcond_min_(p.scalar("rcond_min", 1e-14, Range::closed(0.0, 1.0))) {
-    m_ = declare_input("M");
-    b_ = declare_input("B");
-    x_ = declare_output("X", [this](const ShapeQuery& q) {
-      Shape m = q[m_], b = q[b_];
-      if (!m.is_square()) throw ShapeError("the matrix of solve(M, B) must be square", {m_});
-      if (m.rows != b.rows) throw ShapeError("solve(M, B) needs as many rows in B as in M", {m_, b_});
-      return Shape::dense(b.rows, b.cols);
-    });
-  }
-  void check_shapes(const ShapeQuery& q) const override {
-    if (q[m_].sparse || q[b_].sparse) throw ShapeError("sparse solve is not available yet", {m_});
-  }
-  void prepare(const Context& c) override {
-    const Index n = c.input_shape(m_).rows;
-    lu_ = Eigen::PartialPivLU<Matrix>(n);
-    rhs_.resize(n, c.input_shape(b_).cols);
-  }
-  void output(const Context& c) override {
-    const Matrix& m = c.in(m_);
-    lu_.compute(m);
-    if (m.size() > 0) check_condition(lu_, rcond_min_);
-    c.out(x_).noalias() = lu_.solve(c.in(b_));
-  }
-  // d^k X = M \ (d^k B - sum_{j=1..k} C(k, j) d^j M d^(k-j) X), with the factorisation of M
-  void output_derivative(const Context& c, int order) override {
-    if (c.din_is_zero(b_, order)) rhs_.setZero(); else rhs_ = c.din(b_, order);
-    for (int j = 1; j <= order; ++j) {
-      if (c.din_is_zero(m_, j)) continue;
-      const Matrix& xj = order - j == 0 ? c.out(x_) : c.dout(x_, order - j);
-      rhs_.noalias() -= binomial(order, j) * (c.din(m_, j) * xj);
-    }
-    c.dout(x_, order).noalias() = lu_.solve(rhs_);
-  }
-  int derivative_order() const override { return any_order; }
-
- private:
-  double rcond_min_;
-  Eigen::PartialPivLU<Matrix> lu_;
-  Matrix rhs_;
-  InputPort m_, b_;
-  OutputPort x_;
-};
-TERMINUS_REGISTER_BLOCK(Solve, {.name = "solve",
-                                .summary = "linear solve; `M \\ B`",
-                                .formula = "X = M \\ B (dense LU with partial pivoting)",
-                                .derivative_rule = "dX = M \\ (dB - dM*X)",
-                                .inputs = {{"M", "n x n"}, {"B", "n x p"}},
-                                .outputs = {{"X", "n x p"}},
-                                .params = {{"rcond_min", "1e-14", "smallest reciprocal condition estimate accepted"}},
-                                .family = "linalg"});
-
 // mrdivide — X = B / M, the solution of X M = B (B / m for a 1x1 m), by LU of M'.
 class RightSolve final : public Block {
  public:
@@ -154,19 +98,46 @@ class Norm final : public Block {
     y_ = declare_output("y", shape_rules::fixed(Shape::scalar()));
   }
   void check_shapes(const ShapeQuery& q) const override {
-    if (kind_ == "2" && q[u_].rows != 1 && q[u_].cols != 1)
-      throw ShapeError("the 2-norm of a matrix is not available; use type = \"fro\"", {u_});
+    if (kind_ == "2" && q[u_].rows != 1 && q[u_].cols != 1 && q[u_].sparse)
+      throw ShapeError("the 2-norm of a sparse matrix is not available; use type = \"fro\"", {u_});
+    if (kind_ == "inf" && q[u_].sparse) throw ShapeError("the infinity norm of a sparse matrix is not available", {u_});
+  }
+  void prepare(const Context& c) override {
+    const Shape& s = c.input_shape(u_);
+    matrix_two_norm_ = kind_ == "2" && s.rows != 1 && s.cols != 1;
+    if (matrix_two_norm_) svd_ = Eigen::JacobiSVD<Matrix>(s.rows, s.cols, Eigen::ComputeThinU | Eigen::ComputeThinV);
   }
   void output(const Context& c) override {
+    if (c.input_shape(u_).sparse) {
+      const SparseMatrix& u = c.in_sparse(u_);
+      c.out(y_)(0, 0) = Eigen::Map<const Vector>(u.valuePtr(), u.nonZeros()).norm();
+      return;
+    }
     const Matrix& u = c.in(u_);
+    if (matrix_two_norm_) {
+      svd_.compute(u, Eigen::ComputeThinU | Eigen::ComputeThinV);
+      c.out(y_)(0, 0) = svd_.singularValues()(0);
+      return;
+    }
     c.out(y_)(0, 0) = kind_ == "inf" ? (u.size() ? u.cwiseAbs().rowwise().sum().maxCoeff() : 0.0) : u.norm();
   }
-  // Frobenius: d|U| = <U, dU> / |U| (0 at U = 0, where the norm has no derivative)
+  // Frobenius: d|U| = <U, dU> / |U| (0 at U = 0, where the norm has no derivative);
+  // matrix 2-norm: d sigma_1 = u1' dU v1 for a simple largest singular value
   void output_derivative(const Context& c, int) override {
+    if (c.input_shape(u_).sparse) {
+      const SparseMatrix& u = c.in_sparse(u_);
+      auto values = Eigen::Map<const Vector>(u.valuePtr(), u.nonZeros());
+      auto dvalues = Eigen::Map<const Vector>(c.din_sparse(u_, 1).valuePtr(), u.nonZeros());
+      const double n = values.norm();
+      c.dout(y_, 1)(0, 0) = n > 0 ? values.dot(dvalues) / n : 0.0;
+      return;
+    }
     const Matrix& u = c.in(u_);
     const Matrix& du = c.din(u_, 1);
     double d = 0;
-    if (kind_ == "inf") {
+    if (matrix_two_norm_) {
+      d = svd_.matrixU().col(0).dot(du * svd_.matrixV().col(0));
+    } else if (kind_ == "inf") {
       if (u.size()) {
         Index row;
         u.cwiseAbs().rowwise().sum().maxCoeff(&row);
@@ -182,13 +153,15 @@ class Norm final : public Block {
 
  private:
   std::string kind_;
+  bool matrix_two_norm_ = false;
+  Eigen::JacobiSVD<Matrix> svd_;
   InputPort u_;
   OutputPort y_;
 };
 TERMINUS_REGISTER_BLOCK(Norm, {.name = "norm",
                                .summary = "matrix or vector norm",
-                               .formula = "y = |u| (Frobenius by default; \"inf\": largest row sum; \"2\": vectors)",
-                               .derivative_rule = "dy = <u, du>/|u| (Frobenius); sign(u_i*)·du_i* on the largest row (inf)",
+                               .formula = "y = |u| (Frobenius by default; \"inf\": largest row sum; \"2\": largest singular value)",
+                               .derivative_rule = "dy = <u, du>/|u| (Frobenius); u1'*du*v1 (2); sign(u_i*)·du_i* on the largest row (inf)",
                                .inputs = {{"u", "any dense shape"}},
                                .outputs = {{"y", "1x1"}},
                                .params = {{"type", "\"fro\"", "\"fro\", \"2\" or \"inf\""}},

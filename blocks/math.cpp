@@ -1,8 +1,10 @@
 // Matrix algebra: sum, product (matmul or scalar gain), gain, hadamard, transpose,
 // concatenation, element selection.
 #include "blocks/leibniz.hpp"
+#include "blocks/sparse_patterns.hpp"
 #include "core/registry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -10,6 +12,7 @@ namespace terminus {
 namespace {
 
 // sum — y = s1*u1 + s2*u2 + ..., signs from the string `signs`; 1x1 inputs broadcast.
+// All-sparse inputs give a sparse sum on the union of their patterns.
 class Sum final : public Block {
  public:
   explicit Sum(const Params& p) {
@@ -22,8 +25,12 @@ class Sum final : public Block {
     }
     y_ = declare_output("y", [this](const ShapeQuery& q) {
       Shape out = Shape::scalar();
-      for (InputPort u : inputs_)
+      bool all_sparse = true;
+      for (InputPort u : inputs_) {
         if (!q[u].is_scalar()) out = Shape::dense(q[u].rows, q[u].cols);
+        all_sparse = all_sparse && q[u].sparse;
+      }
+      out.sparse = all_sparse;
       return out;
     });
   }
@@ -31,11 +38,19 @@ class Sum final : public Block {
   void check_shapes(const ShapeQuery& q) const override {
     const InputPort* first = nullptr;
     for (const InputPort& u : inputs_) {
-      if (q[u].sparse) throw ShapeError("sparse operands are not supported by sum yet", {u});
-      if (q[u].is_scalar()) continue;
+      if (q[u].is_scalar() && !q[u].sparse) continue;
       if (first && !q[u].same_size(q[*first])) throw ShapeError("shapes do not match", {*first, u});
       if (!first) first = &u;
     }
+  }
+
+  void prepare(const Context& c) override {
+    if (!c.output_shape(y_).sparse) return;
+    SparseMatrix pattern = pattern_of(c.in_sparse(inputs_[0]));
+    for (size_t i = 1; i < inputs_.size(); ++i) pattern = pattern + pattern_of(c.in_sparse(inputs_[i]));
+    pattern.makeCompressed();
+    for (InputPort u : inputs_) maps_.push_back(position_map(c.in_sparse(u), pattern));
+    set_sparse_pattern(c, y_, pattern);
   }
 
   void output(const Context& c) override { combine(c, 0); }
@@ -44,10 +59,15 @@ class Sum final : public Block {
 
  private:
   void combine(const Context& c, int order) {
+    if (c.output_shape(y_).sparse) return combine_sparse(c, order);
     Matrix& y = order == 0 ? c.out(y_) : c.dout(y_, order);
     y.setZero();
     for (size_t i = 0; i < inputs_.size(); ++i) {
       if (order > 0 && c.din_is_zero(inputs_[i], order)) continue;
+      if (c.input_shape(inputs_[i]).sparse) {
+        y += signs_[i] * c.din_sparse(inputs_[i], order);
+        continue;
+      }
       const Matrix& u = c.din(inputs_[i], order);
       if (u.size() == 1 && y.size() != 1)
         y.array() += signs_[i] * u(0, 0);
@@ -55,21 +75,34 @@ class Sum final : public Block {
         y.noalias() += signs_[i] * u;
     }
   }
+  void combine_sparse(const Context& c, int order) {
+    SparseMatrix& y = order == 0 ? c.out_sparse(y_) : c.dout_sparse(y_, order);
+    double* values = y.valuePtr();
+    std::fill(values, values + y.nonZeros(), 0.0);
+    for (size_t i = 0; i < inputs_.size(); ++i) {
+      if (order > 0 && c.din_is_zero(inputs_[i], order)) continue;
+      const double* x = c.din_sparse(inputs_[i], order).valuePtr();
+      const std::vector<int>& map = maps_[i];
+      for (size_t k = 0; k < map.size(); ++k) values[map[k]] += signs_[i] * x[k];
+    }
+  }
 
   std::vector<double> signs_;
   std::vector<InputPort> inputs_;
+  std::vector<std::vector<int>> maps_;  // sparse: input entry -> output entry
   OutputPort y_;
 };
 TERMINUS_REGISTER_BLOCK(Sum, {.name = "sum",
                               .summary = "signed sum of its inputs; `a + b - c` in a diagram",
-                              .formula = "y = s1*u1 + s2*u2 + ... (1x1 inputs broadcast)",
+                              .formula = "y = s1*u1 + s2*u2 + ... (1x1 inputs broadcast; sparse if every input is sparse)",
                               .derivative_rule = "dy = s1*du1 + s2*du2 + ..., at every order",
-                              .inputs = {{"u1..un", "same shape, or 1x1"}},
+                              .inputs = {{"u1..un", "same shape, or 1x1; dense or sparse"}},
                               .outputs = {{"y", "the inputs' shape"}},
                               .params = {{"signs", "\"++\"", "one + or - per input"}},
                               .family = "math"});
 
 // mtimes — y = a*b: the matrix product, or a scalar gain when either side is 1x1.
+// A scalar times a sparse matrix stays sparse; a sparse matrix times a dense one is dense.
 class MatrixProduct final : public Block {
  public:
   explicit MatrixProduct(const Params&) {
@@ -77,43 +110,82 @@ class MatrixProduct final : public Block {
     b_ = declare_input("b");
     y_ = declare_output("y", [this](const ShapeQuery& q) {
       Shape a = q[a_], b = q[b_];
-      if (a.is_scalar()) return Shape::dense(b.rows, b.cols);
-      if (b.is_scalar()) return Shape::dense(a.rows, a.cols);
+      if (a.is_scalar() && !a.sparse) return b;
+      if (b.is_scalar() && !b.sparse) return a;
       if (a.cols != b.rows) throw ShapeError("inner dimensions do not agree for a matrix product", {a_, b_});
+      if (a.sparse && b.sparse) throw ShapeError("the product of two sparse matrices is not supported", {a_, b_});
       return Shape::dense(a.rows, b.cols);
     });
   }
-  void check_shapes(const ShapeQuery& q) const override {
-    if (q[a_].sparse || q[b_].sparse) throw ShapeError("sparse operands are not supported by mtimes yet", {a_, b_});
+  void prepare(const Context& c) override {
+    const Shape& y = c.output_shape(y_);
+    if (!y.sparse) return;
+    scaled_ = c.input_shape(a_).sparse ? b_ : a_;  // the scalar side
+    InputPort matrix = c.input_shape(a_).sparse ? a_ : b_;
+    set_sparse_pattern(c, y_, c.in_sparse(matrix));
+    matrix_ = matrix;
   }
-  void output(const Context& c) override { product(c.in(a_), c.in(b_), c.out(y_), false, 1.0); }
+  void output(const Context& c) override {
+    if (c.output_shape(y_).sparse) {
+      SparseMatrix& y = c.out_sparse(y_);
+      std::fill(y.valuePtr(), y.valuePtr() + y.nonZeros(), 0.0);
+      scale_sparse(c.in(scaled_)(0, 0), c.in_sparse(matrix_), y);
+      return;
+    }
+    product(c, 0, 0, c.out(y_), false, 1.0);
+  }
   // Leibniz: d^k(ab) = sum_j C(k, j) d^j a * d^(k-j) b
   void output_derivative(const Context& c, int order) override {
-    Matrix& y = c.dout(y_, order);
-    y.setZero();
+    const bool sparse = c.output_shape(y_).sparse;
+    if (sparse) {
+      SparseMatrix& y = c.dout_sparse(y_, order);
+      std::fill(y.valuePtr(), y.valuePtr() + y.nonZeros(), 0.0);
+    } else {
+      c.dout(y_, order).setZero();
+    }
     for (int j = 0; j <= order; ++j) {
       if ((j > 0 && c.din_is_zero(a_, j)) || (order - j > 0 && c.din_is_zero(b_, order - j))) continue;
-      product(c.din(a_, j), c.din(b_, order - j), y, true, binomial(order, j));
+      if (sparse) {
+        const int js = scaled_.index == a_.index ? j : order - j;
+        scale_sparse(binomial(order, j) * c.din(scaled_, js)(0, 0), c.din_sparse(matrix_, order - js), c.dout_sparse(y_, order));
+      } else {
+        product(c, j, order - j, c.dout(y_, order), true, binomial(order, j));
+      }
     }
   }
   int derivative_order() const override { return any_order; }
 
  private:
-  static void product(const Matrix& a, const Matrix& b, Matrix& y, bool accumulate, double weight) {
-    if (a.size() == 1) {
-      if (accumulate) y.noalias() += (weight * a(0, 0)) * b; else y.noalias() = (weight * a(0, 0)) * b;
-    } else if (b.size() == 1) {
-      if (accumulate) y.noalias() += (weight * b(0, 0)) * a; else y.noalias() = (weight * b(0, 0)) * a;
-    } else {
-      if (accumulate) y.noalias() += weight * (a * b); else y.noalias() = a * b;
+  static void scale_sparse(double s, const SparseMatrix& x, SparseMatrix& y) {
+    const double* in = x.valuePtr();
+    double* out = y.valuePtr();
+    for (Index k = 0; k < y.nonZeros(); ++k) out[k] += s * in[k];
+  }
+  // y (+)= weight * d^ja a * d^jb b, with dense or sparse operands
+  void product(const Context& c, int ja, int jb, Matrix& y, bool accumulate, double weight) const {
+    const bool sa = c.input_shape(a_).sparse, sb = c.input_shape(b_).sparse;
+    if (!accumulate) y.setZero();
+    if (sa) {
+      y.noalias() += weight * (c.din_sparse(a_, ja) * c.din(b_, jb));
+      return;
     }
+    if (sb) {
+      y.noalias() += weight * (c.din(a_, ja) * c.din_sparse(b_, jb));
+      return;
+    }
+    const Matrix& a = c.din(a_, ja);
+    const Matrix& b = c.din(b_, jb);
+    if (a.size() == 1) y.noalias() += (weight * a(0, 0)) * b;
+    else if (b.size() == 1) y.noalias() += (weight * b(0, 0)) * a;
+    else y.noalias() += weight * (a * b);
   }
   InputPort a_, b_;
+  InputPort scaled_, matrix_;  // for a scalar times a sparse matrix
   OutputPort y_;
 };
 TERMINUS_REGISTER_BLOCK(MatrixProduct, {.name = "mtimes",
                                         .summary = "matrix product, or scalar gain when a side is 1x1; `a*b`",
-                                        .formula = "y = a*b",
+                                        .formula = "y = a*b (scalar*sparse is sparse; sparse*dense is dense)",
                                         .derivative_rule = "dy = da*b + a*db (Leibniz at every order)",
                                         .inputs = {{"a", "m x n, or 1x1"}, {"b", "n x p, or 1x1"}},
                                         .outputs = {{"y", "m x p"}},
@@ -196,33 +268,48 @@ TERMINUS_REGISTER_BLOCK(Hadamard, {.name = "hadamard",
                                    .outputs = {{"y", "shape of a"}},
                                    .family = "math"});
 
-// transpose — y = u'.
+// transpose — y = u'; a sparse u gives a sparse transpose.
 class Transpose final : public Block {
  public:
   explicit Transpose(const Params&) {
     u_ = declare_input("u");
-    y_ = declare_output("y", [this](const ShapeQuery& q) { return Shape::dense(q[u_].cols, q[u_].rows); });
+    y_ = declare_output("y", [this](const ShapeQuery& q) { return Shape{q[u_].cols, q[u_].rows, q[u_].sparse}; });
   }
-  void check_shapes(const ShapeQuery& q) const override {
-    if (q[u_].sparse) throw ShapeError("sparse operands are not supported by transpose yet", {u_});
+  void prepare(const Context& c) override {
+    if (!c.input_shape(u_).sparse) return;
+    SparseMatrix pattern = pattern_of(c.in_sparse(u_)).transpose();
+    pattern.makeCompressed();
+    map_ = position_map(c.in_sparse(u_), pattern, true);
+    set_sparse_pattern(c, y_, pattern);
   }
-  void output(const Context& c) override { c.out(y_).noalias() = c.in(u_).transpose(); }
-  void output_derivative(const Context& c, int order) override { c.dout(y_, order).noalias() = c.din(u_, order).transpose(); }
+  void output(const Context& c) override { apply(c, 0); }
+  void output_derivative(const Context& c, int order) override { apply(c, order); }
   int derivative_order() const override { return any_order; }
 
  private:
+  void apply(const Context& c, int order) {
+    if (!c.input_shape(u_).sparse) {
+      (order == 0 ? c.out(y_) : c.dout(y_, order)).noalias() = c.din(u_, order).transpose();
+      return;
+    }
+    const double* x = c.din_sparse(u_, order).valuePtr();
+    double* y = (order == 0 ? c.out_sparse(y_) : c.dout_sparse(y_, order)).valuePtr();
+    for (size_t k = 0; k < map_.size(); ++k) y[map_[k]] = x[k];
+  }
+  std::vector<int> map_;
   InputPort u_;
   OutputPort y_;
 };
 TERMINUS_REGISTER_BLOCK(Transpose, {.name = "transpose",
                                     .summary = "matrix transpose; `u'`",
-                                    .formula = "y = u'",
+                                    .formula = "y = u' (sparse stays sparse)",
                                     .derivative_rule = "dy = du'",
                                     .inputs = {{"u", "m x n"}},
                                     .outputs = {{"y", "n x m"}},
                                     .family = "math"});
 
-// concat — block matrix [u1, u2; u3, u4]: `layout` gives how many blocks each block row holds.
+// concat — block matrix [u1, u2; u3, u4]: `layout` gives how many blocks each block row
+// holds. If any block is sparse the result is sparse (dense blocks enter whole).
 class Concat final : public Block {
  public:
   explicit Concat(const Params& p) {
@@ -231,58 +318,110 @@ class Concat final : public Block {
       throw ParameterError("layout", "parameter 'layout' must be a vector of block counts per row");
     for (Index i = 0; i < layout.size(); ++i) {
       double n = layout(i);
-      if (n < 1 || n != std::floor(n) || n > 10000) throw ParameterError("layout", "parameter 'layout' entries must be whole numbers >= 1");
+      if (n < 1 || n != std::floor(n) || n > 100000) throw ParameterError("layout", "parameter 'layout' entries must be whole numbers >= 1");
       std::vector<InputPort> row;
       for (int j = 0; j < static_cast<int>(n); ++j) row.push_back(declare_input("u" + std::to_string(input_count() + 1)));
       rows_.push_back(row);
     }
     y_ = declare_output("y", [this](const ShapeQuery& q) {
       Index total_rows = 0, width = -1;
+      bool sparse = false;
       for (const auto& row : rows_) {
         Index height = q[row[0]].rows, row_width = 0;
         for (InputPort u : row) {
           if (q[u].rows != height) throw ShapeError("blocks in one row of [ ] must have the same number of rows", {row[0], u});
           row_width += q[u].cols;
+          sparse = sparse || q[u].sparse;
         }
         if (width >= 0 && row_width != width) throw ShapeError("rows of [ ] must have the same number of columns", {rows_[0][0], row[0]});
         width = row_width;
         total_rows += height;
       }
-      return Shape::dense(total_rows, width);
+      return Shape{total_rows, width, sparse};
     });
   }
-  void check_shapes(const ShapeQuery& q) const override {
-    for (const auto& row : rows_)
-      for (InputPort u : row)
-        if (q[u].sparse) throw ShapeError("sparse blocks in [ ] are not supported yet", {u});
+  void prepare(const Context& c) override {
+    if (!c.output_shape(y_).sparse) return;
+    std::vector<Eigen::Triplet<double>> entries;
+    for_each_block(c, [&](InputPort u, Index r, Index col) {
+      const Shape& s = c.input_shape(u);
+      if (s.sparse) {
+        for (Index j = 0; j < s.cols; ++j)
+          for (SparseMatrix::InnerIterator it(c.in_sparse(u), j); it; ++it) entries.emplace_back(r + it.row(), col + it.col(), 1.0);
+      } else {
+        for (Index j = 0; j < s.cols; ++j)
+          for (Index i = 0; i < s.rows; ++i) entries.emplace_back(r + i, col + j, 1.0);
+      }
+    });
+    const Shape& out = c.output_shape(y_);
+    SparseMatrix pattern(out.rows, out.cols);
+    pattern.setFromTriplets(entries.begin(), entries.end());
+    pattern.makeCompressed();
+    maps_.resize(input_count());
+    for_each_block(c, [&](InputPort u, Index r, Index col) {
+      const Shape& s = c.input_shape(u);
+      if (s.sparse) {
+        std::vector<int> map;
+        map.reserve(static_cast<size_t>(c.in_sparse(u).nonZeros()));
+        for (Index j = 0; j < s.cols; ++j)
+          for (SparseMatrix::InnerIterator it(c.in_sparse(u), j); it; ++it) map.push_back(position_in(pattern, r + it.row(), col + it.col()));
+        maps_[u.index] = std::move(map);
+      } else {
+        maps_[u.index] = dense_block_map(s.rows, s.cols, r, col, pattern);
+      }
+    });
+    set_sparse_pattern(c, y_, pattern);
   }
   void output(const Context& c) override { place(c, 0); }
   void output_derivative(const Context& c, int order) override { place(c, order); }
   int derivative_order() const override { return any_order; }
 
  private:
-  void place(const Context& c, int order) {
-    Matrix& y = order == 0 ? c.out(y_) : c.dout(y_, order);
+  static int position_in(const SparseMatrix& m, Index row, Index col) {
+    const int* begin = m.innerIndexPtr() + m.outerIndexPtr()[col];
+    const int* end = m.innerIndexPtr() + m.outerIndexPtr()[col + 1];
+    return static_cast<int>(std::lower_bound(begin, end, static_cast<int>(row)) - m.innerIndexPtr());
+  }
+  template <class F>
+  void for_each_block(const Context& c, F&& f) const {
     Index r = 0;
     for (const auto& row : rows_) {
-      Index col = 0, height = c.input_shape(row[0]).rows;
+      Index col = 0;
       for (InputPort u : row) {
-        const Shape& s = c.input_shape(u);
-        if (order > 0 && c.din_is_zero(u, order))
-          y.block(r, col, s.rows, s.cols).setZero();
-        else
-          y.block(r, col, s.rows, s.cols) = c.din(u, order);
-        col += s.cols;
+        f(u, r, col);
+        col += c.input_shape(u).cols;
       }
-      r += height;
+      r += c.input_shape(row[0]).rows;
     }
   }
+  void place(const Context& c, int order) {
+    if (c.output_shape(y_).sparse) {
+      double* y = (order == 0 ? c.out_sparse(y_) : c.dout_sparse(y_, order)).valuePtr();
+      for (const auto& row : rows_)
+        for (InputPort u : row) {
+          const std::vector<int>& map = maps_[u.index];
+          const bool zero = order > 0 && c.din_is_zero(u, order);
+          const double* x = zero ? nullptr : c.input_shape(u).sparse ? c.din_sparse(u, order).valuePtr() : c.din(u, order).data();
+          for (size_t k = 0; k < map.size(); ++k) y[map[k]] = zero ? 0.0 : x[k];
+        }
+      return;
+    }
+    Matrix& y = order == 0 ? c.out(y_) : c.dout(y_, order);
+    for_each_block(c, [&](InputPort u, Index r, Index col) {
+      const Shape& s = c.input_shape(u);
+      if (order > 0 && c.din_is_zero(u, order))
+        y.block(r, col, s.rows, s.cols).setZero();
+      else
+        y.block(r, col, s.rows, s.cols) = c.din(u, order);
+    });
+  }
   std::vector<std::vector<InputPort>> rows_;
+  std::vector<std::vector<int>> maps_;  // sparse output: input entry -> output entry
   OutputPort y_;
 };
 TERMINUS_REGISTER_BLOCK(Concat, {.name = "concat",
                                  .summary = "block matrix from its inputs, row by row; `[a, b; c, d]`",
-                                 .formula = "y = [u1, u2, ...; ...]",
+                                 .formula = "y = [u1, u2, ...; ...] (sparse if any block is sparse)",
                                  .derivative_rule = "dy = [du1, du2, ...; ...], at every order",
                                  .inputs = {{"u1..un", "blocks, in row-major order"}},
                                  .outputs = {{"y", "the assembled matrix"}},

@@ -70,6 +70,7 @@ class Context {
   const Matrix& in(InputPort u) const { return inputs_[u.index][0]->dense; }
   const SparseMatrix& in_sparse(InputPort u) const { return inputs_[u.index][0]->sparse; }
   const Shape& input_shape(InputPort u) const { return inputs_[u.index][0]->shape; }
+  const Signal* input_signal(InputPort u, int order = 0) const { return inputs_[u.index][order]; }
   const Matrix& din(InputPort u, int order = 1) const { return inputs_[u.index][order]->dense; }
   const SparseMatrix& din_sparse(InputPort u, int order = 1) const { return inputs_[u.index][order]->sparse; }
   // True when the compiler proved this derivative identically zero (a constant input).
@@ -80,6 +81,9 @@ class Context {
   const Shape& output_shape(OutputPort y) const { return outputs_[y.index][0]->shape; }
   Matrix& dout(OutputPort y, int order = 1) const { return outputs_[y.index][order]->dense; }
   SparseMatrix& dout_sparse(OutputPort y, int order = 1) const { return outputs_[y.index][order]->sparse; }
+  // How many orders of an output are wired (1 + the highest derivative computed):
+  // a block with a sparse output fixes the pattern of each in prepare().
+  int output_orders(OutputPort y) const { return static_cast<int>(outputs_[y.index].size()); }
 
   Eigen::Map<const Matrix> state(StatePort s) const {
     const Slot& k = states_[s.index];
@@ -104,6 +108,13 @@ class Context {
   std::vector<std::vector<char>> input_zero_;       // [port][order]
   std::vector<std::vector<Signal*>> outputs_;       // [port][order]
   std::vector<Slot> states_;
+};
+
+// A count a block keeps about its work (factorisations, saturations, ...), reported in
+// the run summary.
+struct BlockStatistic {
+  std::string name;
+  double value = 0;
 };
 
 class Block {
@@ -132,6 +143,8 @@ class Block {
   virtual int derivative_order() const { return 0; }
   // True for blocks whose outputs depend on t explicitly (the clock, noise, steps).
   virtual bool depends_on_time() const { return false; }
+  // Counts of the block's own work so far, for the run summary; empty for most blocks.
+  virtual std::vector<BlockStatistic> statistics() const { return {}; }
 
   int input_count() const { return static_cast<int>(inputs_.size()); }
   int output_count() const { return static_cast<int>(outputs_.size()); }

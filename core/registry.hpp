@@ -25,6 +25,7 @@ struct ParamDoc {
   std::string name;
   std::string default_value;  // "" when the parameter is required
   std::string description;
+  bool is_path = false;       // a file name: the language resolves it relative to the diagram
 };
 
 struct BlockDoc {

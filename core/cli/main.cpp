@@ -119,7 +119,7 @@ int run(const DiagramOptions& d, const RunOptions& o) {
   // Outputs are written in every case: a failed or interrupted run keeps what it computed.
   if (!o.out.empty()) write_csv_file(o.out, sim.log());
   if (o.json)
-    std::cout << run_summary_json(d.file, s, r, sim.log()).dump(2) << "\n";
+    std::cout << run_summary_json(d.file, s, r, sim.log(), compiled.get()).dump(2) << "\n";
   else if (!o.quiet)
     print_summary(d.file, s, r, sim.log());
   if (r.status != RunStatus::completed) {

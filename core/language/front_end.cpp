@@ -664,6 +664,12 @@ class Lowerer {
         }
         positional.resize(input_count);
       }
+      for (const auto& pd : doc.params)
+        if (pd.is_path && params.has(pd.name) && std::holds_alternative<std::string>(params.values().at(pd.name))) {
+          std::filesystem::path file = std::get<std::string>(params.values().at(pd.name));
+          if (file.is_relative() && e.location.file)
+            params.set(pd.name, (std::filesystem::path(e.location.file->name).parent_path() / file).lexically_normal().string());
+        }
       std::vector<Value> inputs;
       for (const Expr* p : positional) inputs.push_back(lower(*p, s));
       int id = add_block(s, f, hint, params, e);

@@ -3,7 +3,7 @@
 namespace terminus {
 
 nlohmann::json run_summary_json(const std::string& diagram_name, const SimulationSettings& settings,
-                                const RunSummary& summary, const SimulationLog& log) {
+                                const RunSummary& summary, const SimulationLog& log, const CompiledDiagram* compiled) {
   using nlohmann::json;
   json solver = {{"name", settings.solver}};
   const bool adaptive = settings.solver == "ode23" || settings.solver == "ode45";
@@ -29,8 +29,20 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
     }
     signals[c.name] = entry;
   }
+  json blocks = json::object();
+  if (compiled) {
+    const Diagram& d = compiled->diagram();
+    for (int b = 0; b < d.size(); ++b) {
+      auto stats = d.block(b).block->statistics();
+      if (stats.empty()) continue;
+      json entry = {{"type", d.block(b).type}};
+      for (const auto& s : stats) entry[s.name] = s.value;
+      blocks[d.block(b).name] = entry;
+    }
+  }
   return {
       {"diagram", diagram_name},
+      {"blocks", blocks},
       {"status", to_string(summary.status)},
       {"message", summary.message},
       {"solver", solver},

@@ -1,0 +1,203 @@
+#include "blocks/linear_solvers.hpp"
+
+#include "core/error.hpp"
+
+#include <cholmod.h>
+#include <klu.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace terminus {
+
+std::string singular_message(double rcond) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "matrix is singular (rcond %.2g)", rcond);
+  return buf;
+}
+
+namespace {
+
+// Dense M: LU with partial pivoting. A sparse M given to it is copied into a dense buffer.
+class DenseLu final : public LinearSolver {
+ public:
+  explicit DenseLu(double rcond_min) : rcond_min_(rcond_min) {}
+  void analyse(const Signal& m) override {
+    lu_ = Eigen::PartialPivLU<Matrix>(m.shape.rows);
+    if (m.shape.sparse) dense_.resize(m.shape.rows, m.shape.cols);
+  }
+  void factor(const Signal& m) override {
+    if (m.shape.sparse) {
+      dense_ = m.sparse;
+      lu_.compute(dense_);
+    } else {
+      lu_.compute(m.dense);
+    }
+    ++factorisations_;
+    if (m.shape.rows == 0) return;
+    // Eigen's estimate reports 1 for an exactly singular matrix: a zero pivot is rcond 0.
+    const auto pivots = lu_.matrixLU().diagonal();
+    double rcond = 0;
+    bool zero_pivot = false;
+    for (Index i = 0; i < pivots.size(); ++i) zero_pivot = zero_pivot || pivots[i] == 0.0 || !std::isfinite(pivots[i]);
+    if (!zero_pivot) rcond = lu_.rcond();
+    if (!(rcond >= rcond_min_)) throw BlockFault(singular_message(rcond));
+  }
+  void solve(const Matrix& rhs, Matrix& x) override { x.noalias() = lu_.solve(rhs); }
+  std::vector<BlockStatistic> statistics() const override { return {{"factorisations", static_cast<double>(factorisations_)}}; }
+
+ private:
+  double rcond_min_;
+  Eigen::PartialPivLU<Matrix> lu_;
+  Matrix dense_;
+  long factorisations_ = 0;
+};
+
+// Sparse M: KLU. The ordering (klu_analyze) is computed once; each evaluation
+// refactors with the previous pivot order (klu_refactor) and falls back to a full
+// factorisation with fresh pivoting when the pivots have degraded.
+class Klu final : public LinearSolver {
+ public:
+  explicit Klu(double rcond_min) : rcond_min_(rcond_min) { klu_defaults(&common_); }
+  ~Klu() override {
+    if (numeric_) klu_free_numeric(&numeric_, &common_);
+    if (symbolic_) klu_free_symbolic(&symbolic_, &common_);
+  }
+  void analyse(const Signal& m) override {
+    const SparseMatrix& a = m.sparse;
+    n_ = static_cast<int>(a.rows());
+    symbolic_ = klu_analyze(n_, const_cast<int*>(a.outerIndexPtr()), const_cast<int*>(a.innerIndexPtr()), &common_);
+    if (!symbolic_) throw BlockFault("KLU could not analyse the matrix (status " + std::to_string(common_.status) + ")");
+    ++analyses_;
+  }
+  void factor(const Signal& m) override {
+    const SparseMatrix& a = m.sparse;
+    int* p = const_cast<int*>(a.outerIndexPtr());
+    int* i = const_cast<int*>(a.innerIndexPtr());
+    double* x = const_cast<double*>(a.valuePtr());
+    bool fresh = false;
+    if (numeric_) {
+      if (!klu_refactor(p, i, x, symbolic_, numeric_, &common_)) {
+        klu_free_numeric(&numeric_, &common_);
+      } else {
+        ++refactorisations_;
+      }
+    }
+    if (!numeric_) {
+      numeric_ = klu_factor(p, i, x, symbolic_, &common_);
+      ++factorisations_;
+      fresh = true;
+      if (!numeric_) throw BlockFault(singular_message(0.0));
+    }
+    klu_rcond(symbolic_, numeric_, &common_);
+    if (!(common_.rcond >= rcond_min_) && !fresh) {
+      // The old pivot order has become poor for these values: pivot afresh.
+      klu_free_numeric(&numeric_, &common_);
+      numeric_ = klu_factor(p, i, x, symbolic_, &common_);
+      ++factorisations_;
+      if (!numeric_) throw BlockFault(singular_message(0.0));
+      klu_rcond(symbolic_, numeric_, &common_);
+    }
+    if (!(common_.rcond >= rcond_min_)) throw BlockFault(singular_message(common_.rcond));
+  }
+  void solve(const Matrix& rhs, Matrix& x) override {
+    x = rhs;
+    klu_solve(symbolic_, numeric_, n_, static_cast<int>(x.cols()), x.data(), &common_);
+  }
+  std::vector<BlockStatistic> statistics() const override {
+    return {{"symbolic_analyses", static_cast<double>(analyses_)},
+            {"factorisations", static_cast<double>(factorisations_)},
+            {"refactorisations", static_cast<double>(refactorisations_)}};
+  }
+
+ private:
+  double rcond_min_;
+  klu_common common_;
+  klu_symbolic* symbolic_ = nullptr;
+  klu_numeric* numeric_ = nullptr;
+  int n_ = 0;
+  long analyses_ = 0, factorisations_ = 0, refactorisations_ = 0;
+};
+
+// Sparse symmetric positive definite M: CHOLMOD, reading the upper triangle.
+// The analysis (ordering, supernodes) is done once; cholmod_factorize each evaluation;
+// solves reuse their workspace (cholmod_solve2), so nothing is allocated per step.
+class Cholmod final : public LinearSolver {
+ public:
+  explicit Cholmod(double rcond_min) : rcond_min_(rcond_min) {
+    cholmod_start(&common_);
+    common_.print = 0;
+    common_.error_handler = nullptr;
+  }
+  ~Cholmod() override {
+    if (factor_) cholmod_free_factor(&factor_, &common_);
+    if (x_) cholmod_free_dense(&x_, &common_);
+    if (y_) cholmod_free_dense(&y_, &common_);
+    if (e_) cholmod_free_dense(&e_, &common_);
+    cholmod_finish(&common_);
+  }
+  void analyse(const Signal& m) override {
+    wrap(m.sparse);
+    factor_ = cholmod_analyze(&a_, &common_);
+    if (!factor_) throw BlockFault("CHOLMOD could not analyse the matrix (status " + std::to_string(common_.status) + ")");
+    ++analyses_;
+  }
+  void factor(const Signal& m) override {
+    wrap(m.sparse);
+    cholmod_factorize(&a_, factor_, &common_);
+    ++factorisations_;
+    if (common_.status == CHOLMOD_NOT_POSDEF || factor_->minor < factor_->n)
+      throw BlockFault("matrix is not positive definite (the factorisation failed at column " + std::to_string(factor_->minor + 1) +
+                       "); use method = \"klu\" for a matrix that is not SPD");
+    if (common_.status < CHOLMOD_OK) throw BlockFault("CHOLMOD failed (status " + std::to_string(common_.status) + ")");
+    const double rcond = cholmod_rcond(factor_, &common_);
+    if (!(rcond >= rcond_min_)) throw BlockFault(singular_message(rcond));
+  }
+  void solve(const Matrix& rhs, Matrix& x) override {
+    cholmod_dense b{};
+    b.nrow = static_cast<size_t>(rhs.rows());
+    b.ncol = static_cast<size_t>(rhs.cols());
+    b.nzmax = b.nrow * b.ncol;
+    b.d = b.nrow;
+    b.x = const_cast<double*>(rhs.data());
+    b.xtype = CHOLMOD_REAL;
+    b.dtype = CHOLMOD_DOUBLE;
+    if (!cholmod_solve2(CHOLMOD_A, factor_, &b, nullptr, &x_, nullptr, &y_, &e_, &common_))
+      throw BlockFault("CHOLMOD solve failed (status " + std::to_string(common_.status) + ")");
+    x = Eigen::Map<const Matrix>(static_cast<const double*>(x_->x), rhs.rows(), rhs.cols());
+  }
+  std::vector<BlockStatistic> statistics() const override {
+    return {{"symbolic_analyses", static_cast<double>(analyses_)}, {"factorisations", static_cast<double>(factorisations_)}};
+  }
+
+ private:
+  void wrap(const SparseMatrix& m) {
+    a_ = cholmod_sparse{};
+    a_.nrow = static_cast<size_t>(m.rows());
+    a_.ncol = static_cast<size_t>(m.cols());
+    a_.nzmax = static_cast<size_t>(m.nonZeros());
+    a_.p = const_cast<int*>(m.outerIndexPtr());
+    a_.i = const_cast<int*>(m.innerIndexPtr());
+    a_.x = const_cast<double*>(m.valuePtr());
+    a_.stype = 1;  // symmetric: use the upper triangle
+    a_.itype = CHOLMOD_INT;
+    a_.xtype = CHOLMOD_REAL;
+    a_.dtype = CHOLMOD_DOUBLE;
+    a_.sorted = 1;
+    a_.packed = 1;
+  }
+  double rcond_min_;
+  cholmod_common common_;
+  cholmod_sparse a_{};
+  cholmod_factor* factor_ = nullptr;
+  cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;
+  long analyses_ = 0, factorisations_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<LinearSolver> make_dense_lu_solver(double rcond_min) { return std::make_unique<DenseLu>(rcond_min); }
+std::unique_ptr<LinearSolver> make_klu_solver(double rcond_min) { return std::make_unique<Klu>(rcond_min); }
+std::unique_ptr<LinearSolver> make_cholmod_solver(double rcond_min) { return std::make_unique<Cholmod>(rcond_min); }
+
+}  // namespace terminus

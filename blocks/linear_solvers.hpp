@@ -1,0 +1,35 @@
+// The factorisations behind solve(M, B): dense LU (Eigen), KLU for sparse matrices,
+// and CHOLMOD for sparse symmetric positive definite ones. Each analyses the pattern
+// once and factors numerically on every evaluation.
+#pragma once
+
+#include "core/block.hpp"
+#include "core/value.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace terminus {
+
+class LinearSolver {
+ public:
+  virtual ~LinearSolver() = default;
+  // Once, when the pattern of M is known (the compiler's prepare step).
+  virtual void analyse(const Signal& m) = 0;
+  // Numeric factorisation of M's current values; throws BlockFault when M is singular,
+  // badly conditioned (reciprocal condition below rcond_min) or, for CHOLMOD, not positive definite.
+  virtual void factor(const Signal& m) = 0;
+  // x = M \ rhs with the last factorisation; rhs and x are n x p and distinct.
+  virtual void solve(const Matrix& rhs, Matrix& x) = 0;
+  virtual std::vector<BlockStatistic> statistics() const = 0;
+};
+
+std::unique_ptr<LinearSolver> make_dense_lu_solver(double rcond_min);
+std::unique_ptr<LinearSolver> make_klu_solver(double rcond_min);
+std::unique_ptr<LinearSolver> make_cholmod_solver(double rcond_min);
+
+// "matrix is singular (rcond 2.3e-17)"
+std::string singular_message(double rcond);
+
+}  // namespace terminus

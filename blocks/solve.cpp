@@ -1,0 +1,81 @@
+// solve(M, B) = M \ B: the linear solve at the heart of every Zhang network.
+#include "blocks/leibniz.hpp"
+#include "blocks/linear_solvers.hpp"
+#include "core/registry.hpp"
+
+namespace terminus {
+namespace {
+
+// solve — X = M \ B. Dense M by LU with partial pivoting; sparse M by KLU (ordering
+// once per run, numeric refactorisation each evaluation), or by CHOLMOD when declared
+// symmetric positive definite (method = "cholmod"). A singular M stops the run.
+class Solve final : public Block {
+ public:
+  explicit Solve(const Params& p)
+      : method_(p.choice("method", "auto", {"auto", "lu", "klu", "cholmod"})),
+        rcond_min_(p.scalar("rcond_min", 1e-14, Range::closed(0.0, 1.0))) {
+    m_ = declare_input("M");
+    b_ = declare_input("B");
+    x_ = declare_output("X", [this](const ShapeQuery& q) {
+      Shape m = q[m_], b = q[b_];
+      if (!m.is_square()) throw ShapeError("the matrix of solve(M, B) must be square", {m_});
+      if (m.rows != b.rows) throw ShapeError("solve(M, B) needs as many rows in B as in M", {m_, b_});
+      return Shape::dense(b.rows, b.cols);
+    });
+  }
+  void check_shapes(const ShapeQuery& q) const override {
+    if (q[b_].sparse) throw ShapeError("the right-hand side of solve(M, B) must be dense", {b_});
+    if ((method_ == "klu" || method_ == "cholmod") && !q[m_].sparse)
+      throw ShapeError("method \"" + method_ + "\" needs a sparse M; a dense M is solved by LU", {m_});
+  }
+  void prepare(const Context& c) override {
+    const bool sparse = c.input_shape(m_).sparse;
+    const std::string method = method_ == "auto" ? (sparse ? "klu" : "lu") : method_;
+    solver_ = method == "lu" ? make_dense_lu_solver(rcond_min_)
+              : method == "klu" ? make_klu_solver(rcond_min_)
+                                : make_cholmod_solver(rcond_min_);
+    solver_->analyse(*signal_of(c));
+    rhs_.resize(c.input_shape(b_).rows, c.input_shape(b_).cols);
+  }
+  void output(const Context& c) override {
+    solver_->factor(*signal_of(c));
+    solver_->solve(c.in(b_), c.out(x_));
+  }
+  // d^k X = M \ (d^k B - sum_{j=1..k} C(k, j) d^j M d^(k-j) X), with M's factorisation
+  void output_derivative(const Context& c, int order) override {
+    if (c.din_is_zero(b_, order)) rhs_.setZero(); else rhs_ = c.din(b_, order);
+    const bool sparse = c.input_shape(m_).sparse;
+    for (int j = 1; j <= order; ++j) {
+      if (c.din_is_zero(m_, j)) continue;
+      const Matrix& xj = order - j == 0 ? c.out(x_) : c.dout(x_, order - j);
+      if (sparse) rhs_.noalias() -= binomial(order, j) * (c.din_sparse(m_, j) * xj);
+      else rhs_.noalias() -= binomial(order, j) * (c.din(m_, j) * xj);
+    }
+    solver_->solve(rhs_, c.dout(x_, order));
+  }
+  int derivative_order() const override { return any_order; }
+  std::vector<BlockStatistic> statistics() const override { return solver_ ? solver_->statistics() : std::vector<BlockStatistic>{}; }
+
+ private:
+  // The input M's signal (the Context gives dense or sparse views of it; the solvers take both).
+  const Signal* signal_of(const Context& c) const { return c.input_signal(m_); }
+
+  std::string method_;
+  double rcond_min_;
+  std::unique_ptr<LinearSolver> solver_;
+  Matrix rhs_;
+  InputPort m_, b_;
+  OutputPort x_;
+};
+TERMINUS_REGISTER_BLOCK(Solve, {.name = "solve",
+                                .summary = "linear solve; `M \\ B`",
+                                .formula = "X = M \\ B: dense LU (Eigen), sparse KLU, or sparse SPD CHOLMOD",
+                                .derivative_rule = "dX = M \\ (dB - dM*X), reusing the factorisation of M",
+                                .inputs = {{"M", "n x n, dense or sparse"}, {"B", "n x p, dense"}},
+                                .outputs = {{"X", "n x p"}},
+                                .params = {{"method", "\"auto\"", "\"auto\" (LU if M is dense, KLU if sparse), \"lu\", \"klu\", \"cholmod\" (M SPD)"},
+                                           {"rcond_min", "1e-14", "smallest reciprocal condition estimate accepted"}},
+                                .family = "linalg"});
+
+}  // namespace
+}  // namespace terminus
