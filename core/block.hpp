@@ -131,6 +131,12 @@ class Block {
   virtual void output_derivative(const Context& c, int order);
   // dx/dt = f(t, x, u), called after every output of the diagram is computed.
   virtual void state_derivative(const Context&) {}
+  // After each accepted step (and at the start), with every signal at the accepted
+  // point: Simulink's major time step. Only called if observes_major_steps().
+  virtual void major_step(const Context&) {}
+  virtual bool observes_major_steps() const { return false; }
+  // Called before a run starts, to clear what major_step() recorded.
+  virtual void reset() {}
   // x(0), written through c.initial_state().
   virtual void initial_state(const Context&) {}
   // Called once after shapes are known and buffers are allocated, in evaluation

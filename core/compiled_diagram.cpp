@@ -35,6 +35,14 @@ void CompiledDiagram::evaluate(double t, const double* x, double* xdot) {
   }
 }
 
+void CompiledDiagram::major_step() {
+  for (int b : observers_) diagram_.block(b).block->major_step(contexts_[b]);
+}
+
+void CompiledDiagram::reset() {
+  for (int b = 0; b < diagram_.size(); ++b) diagram_.block(b).block->reset();
+}
+
 const Signal& CompiledDiagram::signal(SignalRef s) const {
   const auto& slots = signals_.at(s.block).at(s.port);
   if (s.order >= static_cast<int>(slots.size()) || !slots[s.order])

@@ -26,6 +26,10 @@ class CompiledDiagram {
   // Computes every signal at (t, x) and writes dx/dt. Allocates nothing.
   // Throws SimulationError naming the block and the time when a block faults.
   void evaluate(double t, const double* x, double* xdot);
+  // Tells the blocks that observe major steps that the last evaluation was an accepted point.
+  void major_step();
+  // Clears what blocks recorded in earlier runs.
+  void reset();
 
   const Diagram& diagram() const { return diagram_; }
   const Signal& signal(SignalRef s) const;
@@ -61,6 +65,7 @@ class CompiledDiagram {
   std::vector<Node> order_, constants_;
   std::vector<Step> steps_;
   std::vector<int> stateful_blocks_;
+  std::vector<int> observers_;
   std::vector<Index> state_offset_;
   std::vector<char> constant_block_;
   Index state_size_ = 0;

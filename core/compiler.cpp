@@ -340,6 +340,7 @@ class Compiler {
         r.state_size_ += state_shapes_[b][s]->size();
       }
       if (block(b).state_count() > 0) r.stateful_blocks_.push_back(b);
+      if (block(b).observes_major_steps()) r.observers_.push_back(b);
     }
     for (const auto& l : d().logs()) signal_for(l.signal.block, l.signal.port, l.signal.order);
     for (const auto& node : r.order_) r.steps_.push_back({&block(node.block), &r.contexts_[node.block], node.order, node.block});

@@ -126,7 +126,9 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt) {
 
   double t_reached = settings_.start;
   try {
+    diagram_.reset();
     solver->start(system, settings_.start, x0, settings_.stop);
+    diagram_.major_step();
     record(settings_.start);
     while (!solver->done()) {
       if (interrupt && interrupt->load(std::memory_order_relaxed)) {
@@ -136,6 +138,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt) {
       }
       solver->step();
       t_reached = solver->time();
+      diagram_.major_step();
       if (settings_.log_step > 0)
         log_step_points(*solver);
       else
