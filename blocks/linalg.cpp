@@ -1,5 +1,6 @@
 // Linear algebra: solve(M, B) = M \ B, and norms.
 #include "blocks/leibniz.hpp"
+#include "blocks/linear_solvers.hpp"
 #include "core/error.hpp"
 #include "core/registry.hpp"
 
@@ -8,23 +9,6 @@
 
 namespace terminus {
 namespace {
-
-// Eigen's estimate reports 1 for an exactly singular matrix: a zero pivot is rcond 0.
-double reciprocal_condition(const Eigen::PartialPivLU<Matrix>& lu) {
-  const auto pivots = lu.matrixLU().diagonal();
-  for (Index i = 0; i < pivots.size(); ++i)
-    if (pivots[i] == 0.0 || !std::isfinite(pivots[i])) return 0.0;
-  return lu.rcond();
-}
-
-void check_condition(const Eigen::PartialPivLU<Matrix>& lu, double rcond_min) {
-  const double rcond = reciprocal_condition(lu);
-  if (!(rcond >= rcond_min)) {
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "matrix is singular (rcond %.2g)", rcond);
-    throw BlockFault(buf);
-  }
-}
 
 // mrdivide — X = B / M, the solution of X M = B (B / m for a 1x1 m), by LU of M'.
 class RightSolve final : public Block {
@@ -166,6 +150,128 @@ TERMINUS_REGISTER_BLOCK(Norm, {.name = "norm",
                                .outputs = {{"y", "1x1"}},
                                .params = {{"type", "\"fro\"", "\"fro\", \"2\" or \"inf\""}},
                                .family = "linalg"});
+
+// inv — X = U^-1 for a small dense square U (prefer solve(M, B) in networks).
+class Inverse final : public Block {
+ public:
+  explicit Inverse(const Params& p) : rcond_min_(p.scalar("rcond_min", 1e-14, Range::closed(0.0, 1.0))) {
+    u_ = declare_input("U");
+    x_ = declare_output("X", [this](const ShapeQuery& q) {
+      if (!q[u_].is_square()) throw ShapeError("inv needs a square matrix", {u_});
+      return Shape::dense(q[u_].rows, q[u_].cols);
+    });
+  }
+  void check_shapes(const ShapeQuery& q) const override {
+    if (q[u_].sparse) throw ShapeError("inv of a sparse matrix is not supported; use solve(M, B)", {u_});
+  }
+  void prepare(const Context& c) override {
+    const Index n = c.input_shape(u_).rows;
+    lu_ = Eigen::PartialPivLU<Matrix>(n);
+    work_.resize(n, n);
+  }
+  void output(const Context& c) override {
+    lu_.compute(c.in(u_));
+    if (c.in(u_).size() > 0) check_condition(lu_, rcond_min_);
+    c.out(x_) = lu_.inverse();
+  }
+  // X U = I: d^k X = -(sum_{j=1..k} C(k, j) d^(k-j) X d^j U) X
+  void output_derivative(const Context& c, int order) override {
+    work_.setZero();
+    for (int j = 1; j <= order; ++j) {
+      if (c.din_is_zero(u_, j)) continue;
+      const Matrix& xj = order - j == 0 ? c.out(x_) : c.dout(x_, order - j);
+      work_.noalias() += binomial(order, j) * (xj * c.din(u_, j));
+    }
+    c.dout(x_, order).noalias() = -work_ * c.out(x_);
+  }
+  int derivative_order() const override { return any_order; }
+
+ private:
+  double rcond_min_;
+  Eigen::PartialPivLU<Matrix> lu_;
+  Matrix work_;
+  InputPort u_;
+  OutputPort x_;
+};
+TERMINUS_REGISTER_BLOCK(Inverse, {.name = "inv",
+                                  .summary = "inverse of a small dense matrix",
+                                  .formula = "X = U^-1 (LU with partial pivoting)",
+                                  .derivative_rule = "dX = -X dU X",
+                                  .inputs = {{"U", "n x n dense"}},
+                                  .outputs = {{"X", "n x n"}},
+                                  .params = {{"rcond_min", "1e-14", "smallest reciprocal condition estimate accepted"}},
+                                  .family = "linalg"});
+
+// trace — y = sum of the diagonal.
+class Trace final : public Block {
+ public:
+  explicit Trace(const Params&) {
+    u_ = declare_input("U");
+    y_ = declare_output("y", [this](const ShapeQuery& q) {
+      if (!q[u_].is_square()) throw ShapeError("trace needs a square matrix", {u_});
+      return Shape::scalar();
+    });
+  }
+  void output(const Context& c) override { c.out(y_)(0, 0) = trace(c, 0); }
+  void output_derivative(const Context& c, int order) override { c.dout(y_, order)(0, 0) = trace(c, order); }
+  int derivative_order() const override { return any_order; }
+
+ private:
+  double trace(const Context& c, int order) const {
+    return c.input_shape(u_).sparse ? Matrix(c.din_sparse(u_, order).diagonal()).sum() : c.din(u_, order).trace();
+  }
+  InputPort u_;
+  OutputPort y_;
+};
+TERMINUS_REGISTER_BLOCK(Trace, {.name = "trace",
+                                .summary = "trace of a square matrix",
+                                .formula = "y = sum_i U(i, i)",
+                                .derivative_rule = "dy = trace(dU), at every order",
+                                .inputs = {{"U", "n x n, dense or sparse"}},
+                                .outputs = {{"y", "1x1"}},
+                                .family = "linalg"});
+
+// kron — the Kronecker product of two dense matrices.
+class Kronecker final : public Block {
+ public:
+  explicit Kronecker(const Params&) {
+    a_ = declare_input("a");
+    b_ = declare_input("b");
+    y_ = declare_output("y", [this](const ShapeQuery& q) { return Shape::dense(q[a_].rows * q[b_].rows, q[a_].cols * q[b_].cols); });
+  }
+  void check_shapes(const ShapeQuery& q) const override {
+    if (q[a_].sparse || q[b_].sparse) throw ShapeError("kron of sparse matrices is not supported", {a_, b_});
+  }
+  void output(const Context& c) override {
+    c.out(y_).setZero();
+    accumulate(c.in(a_), c.in(b_), 1.0, c.out(y_));
+  }
+  // Leibniz: d^k kron(a, b) = sum_j C(k, j) kron(d^j a, d^(k-j) b)
+  void output_derivative(const Context& c, int order) override {
+    Matrix& y = c.dout(y_, order);
+    y.setZero();
+    for (int j = 0; j <= order; ++j) {
+      if ((j > 0 && c.din_is_zero(a_, j)) || (order - j > 0 && c.din_is_zero(b_, order - j))) continue;
+      accumulate(c.din(a_, j), c.din(b_, order - j), binomial(order, j), y);
+    }
+  }
+  int derivative_order() const override { return any_order; }
+
+ private:
+  static void accumulate(const Matrix& a, const Matrix& b, double w, Matrix& y) {
+    for (Index j = 0; j < a.cols(); ++j)
+      for (Index i = 0; i < a.rows(); ++i) y.block(i * b.rows(), j * b.cols(), b.rows(), b.cols()) += (w * a(i, j)) * b;
+  }
+  InputPort a_, b_;
+  OutputPort y_;
+};
+TERMINUS_REGISTER_BLOCK(Kronecker, {.name = "kron",
+                                    .summary = "Kronecker product",
+                                    .formula = "y = kron(a, b): the blocks a(i, j) * b",
+                                    .derivative_rule = "dy = kron(da, b) + kron(a, db) (Leibniz at every order)",
+                                    .inputs = {{"a", "m x n dense"}, {"b", "p x q dense"}},
+                                    .outputs = {{"y", "mp x nq"}},
+                                    .family = "linalg"});
 
 }  // namespace
 }  // namespace terminus

@@ -16,6 +16,18 @@ std::string singular_message(double rcond) {
   return buf;
 }
 
+double reciprocal_condition(const Eigen::PartialPivLU<Matrix>& lu) {
+  const auto pivots = lu.matrixLU().diagonal();
+  for (Index i = 0; i < pivots.size(); ++i)
+    if (pivots[i] == 0.0 || !std::isfinite(pivots[i])) return 0.0;
+  return lu.rcond();
+}
+
+void check_condition(const Eigen::PartialPivLU<Matrix>& lu, double rcond_min) {
+  const double rcond = reciprocal_condition(lu);
+  if (!(rcond >= rcond_min)) throw BlockFault(singular_message(rcond));
+}
+
 namespace {
 
 // Dense M: LU with partial pivoting. A sparse M given to it is copied into a dense buffer.
@@ -34,14 +46,7 @@ class DenseLu final : public LinearSolver {
       lu_.compute(m.dense);
     }
     ++factorisations_;
-    if (m.shape.rows == 0) return;
-    // Eigen's estimate reports 1 for an exactly singular matrix: a zero pivot is rcond 0.
-    const auto pivots = lu_.matrixLU().diagonal();
-    double rcond = 0;
-    bool zero_pivot = false;
-    for (Index i = 0; i < pivots.size(); ++i) zero_pivot = zero_pivot || pivots[i] == 0.0 || !std::isfinite(pivots[i]);
-    if (!zero_pivot) rcond = lu_.rcond();
-    if (!(rcond >= rcond_min_)) throw BlockFault(singular_message(rcond));
+    if (m.shape.rows > 0) check_condition(lu_, rcond_min_);
   }
   void solve(const Matrix& rhs, Matrix& x) override { x.noalias() = lu_.solve(rhs); }
   std::vector<BlockStatistic> statistics() const override { return {{"factorisations", static_cast<double>(factorisations_)}}; }

@@ -515,6 +515,60 @@ TERMINUS_REGISTER_BLOCK(Selection, {.name = "index",
                                            {"elements", "", "1-based linear indices, or \":\" for all (a column)"}},
                                 .family = "math"});
 
+// reshape — the elements of u, column-major, as a rows x cols matrix (MATLAB's reshape);
+// vec(u) is reshape(u, numel(u), 1).
+class Reshape final : public Block {
+ public:
+  explicit Reshape(const Params& p, bool vec) {
+    if (!vec) {
+      rows_ = p.integer("rows", 1, 0, 1L << 40);
+      cols_ = p.integer("cols", 1, 0, 1L << 40);
+    }
+    u_ = declare_input("u");
+    y_ = declare_output("y", [this, vec](const ShapeQuery& q) {
+      if (vec) return Shape::dense(q[u_].size(), 1);
+      if (rows_ * cols_ != q[u_].size())
+        throw ShapeError("cannot reshape " + std::to_string(q[u_].size()) + " elements into " + std::to_string(rows_) + "x" +
+                             std::to_string(cols_),
+                         {u_});
+      return Shape::dense(rows_, cols_);
+    });
+  }
+  void check_shapes(const ShapeQuery& q) const override {
+    if (q[u_].sparse) throw ShapeError("reshape of a sparse matrix is not supported", {u_});
+  }
+  void output(const Context& c) override { copy(c.in(u_), c.out(y_)); }
+  void output_derivative(const Context& c, int order) override { copy(c.din(u_, order), c.dout(y_, order)); }
+  int derivative_order() const override { return any_order; }
+
+ private:
+  static void copy(const Matrix& u, Matrix& y) { std::copy(u.data(), u.data() + u.size(), y.data()); }
+  long rows_ = 0, cols_ = 0;
+  InputPort u_;
+  OutputPort y_;
+};
+
+const bool reshape_registered = [] {
+  BlockRegistry::instance().add({.name = "reshape",
+                                 .summary = "the same elements in another shape, column-major as in MATLAB",
+                                 .formula = "y = reshape(u, rows, cols)",
+                                 .derivative_rule = "dy = reshape(du, rows, cols)",
+                                 .inputs = {{"u", "any dense shape"}},
+                                 .outputs = {{"y", "rows x cols"}},
+                                 .params = {{"rows", "1", "rows"}, {"cols", "1", "columns"}},
+                                 .family = "math"},
+                                [](const Params& p) -> std::unique_ptr<Block> { return std::make_unique<Reshape>(p, false); });
+  BlockRegistry::instance().add({.name = "vec",
+                                 .summary = "the columns of u stacked into one column",
+                                 .formula = "y = u(:)",
+                                 .derivative_rule = "dy = du(:)",
+                                 .inputs = {{"u", "any dense shape"}},
+                                 .outputs = {{"y", "numel(u) x 1"}},
+                                 .family = "math"},
+                                [](const Params& p) -> std::unique_ptr<Block> { return std::make_unique<Reshape>(p, true); });
+  return true;
+}();
+
 // rdivide — y = a ./ b, element by element (1x1 operands broadcast).
 class ElementwiseDivide final : public Block {
  public:

@@ -153,10 +153,14 @@ int blocks(const std::string& name) {
     return exit_success;
   }
   std::map<std::string, std::vector<std::string>> families;
-  for (const auto& n : r.names()) families[r.doc(n).family].push_back(n);
+  int width = 0;
+  for (const auto& n : r.names()) {
+    families[r.doc(n).family].push_back(n);
+    width = std::max(width, static_cast<int>(n.size()));
+  }
   for (const auto& [family, names] : families) {
     std::printf("%s:\n", family.c_str());
-    for (const auto& n : names) std::printf("  %-14s %s\n", n.c_str(), r.doc(n).summary.c_str());
+    for (const auto& n : names) std::printf("  %-*s  %s\n", width, n.c_str(), r.doc(n).summary.c_str());
   }
   std::printf("\n'terminus blocks NAME' shows a block's ports, parameters and derivative rule.\n");
   return exit_success;

@@ -293,7 +293,7 @@ class Lowerer {
   }
 
   std::vector<std::string> known_names(const Scope& s) {
-    std::vector<std::string> names{"t", "pi"};
+    std::vector<std::string> names{"t", "pi", "inf"};
     for (const auto& [n, d] : s.definitions) names.push_back(n);
     for (const auto& [n, v] : s.inputs) names.push_back(n);
     for (const auto& [n, d] : s.param_decls) names.push_back(n);
@@ -337,6 +337,7 @@ class Lowerer {
       return Value::of({target_->clock, 0, 0});
     }
     if (n == "pi") return constant_block(s, Matrix::Constant(1, 1, M_PI), "", e);
+    if (n == "inf" || n == "Inf") return constant_block(s, Matrix::Constant(1, 1, std::numeric_limits<double>::infinity()), "", e);
     std::string hint = closest_match(n, known_names(s));
     fail(e.location, "unknown name '" + n + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
   }

@@ -15,17 +15,8 @@ using ::testing::HasSubstr;
 
 namespace {
 
-// Evaluates a diagram at time t (with its initial state) and returns a logged signal.
 Matrix value_at(const std::string& text, const std::string& name, double t = 0.7, const language::LoadOptions& o = {}) {
-  auto loaded = language::load_diagram_text("test.tdl", text, o);
-  auto c = compile(std::move(loaded.diagram));
-  Vector x, xdot(c->state_size());
-  c->initial_state(x);
-  c->evaluate(t, x.data(), xdot.data());
-  for (const auto& l : c->diagram().logs())
-    if (l.name == name) return c->signal(l.signal).to_dense();
-  ADD_FAILURE() << "no logged signal " << name;
-  return {};
+  return evaluate_logged(text, name, t, o);
 }
 
 const double t0 = 0.7;

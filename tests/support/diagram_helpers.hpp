@@ -41,4 +41,17 @@ inline RunResult run_text(const std::string& text, const language::LoadOptions& 
 
 inline std::string source_path(const std::string& relative) { return std::string(TERMINUS_SOURCE_DIR) + "/" + relative; }
 
+// Evaluates a diagram once at time t, from its initial state, and returns a logged
+// signal as a dense matrix.
+inline Matrix evaluate_logged(const std::string& text, const std::string& name, double t = 0.7,
+                              const language::LoadOptions& o = {}) {
+  auto c = compile(language::load_diagram_text("test.tdl", text, o).diagram);
+  Vector x, xdot(c->state_size());
+  c->initial_state(x);
+  c->evaluate(t, x.data(), xdot.data());
+  for (const auto& l : c->diagram().logs())
+    if (l.name == name) return c->signal(l.signal).to_dense();
+  throw std::runtime_error("no logged signal " + name);
+}
+
 }  // namespace terminus::testing
