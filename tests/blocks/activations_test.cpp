@@ -1,0 +1,133 @@
+// Activation functions: S against its formula, S' against a central difference,
+// oddness, and the settling times of dE/dt = -gain S(E) against an independent
+// numerical integration of the scalar ODE.
+#include "blocks/settling_time.hpp"
+#include "tests/support/diagram_helpers.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+using namespace terminus;
+using namespace terminus::testing;
+using ::testing::HasSubstr;
+
+namespace {
+
+const std::vector<double> points{-2.5, -1.2, -0.7, -0.05, 0.03, 0.4, 0.9, 1.7};
+
+std::string points_literal() {
+  std::string s = "[";
+  for (size_t i = 0; i < points.size(); ++i) s += (i ? "; " : "") + std::to_string(points[i]);
+  return s + "]";
+}
+
+Matrix apply(const std::string& call) {
+  return evaluate_logged("e = " + points_literal() + "\ny = " + call + "\nlog y\n", "y");
+}
+
+double sgn(double e) { return (e > 0) - (e < 0); }
+
+struct Formula {
+  std::string call;
+  std::function<double(double)> s;
+};
+
+const std::vector<Formula> formulas = {
+    {"linear(e)", [](double e) { return e; }},
+    {"power_activation(e, p = 3)", [](double e) { return e * e * e; }},
+    {"power_activation(e, p = 0.5)", [](double e) { return std::sqrt(std::abs(e)) * sgn(e); }},
+    {"bipolar_sigmoid(e, xi = 4)", [](double e) { return (1 + std::exp(-4.0)) / (1 - std::exp(-4.0)) * (1 - std::exp(-4 * e)) / (1 + std::exp(-4 * e)); }},
+    {"power_sigmoid(e, xi = 4, p = 3)",
+     [](double e) { return std::abs(e) >= 1 ? e * e * e : (1 + std::exp(-4.0)) / (1 - std::exp(-4.0)) * (1 - std::exp(-4 * e)) / (1 + std::exp(-4 * e)); }},
+    {"hyperbolic_sine(e, xi = 2)", [](double e) { return (std::exp(2 * e) - std::exp(-2 * e)) / 2; }},
+    {"power_sum(e, n = 3)", [](double e) { return e + std::pow(e, 3) + std::pow(e, 5); }},
+    {"sign_bi_power(e, r = 0.4)", [](double e) { return 0.5 * (std::pow(std::abs(e), 0.4) + std::pow(std::abs(e), 2.5)) * sgn(e); }},
+    {"weighted_sign_bi_power(e, r = 0.5, k1 = 1, k2 = 2, k3 = 3)",
+     [](double e) { return std::sqrt(std::abs(e)) * sgn(e) + 2 * e + 3 * e * e * sgn(e); }},
+    {"tunable(e, r = 0.5, k1 = 2, k2 = 1)", [](double e) { return 2 * std::sqrt(std::abs(e)) * sgn(e) + e; }},
+    {"saturation(e, limit = 1)", [](double e) { return std::max(-1.0, std::min(1.0, e)); }},
+    {"terminal(e, delta = 0.5)", [](double e) { return std::sqrt(std::abs(e) / (std::abs(e) + 2)) * sgn(e); }},  // eq. (13)
+};
+
+class ActivationFormula : public ::testing::TestWithParam<Formula> {};
+
+TEST_P(ActivationFormula, ValuesMatchTheFormulaAndAreOdd) {
+  const Formula& f = GetParam();
+  Matrix y = apply(f.call);
+  Matrix minus = evaluate_logged("e = -" + points_literal() + "\ny = " + f.call + "\nlog y\n", "y");
+  for (size_t i = 0; i < points.size(); ++i) {
+    EXPECT_NEAR(y(i), f.s(points[i]), 1e-14 * std::max(1.0, std::abs(y(i)))) << f.call << " at " << points[i];
+    EXPECT_DOUBLE_EQ(minus(i), -y(i)) << "S(-e) = -S(e)";
+  }
+}
+
+TEST_P(ActivationFormula, SlopeMatchesACentralDifference) {
+  // der(S(e0 + t)) at t = 0 is S'(e0): compare with a 6th-order difference of the formula.
+  const Formula& f = GetParam();
+  Matrix slope = evaluate_logged("e = " + points_literal() + " + t\ny = der(" + f.call + ")\nlog y\n", "y", 0.0);
+  const double h = 1e-3;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double e = points[i];
+    if (f.call.rfind("saturation", 0) == 0 && std::abs(std::abs(e) - 1) < 4 * h) continue;  // the kink
+    const double fd = (-f.s(e - 3 * h) + 9 * f.s(e - 2 * h) - 45 * f.s(e - h) + 45 * f.s(e + h) - 9 * f.s(e + 2 * h) + f.s(e + 3 * h)) / (60 * h);
+    EXPECT_NEAR(slope(i), fd, 1e-7 * std::max(1.0, std::abs(fd))) << f.call << " at " << e;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Activations, ActivationFormula, ::testing::ValuesIn(formulas), [](const auto& info) {
+  std::string name = info.param.call.substr(0, info.param.call.find('('));
+  return name + "_" + std::to_string(info.index);
+});
+
+TEST(Terminal, DeltaOutsideTheOpenUnitIntervalIsRejected) {
+  for (const char* delta : {"0", "1", "1.5", "-0.2"})
+    EXPECT_THAT(compile_error(std::string("y = terminal([1; 2], delta = ") + delta + ")\n"), HasSubstr("is out of range; allowed: (0, 1)"));
+}
+
+TEST(Terminal, SlopeIsCappedAtEpsilonAndCounted) {
+  auto c = compile_text("e = [0; 1e-12] + 0*t\ny = der(terminal(e + t, delta = 0.5, epsilon = 1e-8))\nlog y\n");
+  Vector x, xdot;
+  c->initial_state(x);
+  c->evaluate(0.0, x.data(), xdot.data());
+  Matrix slope = c->signal(c->diagram().logs()[0].signal).dense;
+  const double a = 1e-8, b = a + 2;
+  EXPECT_DOUBLE_EQ(slope(0), 2 / (2 * std::sqrt(a) * b * std::sqrt(b)));
+  EXPECT_TRUE(std::isfinite(slope(1)));
+}
+
+// Integrates de/dt = -gain S(e) from e0 with classic RK4 and tiny steps until e crosses
+// (or reaches) zero: an independent check of the closed-form settling times.
+double integrate_settling(const std::function<double(double)>& s, double gain, double e0) {
+  double e = e0, t = 0;
+  const double h = 1e-6;
+  while (e > 0 && t < 100) {
+    auto f = [&](double x) { return -gain * s(std::max(x, 0.0)); };
+    double k1 = f(e), k2 = f(e + h / 2 * k1), k3 = f(e + h / 2 * k2), k4 = f(e + h * k3);
+    double next = e + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    if (next <= 0) return t + h * e / (e - next);
+    e = next;
+    t += h;
+  }
+  return t;
+}
+
+TEST(SettlingTime, Eq18MatchesTheScalarOdeAndThePapersNumber) {
+  EXPECT_NEAR(terminal_settling_time(5, 0.5, 1.0), 0.6098, 5e-5);  // the paper: t_s = 0.609 s
+  for (auto [kappa, delta, e0] : std::vector<std::tuple<double, double, double>>{{5, 0.5, 1}, {8, 0.3, 2}, {3, 0.9, 0.2}}) {
+    auto s = [delta = delta](double e) { return std::sqrt(e / (e + 1 / delta)); };
+    EXPECT_NEAR(terminal_settling_time(kappa, delta, e0), integrate_settling(s, kappa, e0), 1e-4) << kappa << " " << delta << " " << e0;
+  }
+}
+
+TEST(SettlingTime, PowerTypeIsExactAndSignBiPowerIsABound) {
+  auto power = [](double e) { return std::pow(e, 0.5); };
+  EXPECT_NEAR(power_settling_time(2, 0.5, 1.5), integrate_settling(power, 2, 1.5), 1e-4);
+  auto sbp = [](double e) { return 0.5 * (std::pow(e, 0.4) + std::pow(e, 2.5)); };
+  const double actual = integrate_settling(sbp, 3, 2.0);
+  EXPECT_GT(sign_bi_power_settling_bound(3, 0.4, 2.0), actual);
+}
+
+}  // namespace

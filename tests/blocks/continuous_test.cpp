@@ -1,0 +1,62 @@
+// Continuous blocks against closed-form solutions: integrator (with limits), state
+// space and transfer function step responses.
+#include "tests/support/diagram_helpers.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace terminus;
+using namespace terminus::testing;
+using ::testing::HasSubstr;
+
+namespace {
+
+double final_value(const RunResult& r, const std::string& name, int element = 0) {
+  const LogChannel* c = r.log.find(name);
+  return c->values[(c->samples() - 1) * c->shape.size() + element];
+}
+
+TEST(Integrator, IntegratesMatrices) {
+  auto r = run_text("X = integrator([cos(t), 1; 2*t, 0], initial = [0, 1; 2, 3])\nlog X\nsimulate stop = 2, solver = ode4, step = 1e-3\n");
+  EXPECT_NEAR(final_value(r, "X", 0), std::sin(2.0), 1e-12);
+  EXPECT_NEAR(final_value(r, "X", 1), 2 + 4.0, 1e-12);  // X(2,1) = 2 + t^2
+  EXPECT_NEAR(final_value(r, "X", 2), 1 + 2.0, 1e-12);
+  EXPECT_NEAR(final_value(r, "X", 3), 3.0, 1e-15);
+}
+
+TEST(Integrator, LimitsHoldTheStateAndRelease) {
+  // x' = cos(t) from 0, held at 0.5: x = sin t until sin t = 0.5, then 0.5 until cos t < 0.
+  auto r = run_text("x = integrator(cos(t), initial = 0, lower = -1, upper = 0.5)\nlog x\n"
+                    "simulate stop = 2.5, solver = ode4, step = 1e-4\n");
+  const LogChannel* x = r.log.find("x");
+  for (Index i = 0; i < x->samples(); ++i) {
+    const double t = r.log.times[i];
+    const double expected = t < M_PI / 6 ? std::sin(t) : t < M_PI / 2 ? 0.5 : 0.5 - (1 - std::sin(t));
+    EXPECT_NEAR(x->values[i], expected, 2e-4) << "t = " << t;
+  }
+  EXPECT_THAT(compile_error("x = integrator(1, initial = 2, upper = 1)\n"), HasSubstr("initial value lies outside"));
+}
+
+TEST(StateSpace, FirstOrderLagStepResponse) {
+  // x' = -2x + u, y = 3x + u, u = 1: y = 3/2 (1 - e^{-2t}) + 1
+  auto r = run_text("y = state_space(1 + 0*t, A = -2, B = 1, C = 3, D = 1)\nlog y\nsimulate stop = 1.5, solver = ode5, step = 1e-3\n");
+  EXPECT_NEAR(final_value(r, "y"), 1.5 * (1 - std::exp(-3.0)) + 1, 1e-12);
+}
+
+TEST(StateSpace, WithoutDirectFeedthroughItBreaksALoop) {
+  // u = -y through a strictly proper system is no algebraic loop: x' = -x - x, y = x
+  auto r = run_text("y = state_space(-y, A = -1, B = 1, C = 1, initial = 1)\nlog y\nsimulate stop = 1, solver = ode4, step = 1e-3\n");
+  EXPECT_NEAR(final_value(r, "y"), std::exp(-2.0), 1e-11);
+}
+
+TEST(TransferFunction, SecondOrderStepResponse) {
+  // H(s) = (s + 3)/(s^2 + 2 s + 5), unit step: y = 3/5 - e^{-t} (3/5 cos 2t - 1/5 sin 2t)
+  auto r = run_text("y = transfer_fcn(1 + 0*t, num = [1, 3], den = [1, 2, 5])\nlog y\nsimulate stop = 3, solver = ode5, step = 1e-3\n");
+  const double t = 3;
+  EXPECT_NEAR(final_value(r, "y"), 0.6 - std::exp(-t) * (0.6 * std::cos(2 * t) - 0.2 * std::sin(2 * t)), 1e-11);
+  EXPECT_THAT(compile_error("y = transfer_fcn(t, num = [1, 2, 3], den = [1, 2])\n"), HasSubstr("must be proper"));
+}
+
+}  // namespace

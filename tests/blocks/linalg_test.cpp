@@ -1,0 +1,185 @@
+// Linear algebra blocks: solve (dense LU, KLU, CHOLMOD) against Eigen's reference
+// solvers, singular matrices, reuse of the symbolic analysis; right solve, inverse,
+// trace, Kronecker product and norms against hand-computed values.
+#include "tests/support/diagram_helpers.hpp"
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseLU>
+#include <unsupported/Eigen/KroneckerProduct>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace terminus;
+using namespace terminus::testing;
+using ::testing::HasSubstr;
+
+namespace {
+
+std::map<std::string, double> block_statistics(const CompiledDiagram& c, const std::string& name) {
+  std::map<std::string, double> out;
+  int b = c.diagram().find(name);
+  EXPECT_GE(b, 0) << name;
+  for (const auto& s : c.diagram().block(b).block->statistics()) out[s.name] = s.value;
+  return out;
+}
+
+// The 2-D Laplacian built independently of the block: kron(I, L) + kron(L, I).
+SparseMatrix reference_laplacian2d(int nx, int ny) {
+  auto tridiag = [](int n) {
+    SparseMatrix l(n, n);
+    std::vector<Eigen::Triplet<double>> e;
+    for (int i = 0; i < n; ++i) {
+      e.emplace_back(i, i, 2.0);
+      if (i > 0) e.emplace_back(i, i - 1, -1.0);
+      if (i + 1 < n) e.emplace_back(i, i + 1, -1.0);
+    }
+    l.setFromTriplets(e.begin(), e.end());
+    return l;
+  };
+  SparseMatrix ix(nx, nx), iy(ny, ny);
+  ix.setIdentity();
+  iy.setIdentity();
+  SparseMatrix a = Eigen::kroneckerProduct(iy, tridiag(nx));
+  SparseMatrix b = Eigen::kroneckerProduct(tridiag(ny), ix);
+  return a + b;
+}
+
+TEST(Solve, DenseMatchesEigenFullPivotLu) {
+  const std::string text = "M = [4 + sin(t), 1, 2; 1, 3, cos(t); 0.5, t, 5]\nB = [1, 2; 3, 4; 5, 6]\nX = M \\ B\nlog X\n";
+  Matrix x = evaluate_logged(text, "X", 0.4);
+  Matrix m(3, 3), b(3, 2);
+  m << 4 + std::sin(0.4), 1, 2, 1, 3, std::cos(0.4), 0.5, 0.4, 5;
+  b << 1, 2, 3, 4, 5, 6;
+  EXPECT_LT((x - m.fullPivLu().solve(b)).norm(), 1e-13);
+}
+
+// A nonsymmetric sparse system: Laplacian plus a time-varying convection term.
+const std::string convection =
+    "L = laplacian2d(12, 9)\nD = tridiag(108, -1, 1, 0)\nM = L + (2 + sin(t))*speye(108) + (1 + cos(t))*D\n"
+    "b = [ones(54, 1); 2*ones(54, 1)]\n";
+
+SparseMatrix reference_convection(double t) {
+  SparseMatrix id(108, 108);
+  id.setIdentity();
+  SparseMatrix d(108, 108);
+  std::vector<Eigen::Triplet<double>> e;
+  for (int i = 0; i < 108; ++i) {
+    e.emplace_back(i, i, 1.0);
+    if (i > 0) e.emplace_back(i, i - 1, -1.0);
+  }
+  d.setFromTriplets(e.begin(), e.end());
+  return reference_laplacian2d(12, 9) + (2 + std::sin(t)) * id + (1 + std::cos(t)) * d;
+}
+
+Vector reference_rhs() {
+  Vector b(108);
+  b << Vector::Ones(54), 2 * Vector::Ones(54);
+  return b;
+}
+
+TEST(Solve, SparseNonsymmetricUsesKluAndMatchesEigenSparseLu) {
+  auto c = compile_text(convection + "x = M \\ b\nlog x\n");
+  Vector x0, xdot;
+  c->initial_state(x0);
+  Eigen::SparseLU<SparseMatrix> reference;
+  for (double t : {0.0, 0.3, 1.1}) {
+    c->evaluate(t, x0.data(), xdot.data());
+    reference.compute(reference_convection(t));
+    Vector expected = reference.solve(reference_rhs());
+    EXPECT_LT((c->signal(c->diagram().logs()[0].signal).dense - expected).norm(), 1e-12 * expected.norm()) << "t = " << t;
+  }
+  auto stats = block_statistics(*c, "x");
+  EXPECT_EQ(stats["symbolic_analyses"], 1);  // once per run, in prepare
+  EXPECT_EQ(stats["factorisations"] + stats["refactorisations"], 3);
+  EXPECT_GE(stats["refactorisations"], 2);   // the pivot order was reused
+}
+
+TEST(Solve, SparseSpdUsesCholmodAndMatchesEigenLlt) {
+  auto c = compile_text("M = laplacian2d(12, 9) + (2 + sin(t))*speye(108)\nb = [ones(54, 1); 2*ones(54, 1)]\n"
+                        "x = solve(M, b, method = \"cholmod\")\nlog x\n");
+  Vector x0, xdot;
+  c->initial_state(x0);
+  SparseMatrix id(108, 108);
+  id.setIdentity();
+  Eigen::SimplicialLLT<SparseMatrix> reference;
+  for (double t : {0.0, 0.5, 2.0}) {
+    c->evaluate(t, x0.data(), xdot.data());
+    reference.compute(reference_laplacian2d(12, 9) + (2 + std::sin(t)) * id);
+    Vector expected = reference.solve(reference_rhs());
+    EXPECT_LT((c->signal(c->diagram().logs()[0].signal).dense - expected).norm(), 1e-12 * expected.norm()) << "t = " << t;
+  }
+  auto stats = block_statistics(*c, "x");
+  EXPECT_EQ(stats["symbolic_analyses"], 1);
+  EXPECT_EQ(stats["factorisations"], 3);
+}
+
+TEST(Solve, TheThreeMethodsAgreeOnAnSpdMatrix) {
+  const std::string base = "M = laplacian2d(7, 5) + (2 + sin(t))*speye(35)\nB = [ones(35, 1), (1:35)']\n";
+  Matrix klu = evaluate_logged(base + "X = solve(M, B, method = \"klu\")\nlog X\n", "X", 0.9);
+  Matrix cholmod = evaluate_logged(base + "X = solve(M, B, method = \"cholmod\")\nlog X\n", "X", 0.9);
+  Matrix lu = evaluate_logged(base + "X = solve(M, B, method = \"lu\")\nlog X\n", "X", 0.9);
+  EXPECT_LT((klu - lu).norm(), 1e-12 * lu.norm());
+  EXPECT_LT((cholmod - lu).norm(), 1e-12 * lu.norm());
+}
+
+TEST(Solve, SingularMatrixIsAClearErrorForEveryMethod) {
+  for (const char* method : {"lu", "klu", "cholmod"}) {
+    // At t = 1 the last diagonal entry vanishes (and the matrix is no longer SPD).
+    auto r = run_text("d = [1; 1; 1 - t]\nM = [speye(2), zeros(2, 1); zeros(1, 2), 1 - t] + 0*speye(3)\n"
+                      "x = integrator(solve(M, d, method = \"" + std::string(method) + "\"), initial = zeros(3, 1))\nlog x\n"
+                      "simulate stop = 2, solver = ode4, step = 0.25\n");
+    EXPECT_EQ(r.summary.status, RunStatus::failed) << method;
+    EXPECT_THAT(r.summary.message, HasSubstr("at t = 1")) << method;
+    EXPECT_THAT(r.summary.message, ::testing::AnyOf(HasSubstr("matrix is singular"), HasSubstr("not positive definite"))) << method;
+  }
+}
+
+TEST(Solve, DenseSingularReportsRcondZero) {
+  auto r = run_text("M = [1, 2; 2, 4*t]\nx = integrator(M \\ [1; 1], initial = zeros(2, 1))\nlog x\nsimulate stop = 2, solver = ode1, step = 0.5\n");
+  EXPECT_EQ(r.summary.status, RunStatus::failed);
+  EXPECT_THAT(r.summary.message, HasSubstr("at t = 1: solve 'M \\ [1; 1]' (test.tdl:2): matrix is singular (rcond 0)"));
+}
+
+TEST(Solve, NonSquareMatrixIsACompileError) {
+  EXPECT_THAT(compile_error("x = ones(2, 3) \\ ones(2, 1)\n"), HasSubstr("the matrix of solve(M, B) must be square: ones(2, 3) is 2x3"));
+  EXPECT_THAT(compile_error("x = solve(eye(2), [1; 1], method = \"klu\")\n"), HasSubstr("method \"klu\" needs a sparse M"));
+}
+
+TEST(RightSolve, SolvesXMEqualsB) {
+  Matrix x = evaluate_logged("M = [2, 1; 1, 3]\nB = [1, 2; 3, 4; 5, 6]\nX = B / M\nlog X\n", "X");
+  Matrix m(2, 2), b(3, 2);
+  m << 2, 1, 1, 3;
+  b << 1, 2, 3, 4, 5, 6;
+  EXPECT_LT((x * m - b).norm(), 1e-14);
+}
+
+TEST(Inverse, TimesTheMatrixIsTheIdentity) {
+  Matrix x = evaluate_logged("M = [2, 1; 1, 3]\nX = inv(M)\nlog X\n", "X");
+  Matrix expected(2, 2);
+  expected << 3.0 / 5, -1.0 / 5, -1.0 / 5, 2.0 / 5;
+  EXPECT_LT((x - expected).norm(), 1e-15);
+}
+
+TEST(Trace, DenseAndSparse) {
+  EXPECT_DOUBLE_EQ(evaluate_logged("y = trace([1, 2; 3, 4])\nlog y\n", "y")(0), 5);
+  EXPECT_DOUBLE_EQ(evaluate_logged("y = trace(laplacian2d(3, 4))\nlog y\n", "y")(0), 48);
+}
+
+TEST(Kronecker, BlocksOfProducts) {
+  Matrix y = evaluate_logged("y = kron([1, 2], [1; 10])\nlog y\n", "y");
+  EXPECT_EQ(y, (Matrix(2, 2) << 1, 2, 10, 20).finished());
+}
+
+TEST(Norm, FrobeniusInfinityAndTwo) {
+  const std::string A = "A = [3, 0; 4, -5]\n";
+  EXPECT_DOUBLE_EQ(evaluate_logged(A + "y = norm(A)\nlog y\n", "y")(0), std::sqrt(50.0));
+  EXPECT_DOUBLE_EQ(evaluate_logged(A + "y = norm(A, inf)\nlog y\n", "y")(0), 9.0);
+  // 2-norm of A: the square root of the largest eigenvalue of A'A = [25, -20; -20, 25], i.e. sqrt(45)
+  EXPECT_NEAR(evaluate_logged(A + "y = norm(A, 2)\nlog y\n", "y")(0), std::sqrt(45.0), 1e-14);
+  EXPECT_DOUBLE_EQ(evaluate_logged("y = norm(2*laplacian1d(2))\nlog y\n", "y")(0), std::sqrt(40.0));
+}
+
+}  // namespace
