@@ -763,16 +763,17 @@ class Lowerer {
   }
 
   // ---- after lowering -------------------------------------------------------
+  // Follows forward references to what they name; meeting a name twice is a cycle of
+  // definitions with no block in between (x = x, a = b with b = a, y = y.out).
   Value resolve(Value v) {
-    for (int guard = 0; v.kind == Value::Kind::forward; ++guard) {
-      if (guard > 1000) fail(v.location, "'" + v.name + "' is defined in terms of itself");
-      Value target = v.scope->values.count(v.name) ? v.scope->values[v.name] : Value::poison();
-      if (target.kind == Value::Kind::forward && target.scope == v.scope && target.name == v.name && target.fields.empty())
+    std::set<std::pair<const Scope*, std::string>> seen;
+    while (v.kind == Value::Kind::forward) {
+      if (!seen.insert({v.scope, v.name}).second)
         fail(v.location, "'" + v.name + "' is defined in terms of itself, with no block in between",
              {"a definition like x = x, or a loop of plain names"});
+      Value target = v.scope->values.count(v.name) ? v.scope->values[v.name] : Value::poison();
       for (const auto& f : v.fields) target = pick(target, f, v.location);
-      target = derivative(target, v.order, v.location, *this);
-      v = target;
+      v = derivative(target, v.order, v.location, *this);
     }
     return v;
   }
