@@ -1,5 +1,6 @@
-// Element-wise functions of a signal: sin, cos, exp, ... each with its first and second
-// derivative, so der() passes through them to second order (der(der(r)) of a path).
+// Element-wise functions of a signal: sin, cos, exp, ... each with its derivatives
+// (f', f'', and up to the fourth where they have a closed form), so der() passes through
+// them by the chain rule (Faa di Bruno's formula) to second order, or fourth.
 #include "core/registry.hpp"
 
 #include <cmath>
@@ -13,24 +14,44 @@ struct ElementwiseFunction {
   double (*value)(double);
   double (*first)(double);   // f'
   double (*second)(double);  // f''
+  double (*nth)(double, int) = nullptr;  // f^(k) for k = 1..4, where there is a closed form
 };
+
+// sin^(k)(u) = sin(u + k pi/2), and alike for cos; exp, sinh, cosh repeat.
+double sin_nth(double u, int k) { return std::sin(u + k * M_PI / 2); }
+double cos_nth(double u, int k) { return std::cos(u + k * M_PI / 2); }
+double exp_nth(double u, int) { return std::exp(u); }
+double sinh_nth(double u, int k) { return k % 2 ? std::cosh(u) : std::sinh(u); }
+double cosh_nth(double u, int k) { return k % 2 ? std::sinh(u) : std::cosh(u); }
+// log^(k)(u) = (-1)^(k-1) (k-1)! / u^k
+double log_nth(double u, int k) {
+  double factorial = 1;
+  for (int i = 2; i < k; ++i) factorial *= i;
+  return (k % 2 ? 1 : -1) * factorial / std::pow(u, k);
+}
+// sqrt^(k)(u) = (1/2)(1/2 - 1)...(1/2 - k + 1) u^(1/2 - k)
+double sqrt_nth(double u, int k) {
+  double c = 1;
+  for (int i = 0; i < k; ++i) c *= 0.5 - i;
+  return c * std::pow(u, 0.5 - k);
+}
 
 double sec2(double u) { return 1.0 / (std::cos(u) * std::cos(u)); }
 double sign(double u) { return static_cast<double>((u > 0) - (u < 0)); }
 
 const ElementwiseFunction functions[] = {
-    {"sin", "y = sin(u)", [](double u) { return std::sin(u); }, [](double u) { return std::cos(u); }, [](double u) { return -std::sin(u); }},
-    {"cos", "y = cos(u)", [](double u) { return std::cos(u); }, [](double u) { return -std::sin(u); }, [](double u) { return -std::cos(u); }},
+    {"sin", "y = sin(u)", [](double u) { return std::sin(u); }, [](double u) { return std::cos(u); }, [](double u) { return -std::sin(u); }, sin_nth},
+    {"cos", "y = cos(u)", [](double u) { return std::cos(u); }, [](double u) { return -std::sin(u); }, [](double u) { return -std::cos(u); }, cos_nth},
     {"tan", "y = tan(u)", [](double u) { return std::tan(u); }, sec2, [](double u) { return 2 * std::tan(u) * sec2(u); }},
-    {"exp", "y = exp(u)", [](double u) { return std::exp(u); }, [](double u) { return std::exp(u); }, [](double u) { return std::exp(u); }},
-    {"log", "y = log(u), natural logarithm", [](double u) { return std::log(u); }, [](double u) { return 1 / u; }, [](double u) { return -1 / (u * u); }},
-    {"sqrt", "y = sqrt(u)", [](double u) { return std::sqrt(u); }, [](double u) { return 0.5 / std::sqrt(u); }, [](double u) { return -0.25 / (u * std::sqrt(u)); }},
+    {"exp", "y = exp(u)", [](double u) { return std::exp(u); }, [](double u) { return std::exp(u); }, [](double u) { return std::exp(u); }, exp_nth},
+    {"log", "y = log(u), natural logarithm", [](double u) { return std::log(u); }, [](double u) { return 1 / u; }, [](double u) { return -1 / (u * u); }, log_nth},
+    {"sqrt", "y = sqrt(u)", [](double u) { return std::sqrt(u); }, [](double u) { return 0.5 / std::sqrt(u); }, [](double u) { return -0.25 / (u * std::sqrt(u)); }, sqrt_nth},
     {"abs", "y = |u|", [](double u) { return std::abs(u); }, sign, [](double) { return 0.0; }},
     {"sign", "y = sgn(u)", sign, [](double) { return 0.0; }, [](double) { return 0.0; }},
     {"tanh", "y = tanh(u)", [](double u) { return std::tanh(u); }, [](double u) { double t = std::tanh(u); return 1 - t * t; },
      [](double u) { double t = std::tanh(u); return -2 * t * (1 - t * t); }},
-    {"sinh", "y = sinh(u)", [](double u) { return std::sinh(u); }, [](double u) { return std::cosh(u); }, [](double u) { return std::sinh(u); }},
-    {"cosh", "y = cosh(u)", [](double u) { return std::cosh(u); }, [](double u) { return std::sinh(u); }, [](double u) { return std::cosh(u); }},
+    {"sinh", "y = sinh(u)", [](double u) { return std::sinh(u); }, [](double u) { return std::cosh(u); }, [](double u) { return std::sinh(u); }, sinh_nth},
+    {"cosh", "y = cosh(u)", [](double u) { return std::cosh(u); }, [](double u) { return std::sinh(u); }, [](double u) { return std::cosh(u); }, cosh_nth},
     {"atan", "y = atan(u)", [](double u) { return std::atan(u); }, [](double u) { return 1 / (1 + u * u); },
      [](double u) { return -2 * u / ((1 + u * u) * (1 + u * u)); }},
 };
@@ -46,19 +67,25 @@ class Elementwise final : public Block {
     if (q[u_].sparse) throw ShapeError(std::string(f_.name) + " of a sparse matrix is not supported", {u_});
   }
   void output(const Context& c) override { c.out(y_) = c.in(u_).unaryExpr(f_.value); }
-  // Chain rule: dy = f'(u) du; d2y = f''(u) du^2 + f'(u) d2u
+  // Faa di Bruno, with u_k = d^k u:
+  //   d1 = f' u1;  d2 = f'' u1^2 + f' u2;  d3 = f''' u1^3 + 3 f'' u1 u2 + f' u3;
+  //   d4 = f'''' u1^4 + 6 f''' u1^2 u2 + f'' (3 u2^2 + 4 u1 u3) + f' u4
   void output_derivative(const Context& c, int order) override {
     const Matrix& u = c.in(u_);
-    const Matrix& du = c.din(u_, 1);
     Matrix& y = c.dout(y_, order);
-    if (order == 1) {
-      y = u.unaryExpr(f_.first).cwiseProduct(du);
-    } else {
-      y = u.unaryExpr(f_.second).cwiseProduct(du.cwiseProduct(du));
-      if (!c.din_is_zero(u_, 2)) y += u.unaryExpr(f_.first).cwiseProduct(c.din(u_, 2));
+    auto d = [&](int k, Index i) { return k <= order && !c.din_is_zero(u_, k) ? c.din(u_, k)(i) : 0.0; };
+    for (Index i = 0; i < u.size(); ++i) {
+      const double x = u(i), u1 = d(1, i), u2 = d(2, i), u3 = d(3, i), u4 = d(4, i);
+      auto f = [&](int k) { return k == 1 ? f_.first(x) : k == 2 ? f_.second(x) : f_.nth(x, k); };
+      switch (order) {
+        case 1: y(i) = f(1) * u1; break;
+        case 2: y(i) = f(2) * u1 * u1 + f(1) * u2; break;
+        case 3: y(i) = f(3) * u1 * u1 * u1 + 3 * f(2) * u1 * u2 + f(1) * u3; break;
+        default: y(i) = f(4) * u1 * u1 * u1 * u1 + 6 * f(3) * u1 * u1 * u2 + f(2) * (3 * u2 * u2 + 4 * u1 * u3) + f(1) * u4; break;
+      }
     }
   }
-  int derivative_order() const override { return 2; }
+  int derivative_order() const override { return f_.nth ? 4 : 2; }
 
  private:
   const ElementwiseFunction& f_;
@@ -71,7 +98,8 @@ const bool registered = [] {
     BlockDoc doc{.name = f.name,
                  .summary = std::string("element-wise ") + f.name,
                  .formula = f.formula,
-                 .derivative_rule = "dy = f'(u) .* du; second order f''(u) .* du.^2 + f'(u) .* d2u",
+                 .derivative_rule = f.nth ? "chain rule (Faa di Bruno) to order 4: dy = f'(u) .* du, ..."
+                                          : "chain rule to order 2: dy = f'(u) .* du; d2y = f''(u) .* du.^2 + f'(u) .* d2u",
                  .inputs = {{"u", "any dense shape"}},
                  .outputs = {{"y", "shape of u"}},
                  .family = "math"};
