@@ -65,6 +65,15 @@ TEST(Der, NestedOrdersOfAPath) {
   EXPECT_LT((evaluate_logged(text, "j", t) - (Matrix(3, 1) << std::sin(t), -std::cos(t), 0).finished()).norm(), 1e-15);
 }
 
+TEST(Der, FourthOrderThroughElementwiseFunctions) {
+  const double t = 0.9;
+  EXPECT_NEAR(evaluate_logged("y = der(sin(2*t), 4)\nlog y\n", "y", t)(0), 16 * std::sin(2 * t), 1e-13);
+  EXPECT_NEAR(evaluate_logged("y = der(log(t), 4)\nlog y\n", "y", t)(0), -6 / std::pow(t, 4), 1e-12);
+  EXPECT_NEAR(evaluate_logged("y = der(sqrt(t), 3)\nlog y\n", "y", t)(0), 3.0 / 8 * std::pow(t, -2.5), 1e-13);
+  // exp(t^2): the third derivative (8 t^3 + 12 t) exp(t^2) needs the inner second and third derivatives
+  EXPECT_NEAR(evaluate_logged("y = der(exp(t^2), 3)\nlog y\n", "y", t)(0), (8 * t * t * t + 12 * t) * std::exp(t * t), 1e-12);
+}
+
 TEST(Der, CheckShowsWhatDerExpandedTo) {
   auto file = write_file(scratch_directory("der-check") / "d.tdl", "A = [sin(3*t), t]\nB = der(A)*2\n");
   auto r = run_cli("check " + file);
