@@ -6,7 +6,7 @@ SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 # Debian packages the build and the tests need.
 PACKAGES = cmake make g++ pkg-config clang libclang-rt-14-dev \
   libeigen3-dev libsuitesparse-dev libopenblas0-pthread \
-  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox
 
 FUZZ_SECONDS ?= 600
 
@@ -27,9 +27,11 @@ build: deps
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 
-# The paper's figure-2 network: the terminal network for the inverse of A(t).
+# The paper's figure-2 network (the terminal network for the inverse of A(t)), then
+# section 3 reproduced: figures and table in results/part1/.
 demo: build
 	$(BUILD)/terminus run diagrams/inverse_terminal.tdl
+	$(BUILD)/reproduce_part1 diagrams results/part1
 
 # The libFuzzer target, built with clang and ASan/UBSan in build-fuzz/.
 fuzz-build: deps

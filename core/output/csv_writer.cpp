@@ -22,10 +22,18 @@ std::vector<std::string> column_names(const LogChannel& c) {
   return names;
 }
 
+// A header field with a comma, X(1,2), is quoted so that CSV readers keep it whole.
+static std::string csv_field(const std::string& name) {
+  if (name.find_first_of(",\"") == std::string::npos) return name;
+  std::string quoted = "\"";
+  for (char c : name) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
 void write_csv(std::ostream& out, const SimulationLog& log) {
   out << "t";
   for (const auto& c : log.channels)
-    for (const auto& n : column_names(c)) out << ',' << n;
+    for (const auto& n : column_names(c)) out << ',' << csv_field(n);
   out << '\n';
   char buf[32];
   for (size_t i = 0; i < log.times.size(); ++i) {

@@ -1,4 +1,5 @@
-// CSV output of a run's log: header "t,X(1,1),X(2,1),...", 1-based and column-major as in MATLAB.
+// CSV output of a run's log: header t,"X(1,1)","X(2,1)",... — 1-based and column-major as in
+// MATLAB, names holding a comma quoted as CSV requires.
 #pragma once
 
 #include "core/simulation.hpp"

@@ -30,6 +30,7 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
     signals[c.name] = entry;
   }
   json blocks = json::object();
+  json settling = json::array();  // every block that measures a settling time (error monitors)
   if (compiled) {
     const Diagram& d = compiled->diagram();
     for (int b = 0; b < d.size(); ++b) {
@@ -37,12 +38,20 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
       if (stats.empty()) continue;
       json entry = {{"type", d.block(b).type}};
       for (const auto& s : stats) entry[s.name] = s.value;
+      if (entry.contains("measured_settling_time")) {
+        json s = {{"block", d.block(b).name}, {"measured", entry["measured_settling_time"]}};
+        if (entry.contains("predicted_settling_time")) s["predicted"] = entry["predicted_settling_time"];
+        if (entry.contains("tolerance")) s["tolerance"] = entry["tolerance"];
+        if (entry.contains("initial_max_abs")) s["initial_max_abs"] = entry["initial_max_abs"];
+        settling.push_back(s);
+      }
       blocks[d.block(b).name] = entry;
     }
   }
   return {
       {"diagram", diagram_name},
       {"blocks", blocks},
+      {"settling_times", settling},
       {"status", to_string(summary.status)},
       {"message", summary.message},
       {"solver", solver},

@@ -11,7 +11,9 @@ namespace terminus {
 
 // Solver, settings, statistics, wall time, status, and for each logged signal its
 // shape, final value (rows of the matrix) and Frobenius norm.
-// With the compiled diagram, also each block's own statistics (e.g. factorisations).
+// With the compiled diagram, also each block's own statistics (e.g. factorisations), and
+// "settling_times": for each error monitor, the measured settling time beside the
+// predicted one (eq. (18) for the terminal activation, from the actual |E(0)|).
 nlohmann::json run_summary_json(const std::string& diagram_name, const SimulationSettings& settings,
                                 const RunSummary& summary, const SimulationLog& log,
                                 const CompiledDiagram* compiled = nullptr);

@@ -32,7 +32,7 @@ TEST(Csv, HeaderIsOneBasedColumnMajor) {
   write_csv(out, r.log);
   auto rows = lines(out.str());
   ASSERT_EQ(rows.size(), 4u);  // header + t = 0, 0.5, 1
-  EXPECT_EQ(rows[0], "t,X(1,1),X(2,1),X(1,2),X(2,2),v(1),v(2),n");
+  EXPECT_EQ(rows[0], "t,\"X(1,1)\",\"X(2,1)\",\"X(1,2)\",\"X(2,2)\",v(1),v(2),n");
 }
 
 TEST(Csv, ValuesReadBackExactly) {

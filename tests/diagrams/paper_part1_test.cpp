@@ -4,7 +4,10 @@
 // eq. (18) says.
 #include "blocks/settling_time.hpp"
 #include "tests/support/diagram_helpers.hpp"
+#include "tests/support/cli.hpp"
 #include "tests/support/terminal_reference.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
@@ -142,6 +145,22 @@ TEST(TerminalReference, MatchesTheClosedFormSettlingTime) {
   EXPECT_EQ(terminal_error(-1, 5, 0.5, ts + 1e-9), 0);
   EXPECT_LT(terminal_error(-1, 5, 0.5, 0.3), 0);  // sign kept
   EXPECT_DOUBLE_EQ(terminal_error(-1, 5, 0.5, 0.0), -1.0);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(PaperCli, JsonReportsMeasuredAndPredictedSettlingTime) {
+  auto r = terminus::testing::run_cli("run " + source_path("diagrams/inverse_terminal.tdl") + " --json --stop 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["settling_times"].size(), 1u);
+  const auto& s = j["settling_times"][0];
+  const double measured = s["measured"], predicted = s["predicted"];
+  EXPECT_NEAR(predicted, terminal_settling_time(5, 0.5, 1.0), 1e-12);  // from the actual |E(0)| = 1
+  EXPECT_DOUBLE_EQ(s["initial_max_abs"].get<double>(), 1.0);
+  EXPECT_LT(std::abs(measured - predicted), 0.005 * predicted);
 }
 
 }  // namespace
