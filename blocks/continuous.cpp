@@ -8,18 +8,22 @@ namespace terminus {
 namespace {
 
 // integrator — x' = u, y = x, with x(0) = initial (a 1x1 initial fills the input's shape),
-// optionally held within [lower, upper] (the state stops at a limit while u pushes outwards).
+// optionally held within [lower, upper] (the state stops at a limit while u pushes outwards),
+// and optionally reset to `initial` when a second input crosses zero (Simulink's external
+// reset: "rising", "falling" or "either"), checked at every accepted step.
 class Integrator final : public Block {
  public:
   explicit Integrator(const Params& p)
       : initial_(p.matrix("initial", Matrix::Zero(1, 1))),
         lower_(p.scalar("lower", -std::numeric_limits<double>::infinity())),
-        upper_(p.scalar("upper", std::numeric_limits<double>::infinity())) {
+        upper_(p.scalar("upper", std::numeric_limits<double>::infinity())),
+        reset_mode_(p.choice("reset", "none", {"none", "rising", "falling", "either"})) {
     if (!(lower_ < upper_)) throw ParameterError("upper", "parameter 'upper' must be greater than 'lower'");
     if (initial_.size() > 0 && (initial_.minCoeff() < lower_ || initial_.maxCoeff() > upper_))
       throw ParameterError("initial", "the initial value lies outside [lower, upper]");
     limited_ = std::isfinite(lower_) || std::isfinite(upper_);
     u_ = declare_input("u", Feedthrough::none);
+    if (reset_mode_ != "none") reset_ = declare_input("reset", Feedthrough::none);
     auto shape = [this](const ShapeQuery& q) {
       if (initial_.size() != 1) return Shape::dense(initial_.rows(), initial_.cols());
       // A 1x1 initial value takes the input's shape; in a loop of such blocks, it is 1x1.
@@ -35,6 +39,32 @@ class Integrator final : public Block {
     if (u.sparse) throw ShapeError("an integrator's input must be dense", {u_});
     Shape y = q.output(y_);
     if (!u.same_size(y)) throw ShapeError("the input does not match the integrator's state, which is " + y.str(), {u_});
+    if (reset_mode_ != "none" && !q[reset_].is_scalar()) throw ShapeError("the reset input must be 1x1", {reset_});
+  }
+  bool observes_major_steps() const override { return reset_mode_ != "none"; }
+  void reset() override { has_previous_ = pending_ = false; }
+  void major_step(const Context& c) override {
+    const double r = c.in(reset_)(0, 0);
+    if (has_previous_) {
+      const bool rising = (previous_ < 0 && r >= 0) || (previous_ == 0 && r > 0);
+      const bool falling = (previous_ > 0 && r <= 0) || (previous_ == 0 && r < 0);
+      pending_ = pending_ || (reset_mode_ == "rising" && rising) || (reset_mode_ == "falling" && falling) ||
+                 (reset_mode_ == "either" && (rising || falling));
+    }
+    previous_ = r;
+    has_previous_ = true;
+  }
+  bool reset_states(const Context& c) override {
+    if (!pending_) return false;
+    pending_ = false;
+    auto x = c.reset_state(x_);
+    if (initial_.size() == 1) x.setConstant(initial_(0, 0)); else x = initial_;
+    ++resets_;
+    return true;
+  }
+  std::vector<BlockStatistic> statistics() const override {
+    if (reset_mode_ == "none") return {};
+    return {{"resets", static_cast<double>(resets_)}};
   }
   void initial_state(const Context& c) override {
     auto x0 = c.initial_state(x_);
@@ -73,8 +103,12 @@ class Integrator final : public Block {
   }
   Matrix initial_;
   double lower_, upper_;
+  std::string reset_mode_;
   bool limited_ = false;
-  InputPort u_;
+  bool has_previous_ = false, pending_ = false;
+  double previous_ = 0;
+  long resets_ = 0;
+  InputPort u_, reset_;
   StatePort x_;
   OutputPort y_;
 };
@@ -82,11 +116,13 @@ TERMINUS_REGISTER_BLOCK(Integrator, {.name = "integrator",
                                      .summary = "continuous integrator of a matrix signal",
                                      .formula = "dx/dt = u, y = x, x(0) = initial; optionally held within [lower, upper]",
                                      .derivative_rule = "dy = u (the input itself); d^k y = d^(k-1) u",
-                                     .inputs = {{"u", "any dense shape (no direct feedthrough)"}},
+                                     .inputs = {{"u", "any dense shape (no direct feedthrough)"},
+                                                {"reset", "1x1, only with reset other than \"none\""}},
                                      .outputs = {{"y", "shape of initial, or of u for a 1x1 initial"}},
                                      .params = {{"initial", "0", "x(0): a matrix, or a scalar for every element"},
                                                 {"lower", "-inf", "lower limit of the state"},
-                                                {"upper", "inf", "upper limit of the state"}},
+                                                {"upper", "inf", "upper limit of the state"},
+                                                {"reset", "\"none\"", "reset to initial when the reset input crosses zero: \"rising\", \"falling\", \"either\""}},
                                      .family = "continuous"});
 
 // state_space — x' = A x + B u, y = C x + D u. u feeds through only if D is non-zero.

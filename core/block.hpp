@@ -58,7 +58,7 @@ struct EvaluationPoint {
   double time = 0.0;
   const double* state = nullptr;     // the whole diagram's continuous state
   double* state_derivative = nullptr;
-  double* initial_state = nullptr;   // only while initial values are written
+  double* initial_state = nullptr;   // only while initial values, or reset values, are written
 };
 
 // A block's view of its buffers during evaluation. order 0 is the value,
@@ -97,6 +97,8 @@ class Context {
     const Slot& k = states_[s.index];
     return {point_->initial_state + k.offset, k.rows, k.cols};
   }
+  // In Block::reset_states: the state to overwrite.
+  Eigen::Map<Matrix> reset_state(StatePort s) const { return initial_state(s); }
 
  private:
   friend class ContextWiring;
@@ -137,6 +139,9 @@ class Block {
   virtual bool observes_major_steps() const { return false; }
   // Called before a run starts, to clear what major_step() recorded.
   virtual void reset() {}
+  // After major_step(): a block may overwrite its states (an integrator's external
+  // reset) through c.reset_state(); return true if it did, and the solver restarts there.
+  virtual bool reset_states(const Context&) { return false; }
   // x(0), written through c.initial_state().
   virtual void initial_state(const Context&) {}
   // Called once after shapes are known and buffers are allocated, in evaluation

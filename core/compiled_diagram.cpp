@@ -39,6 +39,14 @@ void CompiledDiagram::major_step() {
   for (int b : observers_) diagram_.block(b).block->major_step(contexts_[b]);
 }
 
+bool CompiledDiagram::apply_state_resets(Vector& x) {
+  point_.initial_state = x.data();
+  bool changed = false;
+  for (int b : observers_) changed = diagram_.block(b).block->reset_states(contexts_[b]) || changed;
+  point_.initial_state = nullptr;
+  return changed;
+}
+
 void CompiledDiagram::reset() {
   for (int b = 0; b < diagram_.size(); ++b) diagram_.block(b).block->reset();
 }

@@ -30,6 +30,8 @@ class CompiledDiagram {
   void major_step();
   // Clears what blocks recorded in earlier runs.
   void reset();
+  // Lets observing blocks overwrite their states in x (external resets); true if any did.
+  bool apply_state_resets(Vector& x);
 
   const Diagram& diagram() const { return diagram_; }
   const Signal& signal(SignalRef s) const;

@@ -29,6 +29,13 @@ class DiagramSystem : public OdeSystem {
 
 }  // namespace
 
+// Statistics of solver runs before a restart, added to the current one's.
+static void accumulate(SolverStats& total, const SolverStats& more) {
+  total.steps += more.steps;
+  total.rejected_steps += more.rejected_steps;
+  total.derivative_evaluations += more.derivative_evaluations;
+}
+
 const char* to_string(RunStatus s) {
   switch (s) {
     case RunStatus::completed: return "completed";
@@ -108,6 +115,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt) {
   for (auto& c : log_.channels) c.values.clear();
   output_evaluations_ = 0;
   next_grid_index_ = 1;
+  restarted_ = {};
 
   std::unique_ptr<Solver> solver = make_solver(settings_.solver, settings_.solver_options);
   DiagramSystem system(diagram_);
@@ -139,6 +147,15 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt) {
       solver->step();
       t_reached = solver->time();
       diagram_.major_step();
+      x_reset_ = solver->state();
+      if (diagram_.apply_state_resets(x_reset_)) {
+        // A block reset its state: log the step's end as it was, then restart from the new state.
+        if (settings_.log_step > 0) log_step_points(*solver); else record(solver->time());
+        accumulate(restarted_, solver->stats());
+        solver->start(system, solver->time(), x_reset_, settings_.stop);
+        diagram_.major_step();
+        continue;
+      }
       if (settings_.log_step > 0)
         log_step_points(*solver);
       else
@@ -151,6 +168,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt) {
   }
   summary.end_time = t_reached;
   summary.stats = solver->stats();
+  accumulate(summary.stats, restarted_);
   summary.output_evaluations = output_evaluations_;
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return summary;

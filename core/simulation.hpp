@@ -69,7 +69,8 @@ class Simulation {
   SimulationLog log_;
   long next_grid_index_ = 0;
   long output_evaluations_ = 0;
-  Vector x_grid_, xdot_scratch_;
+  Vector x_grid_, xdot_scratch_, x_reset_;
+  SolverStats restarted_;  // of the solver runs before the last restart
 };
 
 // Checks settings before a run: stop > start, positive steps and tolerances.

@@ -60,3 +60,27 @@ TEST(TransferFunction, SecondOrderStepResponse) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Integrator, ExternalResetRestartsFromTheInitialValue) {
+  // x' = 1 from 0, reset when -cos(pi t) rises through zero (t = 0.5, 2.5, 4.5):
+  // x = t before the first reset, (t - 0.5) mod 2 after
+  auto r = run_text("x = integrator(1, -cos(pi*t), initial = 0, reset = \"rising\")\nlog x\n"
+                    "simulate stop = 5, solver = ode4, step = 0.01\n");
+  ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
+  const LogChannel* x = r.log.find("x");
+  for (Index i = 0; i < x->samples(); ++i) {
+    const double t = r.log.times[i];
+    if (std::abs(std::fmod(t, 2.0) - 0.5) < 0.02) continue;  // the reset lands on the first step past the crossing
+    const double expected = t < 0.5 ? t : std::fmod(t - 0.5, 2.0);
+    EXPECT_NEAR(x->values[i], expected, 0.011) << "t = " << t;
+  }
+  EXPECT_NEAR(final_value(r, "x"), 0.5, 0.011);
+  double resets = 0;
+  for (const auto& s : r.compiled->diagram().block(r.compiled->diagram().find("x")).block->statistics())
+    if (s.name == "resets") resets = s.value;
+  EXPECT_EQ(resets, 3);
+}
+
+}  // namespace
