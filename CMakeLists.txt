@@ -27,6 +27,7 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(orocos_kdl REQUIRED)
 
 # Debian 12's SuiteSparse 5 ships no CMake package: find its parts directly.
 find_path(SUITESPARSE_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
@@ -38,7 +39,7 @@ add_library(terminus_suitesparse INTERFACE)
 target_include_directories(terminus_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
 target_link_libraries(terminus_suitesparse INTERFACE ${SUITESPARSE_LIBRARIES})
 
-set(TERMINUS_WARNINGS -Wall -Wextra -Wpedantic -Wno-sign-compare)
+set(TERMINUS_WARNINGS -Wall -Wextra -Wpedantic -Wno-sign-compare -Wno-missing-field-initializers -Wno-restrict)
 
 # ---- the engine ------------------------------------------------------------
 file(GLOB TERMINUS_CORE_SOURCES CONFIGURE_DEPENDS
@@ -54,7 +55,8 @@ target_compile_options(terminus_core PRIVATE ${TERMINUS_WARNINGS})
 # linked (WHOLE_ARCHIVE) even though nothing names a block directly.
 file(GLOB TERMINUS_BLOCK_SOURCES CONFIGURE_DEPENDS blocks/*.cpp blocks/*/*.cpp)
 add_library(terminus_blocks STATIC ${TERMINUS_BLOCK_SOURCES})
-target_link_libraries(terminus_blocks PUBLIC terminus_core PRIVATE terminus_suitesparse)
+target_link_libraries(terminus_blocks PUBLIC terminus_core PRIVATE terminus_suitesparse ${orocos_kdl_LIBRARIES})
+target_include_directories(terminus_blocks SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_compile_options(terminus_blocks PRIVATE ${TERMINUS_WARNINGS})
 
 add_library(terminus INTERFACE)

@@ -6,11 +6,12 @@ SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 # Debian packages the build and the tests need.
 PACKAGES = cmake make g++ pkg-config clang libclang-rt-14-dev \
   libeigen3-dev libsuitesparse-dev libopenblas0-pthread \
-  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox
+  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox \
+  liborocos-kdl-dev
 
 FUZZ_SECONDS ?= 600
 
-.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build
+.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build test-sanitize
 
 # Installs only what is missing; does nothing when everything is present.
 deps:
@@ -33,6 +34,13 @@ demo: build
 	$(BUILD)/terminus run diagrams/inverse_terminal.tdl
 	$(BUILD)/reproduce_part1 diagrams results/part1
 
+# The whole test suite again, built with AddressSanitizer and UBSan in build-asan/.
+test-sanitize: deps
+	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTERMINUS_SANITIZE=ON >/dev/null
+	cmake --build build-asan -j$(JOBS)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --test-dir build-asan --output-on-failure -j$(JOBS)
+
 # The libFuzzer target, built with clang and ASan/UBSan in build-fuzz/.
 fuzz-build: deps
 	cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -47,4 +55,4 @@ fuzz-smoke:
 	$(MAKE) fuzz FUZZ_SECONDS=30
 
 clean:
-	rm -rf $(BUILD) build-fuzz
+	rm -rf $(BUILD) build-fuzz build-asan

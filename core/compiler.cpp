@@ -216,7 +216,8 @@ class Compiler {
       for (int j = 1; zero && j <= input_order_limit(b, u, k); ++j)
         if (s.order + j <= max_derivative_order + 1) zero = is_zero(s.block, s.order + j);
     }
-    return zero_[key] = zero;
+    zero_[key] = zero;
+    return zero;
   }
   bool is_zero(SignalRef s) { return is_zero(s.block, s.order); }
 
@@ -233,7 +234,8 @@ class Compiler {
       SignalRef s = *entry(b).inputs[u];
       c = s.order == 0 ? is_constant(s.block) : is_zero(s);
     }
-    return constant_[b] = c;
+    constant_[b] = c;
+    return c;
   }
 
   // ---- evaluation order --------------------------------------------------

@@ -1,0 +1,143 @@
+// Reliability: every fault class ends a run with its documented exit code and a message
+// naming the place, the time and the value; what was computed is still written, whole.
+#include "tests/support/cli.hpp"
+#include "tests/support/diagram_helpers.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sstream>
+
+using namespace terminus::testing;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+namespace {
+
+std::string diagram(const std::string& name, const std::string& text) { return write_file(scratch_directory("reliability") / name, text); }
+
+// Parses a CSV completely: every row has the header's number of fields and numbers in them.
+size_t complete_rows(const std::string& csv, size_t columns) {
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  size_t rows = 0;
+  while (std::getline(in, line)) {
+    std::istringstream cells(line);
+    size_t n = 0;
+    for (std::string cell; std::getline(cells, cell, ',');) {
+      size_t used = 0;
+      std::stod(cell, &used);
+      EXPECT_EQ(used, cell.size()) << "row " << rows << ": " << line;
+      ++n;
+    }
+    EXPECT_EQ(n, columns) << "row " << rows << " is incomplete: " << line;
+    ++rows;
+  }
+  return rows;
+}
+
+TEST(Faults, SingularMatrixHalfwayLeavesACompleteCsvOfTheFirstHalfAndAFailedSummary) {
+  const std::string file = diagram("half.tdl", "M = [1, 0; 0, 2 - t]\nx = integrator(M \\ [1; 1], initial = zeros(2, 1))\nlog x\n"
+                                               "simulate stop = 4, solver = ode4, step = 0.01\n");
+  const std::string out = (scratch_directory("reliability-out") / "half.csv").string();
+  auto r = run_cli("run " + file + " --json --out " + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("error: at t = 2: solve 'M \\ [1; 1]' (" + file + ":2): matrix is singular (rcond 0)"));
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "failed");
+  EXPECT_THAT(j["message"].get<std::string>(), HasSubstr("matrix is singular"));
+  EXPECT_DOUBLE_EQ(j["end_time"].get<double>(), 2.0);
+  const std::string csv = slurp(out);
+  EXPECT_THAT(csv, StartsWith("t,x(1),x(2)\n"));
+  EXPECT_EQ(complete_rows(csv, 3), 200u);  // t = 0 .. 1.99: every step before the singular one
+}
+
+TEST(Faults, NaNInASignalNamesTheBlockTheTimeAndTheValue) {
+  auto r = run_cli("run " + diagram("nan.tdl", "y = sqrt(1 - t)\nx = integrator(y, initial = 0)\nlog x\nsimulate stop = 2, solver = ode1, step = 0.5\n"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("error: at t = 1.5: sqrt 'y'"));
+  EXPECT_THAT(r.err, HasSubstr("y holds NaN"));
+}
+
+TEST(Faults, StepSizeCollapseAndStepLimit) {
+  auto collapse = run_cli("run " + diagram("blowup.tdl", "x = integrator(x .* x, initial = 1)\nlog x\nsimulate stop = 2, solver = ode45\n"));
+  EXPECT_EQ(collapse.exit_code, 1);
+  EXPECT_THAT(collapse.err, ::testing::AnyOf(HasSubstr("step size"), HasSubstr("Inf"), HasSubstr("NaN")));
+  auto limit = run_cli("run " + diagram("limit.tdl", "x = integrator(-x, initial = 1)\nlog x\nsimulate stop = 10, solver = ode45, max_steps = 5\n"));
+  EXPECT_EQ(limit.exit_code, 1);
+  EXPECT_THAT(limit.err, HasSubstr("the maximum number of steps (5) was reached before the stop time"));
+}
+
+TEST(BadParameters, RejectedAtCompileTimeWithBlockParameterAndRange) {
+  struct Case {
+    const char* text;
+    const char* message;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"y = terminal([1; 2], delta = 2)\n", "test.tdl:1:5: error: terminal 'y': parameter 'delta' = 2 is out of range; allowed: (0, 1)"},
+           {"y = error_monitor([1; 2], gain = -5)\n", "error_monitor 'y': parameter 'gain' = -5 is out of range; allowed: (0, inf)"},
+           {"y = sign_bi_power([1; 2], r = 1)\n", "parameter 'r' = 1 is out of range; allowed: (0, 1)"},
+           {"y = [1, 2; 3, 4, 5] \\ [1; 1]\n", "rows of [ ] must have the same number of columns"},
+           {"y = ones(2, 3) \\ [1; 1]\n", "the matrix of solve(M, B) must be square: ones(2, 3) is 2x3"},
+           {"y = solve(eye(2), [1; 1], method = \"qr\")\n", "parameter 'method' = \"qr\" is not one of: auto, lu, klu, cholmod"},
+           {"y = integrator(1, initial = 0, lower = 1, upper = 0)\n", "parameter 'upper' must be greater than 'lower'"},
+           {"y = noise(rows = 0)\n", "parameter 'rows' = 0 must be a whole number in [1, 100000]"},
+           {"x = t\nsimulate step = 0\n", "setting 'step' must be positive"},
+       })
+    EXPECT_THAT(compile_error(c.text), HasSubstr(c.message)) << c.text;
+  auto r = run_cli("run " + diagram("stop.tdl", "x = t\nlog x\n") + " --start 2 --stop 1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("error: stop time must be greater than the start time"));
+}
+
+TEST(Limits, EnforcedWithErrorsThatNameTheLimit) {
+  terminus::language::LoadOptions o;
+  o.max_blocks = 50;
+  std::string many;
+  for (int i = 0; i < 60; ++i) many += "x" + std::to_string(i) + " = sin(t)\n";
+  try {
+    terminus::language::load_diagram_text("test.tdl", many, o);
+    FAIL();
+  } catch (const terminus::DiagramError& e) {
+    EXPECT_THAT(e.format(), HasSubstr("the diagram has more than 50 blocks"));
+  }
+  EXPECT_THAT(compile_error("A = zeros(100000, 1000)\n"), HasSubstr("is larger than the limit of 10000000"));
+  EXPECT_THAT(compile_error("x = " + std::string(300, '(') + "1" + std::string(300, ')') + "\n"), HasSubstr("nested too deeply (the limit is 256)"));
+}
+
+TEST(Interrupt, SigintStopsCleanlyWritesCompleteOutputsAndSaysWhen) {
+  const std::string out = (scratch_directory("reliability-int") / "long.csv").string();
+  // a run that would take minutes; SIGINT after one second
+  const std::string command = "timeout --preserve-status -s INT 1 " + std::string(TERMINUS_CLI) + " run " +
+                              source_path("diagrams/inverse_terminal.tdl") + " --stop 1e5 --log-step 0.01 --json --out " + out;
+  const std::string stdout_path = (scratch_directory("reliability-int") / "stdout").string();
+  const std::string stderr_path = (scratch_directory("reliability-int") / "stderr").string();
+  const int status = std::system((command + " >" + stdout_path + " 2>" + stderr_path).c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_THAT(slurp(stderr_path), HasSubstr("error: interrupted at t = "));
+  auto j = nlohmann::json::parse(slurp(stdout_path));
+  EXPECT_EQ(j["status"], "interrupted");
+  const double reached = j["end_time"];
+  EXPECT_GT(reached, 0.0);
+  EXPECT_LT(reached, 1e5);
+  const std::string csv = slurp(out);
+  const size_t rows = complete_rows(csv, 1 + 4 + 4 + 4 + 1);
+  EXPECT_EQ(rows, static_cast<size_t>(j["logged_samples"].get<double>()));
+  EXPECT_GT(rows, 10u);
+}
+
+TEST(Input, BinaryAndEmptyFilesAreLocatedErrors) {
+  auto binary = run_cli("check " + write_file(scratch_directory("reliability") / "binary.tdl", std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10)));
+  EXPECT_EQ(binary.exit_code, 2);
+  EXPECT_THAT(binary.err, HasSubstr("binary.tdl:1:1: error: unexpected byte 0x7f (is this a text file?)"));
+  auto empty = run_cli("run " + write_file(scratch_directory("reliability") / "empty.tdl", ""));
+  EXPECT_EQ(empty.exit_code, 0);  // an empty diagram is valid and does nothing
+  auto directory = run_cli("check " + scratch_directory("reliability").string());
+  EXPECT_EQ(directory.exit_code, 2);
+  EXPECT_THAT(directory.err, HasSubstr("is a directory"));
+}
+
+}  // namespace
