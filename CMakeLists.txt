@@ -73,9 +73,10 @@ target_compile_options(terminus_cli PRIVATE ${TERMINUS_WARNINGS})
 # ---- examples ----------------------------------------------------------------
 add_executable(harmonic_oscillator examples/harmonic_oscillator.cpp)
 target_link_libraries(harmonic_oscillator PRIVATE terminus)
-add_executable(reproduce_part1 examples/reproduce_part1.cpp)
-target_link_libraries(reproduce_part1 PRIVATE terminus)
-target_include_directories(reproduce_part1 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+foreach(part reproduce_part1 reproduce_part2)
+  add_executable(${part} examples/${part}.cpp)
+  target_link_libraries(${part} PRIVATE terminus)
+endforeach()
 
 if(TERMINUS_BUILD_TESTS)
   enable_testing()

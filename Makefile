@@ -29,10 +29,11 @@ test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 
 # The paper's figure-2 network (the terminal network for the inverse of A(t)), then
-# section 3 reproduced: figures and table in results/part1/.
+# sections 3 and 4 reproduced: figures and tables in results/part1/ and results/part2/.
 demo: build
 	$(BUILD)/terminus run diagrams/inverse_terminal.tdl
 	$(BUILD)/reproduce_part1 diagrams results/part1
+	$(BUILD)/reproduce_part2 diagrams results/part2
 
 # The whole test suite again, built with AddressSanitizer and UBSan in build-asan/.
 test-sanitize: deps
