@@ -8,6 +8,7 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -28,6 +29,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(orocos_kdl REQUIRED)
+find_path(MATIO_INCLUDE_DIR matio.h REQUIRED)
+find_library(MATIO_LIBRARY matio REQUIRED)
 
 # Debian 12's SuiteSparse 5 ships no CMake package: find its parts directly.
 find_path(SUITESPARSE_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
@@ -46,8 +49,9 @@ file(GLOB TERMINUS_CORE_SOURCES CONFIGURE_DEPENDS
   core/*.cpp core/solvers/*.cpp core/output/*.cpp core/language/*.cpp)
 add_library(terminus_core STATIC ${TERMINUS_CORE_SOURCES})
 target_include_directories(terminus_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/terminus>)
-target_link_libraries(terminus_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/terminus>)
+target_link_libraries(terminus_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE ${MATIO_LIBRARY})
+target_include_directories(terminus_core SYSTEM PRIVATE ${MATIO_INCLUDE_DIR})
 target_compile_options(terminus_core PRIVATE ${TERMINUS_WARNINGS})
 
 # ---- the block library -------------------------------------------------------
@@ -91,3 +95,18 @@ if(TERMINUS_FUZZ)
   target_compile_options(diagram_fuzz PRIVATE -fsanitize=fuzzer)
   target_link_options(diagram_fuzz PRIVATE -fsanitize=fuzzer)
 endif()
+
+# ---- the CMake package: cmake --install, then find_package(terminus) -----------------
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS terminus_core terminus_blocks terminus terminus_suitesparse EXPORT terminusTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS terminus_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY core/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/core FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY blocks/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/blocks FILES_MATCHING PATTERN "*.hpp")
+install(EXPORT terminusTargets NAMESPACE terminus:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terminus)
+configure_package_config_file(cmake/terminusConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/terminusConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terminus)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/terminusConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/terminusConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/terminusConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terminus)

@@ -108,7 +108,7 @@ void Simulation::log_step_points(Solver& solver) {
   }
 }
 
-RunSummary Simulation::run(const std::atomic<bool>* interrupt) {
+RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::function<void(double)>& progress) {
   const auto clock_start = std::chrono::steady_clock::now();
   RunSummary summary;
   log_.times.clear();
@@ -160,6 +160,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt) {
         log_step_points(*solver);
       else
         record(solver->time());
+      if (progress) progress(solver->time());
     }
   } catch (const SimulationError& e) {
     summary.status = RunStatus::failed;

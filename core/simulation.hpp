@@ -6,6 +6,7 @@
 #include "core/solvers/solver.hpp"
 
 #include <atomic>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -55,7 +56,8 @@ class Simulation {
 
   // Runs from start to stop. A numerical fault ends the run with status failed;
   // what was logged up to then is kept. Setting *interrupt stops it after the current step.
-  RunSummary run(const std::atomic<bool>* interrupt = nullptr);
+  // progress, if given, is called after every accepted step with the time reached.
+  RunSummary run(const std::atomic<bool>* interrupt = nullptr, const std::function<void(double)>& progress = {});
 
   const SimulationLog& log() const { return log_; }
   const SimulationSettings& settings() const { return settings_; }

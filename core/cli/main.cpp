@@ -3,15 +3,22 @@
 #include "core/describe.hpp"
 #include "core/error.hpp"
 #include "core/language/front_end.hpp"
+#include "core/output/atomic_file.hpp"
 #include "core/output/csv_writer.hpp"
 #include "core/output/json_summary.hpp"
+#include "core/output/mat_writer.hpp"
+#include "core/output/plot.hpp"
 #include "core/registry.hpp"
 #include "core/simulation.hpp"
 
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
+#include <mutex>
+#include <thread>
+#include <unistd.h>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -31,9 +38,40 @@ struct DiagramOptions {
 struct RunOptions {
   std::optional<double> start, stop, step, rtol, atol, max_step, initial_step, log_step;
   std::optional<std::string> solver;
-  std::string out;
+  std::string out, plot;
   bool json = false;
   bool quiet = false;
+  bool log_y = false;
+};
+
+// A progress line on a terminal (stderr) for runs longer than a second: simulated time,
+// percent, steps per second and the time left; nothing when stderr is not a terminal.
+class ProgressLine {
+ public:
+  ProgressLine(double start, double stop, bool enabled) : start_(start), stop_(stop), enabled_(enabled && ::isatty(2)) {}
+  ~ProgressLine() { finish(); }
+  void operator()(double t) {
+    if (!enabled_) return;
+    ++steps_;
+    const auto now = std::chrono::steady_clock::now();
+    const double elapsed = std::chrono::duration<double>(now - begun_).count();
+    if (elapsed < 1.0 || now - last_ < std::chrono::milliseconds(200)) return;
+    last_ = now;
+    const double done = (t - start_) / (stop_ - start_);
+    std::fprintf(stderr, "\r  t = %-10.4g %5.1f%%  %9.0f steps/s  %6.1f s left ", t, 100 * done, steps_ / elapsed,
+                 done > 0 ? elapsed * (1 - done) / done : 0.0);
+    shown_ = true;
+  }
+  void finish() {
+    if (shown_) std::fprintf(stderr, "\r%70s\r", "");
+    shown_ = false;
+  }
+
+ private:
+  double start_, stop_;
+  bool enabled_, shown_ = false;
+  long steps_ = 0;
+  std::chrono::steady_clock::time_point begun_ = std::chrono::steady_clock::now(), last_ = begun_;
 };
 
 // A usage error: printed as "error: ..." with exit code 2.
@@ -106,18 +144,44 @@ int run(const DiagramOptions& d, const RunOptions& o) {
   }
   if (!o.out.empty()) {
     std::string ext = std::filesystem::path(o.out).extension().string();
-    if (ext != ".csv") throw UsageError("--out " + o.out + ": the output format is chosen by the extension; supported: .csv");
+    if (ext != ".csv" && ext != ".mat")
+      throw UsageError("--out " + o.out + ": the output format is chosen by the extension; supported: .csv, .mat");
+  }
+  if (!o.plot.empty()) {
+    std::string ext = std::filesystem::path(o.plot).extension().string();
+    if (ext != ".png" && ext != ".svg") throw UsageError("--plot " + o.plot + ": the format is chosen by the extension, .png or .svg");
   }
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   Simulation sim(*compiled, s);
-  RunSummary r = sim.run(&interrupted);
+  ProgressLine progress(s.start, s.stop, !o.quiet && !o.json);
+  RunSummary r = sim.run(&interrupted, [&](double t) { progress(t); });
+  progress.finish();
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 
   // Outputs are written in every case: a failed or interrupted run keeps what it computed.
-  if (!o.out.empty()) write_csv_file(o.out, sim.log());
+  const bool csv_out = std::filesystem::path(o.out).extension() == ".csv";
+  if (!o.out.empty()) {
+    if (csv_out) write_csv_file(o.out, sim.log());
+    else write_mat_file(o.out, sim.log(), s, r);
+  }
+  if (!o.plot.empty()) {
+    const bool temporary = !csv_out;
+    const std::string csv = temporary ? o.plot + ".tmp-data.csv" : o.out;
+    if (temporary) write_csv_file(csv, sim.log());
+    PlotOptions p;
+    p.log_y = o.log_y;
+    p.title = d.file;
+    try {
+      plot_csv(csv, o.plot, p);
+    } catch (...) {
+      if (temporary) std::filesystem::remove(csv);
+      throw;
+    }
+    if (temporary) std::filesystem::remove(csv);
+  }
   if (o.json)
     std::cout << run_summary_json(d.file, s, r, sim.log(), compiled.get()).dump(2) << "\n";
   else if (!o.quiet)
@@ -166,6 +230,140 @@ int blocks(const std::string& name) {
   return exit_success;
 }
 
+int plot(const std::string& csv, const std::string& out, bool log_y) {
+  PlotOptions p;
+  p.log_y = log_y;
+  p.title = csv;
+  plot_csv(csv, out, p);
+  return exit_success;
+}
+
+// "rho=5,8,10" -> rho and its values; commas inside brackets or parentheses belong to a value.
+std::pair<std::string, std::vector<std::string>> sweep_values(const std::string& set) {
+  auto eq = set.find('=');
+  if (eq == std::string::npos || eq == 0) throw UsageError("--set " + set + ": expected NAME=VALUE[,VALUE...]");
+  std::vector<std::string> values;
+  std::string value;
+  int depth = 0;
+  for (char ch : set.substr(eq + 1)) {
+    if (ch == '[' || ch == '(') ++depth;
+    if (ch == ']' || ch == ')') --depth;
+    if (ch == ',' && depth == 0) {
+      values.push_back(value);
+      value.clear();
+    } else {
+      value += ch;
+    }
+  }
+  values.push_back(value);
+  return {set.substr(0, eq), values};
+}
+
+struct SweepCase {
+  std::vector<std::pair<std::string, std::string>> params;
+  std::string status, message;
+  std::vector<std::pair<std::string, double>> final_norms, settling_times;
+  long steps = 0;
+  double wall = 0;
+};
+
+// Runs every combination of the --set values, --jobs at a time, and tabulates them.
+int sweep(const DiagramOptions& d, const std::string& out_prefix, int jobs, bool quiet) {
+  std::vector<std::pair<std::string, std::vector<std::string>>> axes;
+  for (const auto& s : d.sets) axes.push_back(sweep_values(s));
+  std::vector<SweepCase> cases(1);
+  for (const auto& [name, values] : axes) {
+    std::vector<SweepCase> next;
+    for (const auto& c : cases)
+      for (const auto& v : values) {
+        SweepCase n = c;
+        n.params.push_back({name, v});
+        next.push_back(n);
+      }
+    cases = next;
+  }
+  // Check the diagram and every case's parameters before starting any run.
+  for (auto& c : cases) {
+    language::LoadOptions o;
+    o.overrides = c.params;
+    compile(language::load_diagram_file(d.file, o).diagram);
+  }
+  std::mutex lock;
+  size_t next_case = 0;
+  auto worker = [&] {
+    for (;;) {
+      size_t i;
+      {
+        std::lock_guard<std::mutex> guard(lock);
+        if (next_case >= cases.size()) return;
+        i = next_case++;
+      }
+      SweepCase& c = cases[i];
+      language::LoadOptions o;
+      o.overrides = c.params;
+      auto loaded = language::load_diagram_file(d.file, o);
+      auto compiled = compile(std::move(loaded.diagram));
+      Simulation sim(*compiled, loaded.settings);
+      RunSummary r = sim.run(&interrupted);
+      c.status = to_string(r.status);
+      c.message = r.message;
+      c.steps = r.stats.steps;
+      c.wall = r.wall_seconds;
+      for (const auto& ch : sim.log().channels)
+        if (ch.samples() > 0) c.final_norms.push_back({ch.name, ch.sample(ch.samples() - 1).norm()});
+      const Diagram& diagram = compiled->diagram();
+      for (int b = 0; b < diagram.size(); ++b)
+        for (const auto& stat : diagram.block(b).block->statistics())
+          if (stat.name == "measured_settling_time") c.settling_times.push_back({diagram.block(b).name, stat.value});
+    }
+  };
+  std::signal(SIGINT, on_signal);
+  std::vector<std::thread> threads;
+  for (int j = 0; j < std::max(1, jobs); ++j) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  std::signal(SIGINT, SIG_DFL);
+
+  // The table: one row per case, as CSV and Markdown.
+  std::vector<std::string> header;
+  for (const auto& [name, values] : axes) header.push_back(name);
+  if (!cases.empty()) {
+    for (const auto& [name, v] : cases[0].final_norms) header.push_back("|" + name + "|(end)");
+    for (const auto& [name, v] : cases[0].settling_times) header.push_back("settling " + name);
+  }
+  header.insert(header.end(), {"steps", "wall_s", "status"});
+  auto csv_field = [](const std::string& f) { return f.find_first_of(",\"") == std::string::npos ? f : "\"" + f + "\""; };
+  std::ostringstream csv, md;
+  for (size_t k = 0; k < header.size(); ++k) {
+    csv << (k ? "," : "") << csv_field(header[k]);
+    md << "| " << header[k] << " ";
+  }
+  csv << "\n";
+  md << "|\n";
+  for (size_t k = 0; k < header.size(); ++k) md << "|---";
+  md << "|\n";
+  bool all_completed = true;
+  for (const auto& c : cases) {
+    std::vector<std::string> row;
+    for (const auto& [name, v] : c.params) row.push_back(v);
+    for (const auto& [name, v] : c.final_norms) row.push_back(format_number(v));
+    for (const auto& [name, v] : c.settling_times) row.push_back(format_number(v));
+    row.insert(row.end(), {std::to_string(c.steps), format_number(c.wall), c.status});
+    all_completed = all_completed && c.status == "completed";
+    for (size_t k = 0; k < row.size(); ++k) {
+      csv << (k ? "," : "") << csv_field(row[k]);
+      md << "| " << row[k] << " ";
+    }
+    csv << "\n";
+    md << "|\n";
+  }
+  write_file_atomically(out_prefix + ".csv", [&](std::ostream& o) { o << csv.str(); });
+  write_file_atomically(out_prefix + ".md", [&](std::ostream& o) { o << md.str(); });
+  if (!quiet) std::fputs(md.str().c_str(), stdout);
+  for (const auto& c : cases)
+    if (c.status != "completed") std::fprintf(stderr, "error: case %s: %s\n", c.params.empty() ? "" : c.params[0].second.c_str(), c.message.c_str());
+  return all_completed ? exit_success : exit_simulation_failed;
+}
+
 void add_diagram_options(CLI::App* app, DiagramOptions& d) {
   app->add_option("file", d.file, "diagram file (.tdl)")->required();
   app->add_option("--set", d.sets, "override a diagram parameter: NAME=VALUE (repeatable)");
@@ -195,7 +393,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--max-step", run_options.max_step, "largest step of adaptive solvers");
   run_cmd->add_option("--initial-step", run_options.initial_step, "first step of adaptive solvers");
   run_cmd->add_option("--log-step", run_options.log_step, "log on a grid of this spacing (default: every step)");
-  run_cmd->add_option("--out", run_options.out, "write the logged signals: FILE.csv");
+  run_cmd->add_option("--out", run_options.out, "write the logged signals: FILE.csv, or FILE.mat for Octave/MATLAB");
+  run_cmd->add_option("--plot", run_options.plot, "plot the logged signals through gnuplot: FILE.png or FILE.svg");
+  run_cmd->add_flag("--logy", run_options.log_y, "with --plot: |values| on a log scale");
   run_cmd->add_flag("--json", run_options.json, "print a JSON summary instead of text");
   run_cmd->add_flag("--quiet,-q", run_options.quiet, "print nothing but errors");
 
@@ -205,6 +405,20 @@ int main(int argc, char** argv) {
   add_diagram_options(graph_cmd, diagram);
   CLI::App* blocks_cmd = app.add_subcommand("blocks", "list the block library, or document one block");
   blocks_cmd->add_option("name", block_name, "a block type");
+  std::string plot_csv_path, plot_out;
+  bool plot_logy = false;
+  CLI::App* plot_cmd = app.add_subcommand("plot", "plot a CSV written by run --out, through gnuplot");
+  plot_cmd->add_option("csv", plot_csv_path, "the CSV file")->required();
+  plot_cmd->add_option("--out,-o", plot_out, "FILE.png or FILE.svg")->required();
+  plot_cmd->add_flag("--logy", plot_logy, "|values| on a log scale");
+  std::string sweep_out = "sweep";
+  int sweep_jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  bool sweep_quiet = false;
+  CLI::App* sweep_cmd = app.add_subcommand("sweep", "run every combination of parameter values, in parallel, and tabulate them");
+  add_diagram_options(sweep_cmd, diagram);
+  sweep_cmd->add_option("--jobs,-j", sweep_jobs, "cases run at once (default: the number of cores)");
+  sweep_cmd->add_option("--out", sweep_out, "write the table to PREFIX.csv and PREFIX.md (default: sweep)");
+  sweep_cmd->add_flag("--quiet,-q", sweep_quiet, "do not print the table");
 
   try {
     app.parse(argc, argv);
@@ -222,6 +436,8 @@ int main(int argc, char** argv) {
     if (*check_cmd) return check(diagram);
     if (*graph_cmd) return graph(diagram);
     if (*blocks_cmd) return blocks(block_name);
+    if (*plot_cmd) return plot(plot_csv_path, plot_out, plot_logy);
+    if (*sweep_cmd) return sweep(diagram, sweep_out, sweep_jobs, sweep_quiet);
   } catch (const DiagramError& e) {
     std::fputs(e.format().c_str(), stderr);
     return exit_bad_input;

@@ -1,0 +1,132 @@
+// The tools around a run, each with the real program: MAT files read by GNU Octave, plots
+// by gnuplot, graphs by Graphviz dot, a progress line on a terminal, parameter sweeps.
+#include "tests/support/cli.hpp"
+#include "tests/support/diagram_helpers.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <sstream>
+
+using namespace terminus::testing;
+using ::testing::HasSubstr;
+
+namespace {
+
+std::string shell(const std::string& command) {
+  std::string out_path = (scratch_directory("ecosystem") / "shell.out").string();
+  std::system((command + " >" + out_path + " 2>&1").c_str());
+  return slurp(out_path);
+}
+
+TEST(MatFile, OctaveReadsTheSameValuesAsTheCsv) {
+  auto dir = scratch_directory("mat");
+  const std::string base = "run " + source_path("diagrams/left_inverse_terminal.tdl") + " --stop 1 --log-step 0.25 -q --out ";
+  ASSERT_EQ(run_cli(base + (dir / "run.mat").string()).exit_code, 0);
+  ASSERT_EQ(run_cli(base + (dir / "run.csv").string()).exit_code, 0);
+  // the last CSV row: t, X (2x3, column-major), X_true, E, J_E
+  std::istringstream csv(slurp((dir / "run.csv").string()));
+  std::string line, last;
+  while (std::getline(csv, line)) last = line;
+  std::vector<double> row;
+  std::istringstream cells(last);
+  for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
+  ASSERT_EQ(row.size(), 1u + 6 + 6 + 6 + 1);
+  const std::string out = shell("octave --no-gui --norc -q --eval \"load('" + (dir / "run.mat").string() +
+                                "'); printf('size %d %d %d\\n', size(X)); printf('%.17g\\n', t(end), X(end,2,3), X(end,1,2), J_E(end));"
+                                " printf('%s %d\\n', run.solver, run.steps);\"");
+  EXPECT_THAT(out, HasSubstr("size 5 2 3"));
+  std::istringstream values(out.substr(out.find('\n') + 1));
+  double t, x23, x12, j;
+  values >> t >> x23 >> x12 >> j;
+  EXPECT_EQ(t, row[0]);
+  EXPECT_EQ(x23, row[1 + 5]);  // X(2,3) is the 6th column-major element
+  EXPECT_EQ(x12, row[1 + 2]);  // X(1,2) is the 3rd
+  EXPECT_EQ(j, row.back());
+  EXPECT_THAT(out, HasSubstr("ode4 10000"));
+}
+
+std::pair<uint32_t, uint32_t> png_size(const std::string& bytes) {
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  auto be32 = [&](size_t at) {
+    return (uint32_t(uint8_t(bytes[at])) << 24) | (uint32_t(uint8_t(bytes[at + 1])) << 16) | (uint32_t(uint8_t(bytes[at + 2])) << 8) |
+           uint32_t(uint8_t(bytes[at + 3]));
+  };
+  return {be32(16), be32(20)};
+}
+
+TEST(Plot, RunWritesAPngOfOnePanelPerSignal) {
+  auto png = (scratch_directory("plot") / "run.png").string();
+  auto r = run_cli("run " + source_path("diagrams/inverse_terminal.tdl") + " --stop 1 --log-step 0.01 -q --logy --plot " + png);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string bytes = slurp(png);
+  auto [w, h] = png_size(bytes);
+  EXPECT_EQ(w, 1000u);
+  EXPECT_EQ(h, 4u * 260 + 30);  // X, X_true, E, J_E, and a title
+  EXPECT_GT(bytes.size(), 20000u);  // not an empty image
+}
+
+TEST(Plot, PlotCommandWritesAnSvgFromACsv) {
+  auto dir = scratch_directory("plot-svg");
+  ASSERT_EQ(run_cli("run " + source_path("diagrams/inverse_asymptotic.tdl") + " --stop 1 --log-step 0.01 -q --out " + (dir / "r.csv").string()).exit_code, 0);
+  auto r = run_cli("plot " + (dir / "r.csv").string() + " --out " + (dir / "r.svg").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string svg = slurp((dir / "r.svg").string());
+  EXPECT_THAT(svg, HasSubstr("<svg"));
+  EXPECT_THAT(svg, HasSubstr("width=\"1000\""));
+  EXPECT_THAT(svg, HasSubstr("X(2,1)"));  // legends with element indices
+  EXPECT_EQ(run_cli("plot " + (dir / "r.csv").string() + " --out " + (dir / "r.gif").string()).exit_code, 1);
+}
+
+TEST(Graphviz, DotRendersTheGraphWithoutWarningsWithSubsystemClusters) {
+  auto dir = scratch_directory("dot");
+  ASSERT_EQ(std::system(("\"" + std::string(TERMINUS_CLI) + "\" graph " + source_path("diagrams/puma560_rmp.tdl") + " > " + (dir / "g.dot").string()).c_str()), 0);
+  const std::string messages = shell("dot -Tsvg " + (dir / "g.dot").string() + " -o " + (dir / "g.svg").string());
+  EXPECT_EQ(messages, "");
+  const std::string svg = slurp((dir / "g.svg").string());
+  EXPECT_THAT(svg, HasSubstr("<svg"));
+  EXPECT_THAT(svg, HasSubstr("cluster"));
+  EXPECT_THAT(slurp((dir / "g.dot").string()), HasSubstr("subgraph cluster_0"));
+}
+
+TEST(Progress, ShownOnATerminalAndNotOtherwise) {
+  const std::string run = "\"" + std::string(TERMINUS_CLI) + "\" run " + source_path("diagrams/inverse_terminal.tdl") + " --stop 40 --log-step 1";
+  const std::string on_terminal = shell("script -qfec '" + run + "' /dev/null");  // a pseudo-terminal
+  EXPECT_THAT(on_terminal, HasSubstr("steps/s"));
+  EXPECT_THAT(on_terminal, HasSubstr("% "));
+  EXPECT_THAT(on_terminal, HasSubstr("s left"));
+  auto piped = run_cli("run " + source_path("diagrams/inverse_terminal.tdl") + " --stop 3 --log-step 1");
+  EXPECT_EQ(piped.err, "");
+  const std::string quiet = shell("script -qfec '" + run + " --quiet' /dev/null");
+  EXPECT_THAT(quiet, ::testing::Not(HasSubstr("steps/s")));
+}
+
+TEST(Sweep, RunsTheCartesianProductAndMatchesSingleRuns) {
+  auto dir = scratch_directory("sweep");
+  const std::string prefix = (dir / "table").string();
+  auto r = run_cli("sweep " + source_path("diagrams/inverse_terminal.tdl") + " --set kappa=5,8 --set delta=0.5,0.3 --jobs 2 --out " + prefix);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("| kappa | delta |"));
+  std::istringstream csv(slurp(prefix + ".csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_THAT(header, HasSubstr("kappa,delta,|X|(end)"));
+  EXPECT_THAT(slurp(prefix + ".md"), HasSubstr("|---|"));
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    std::vector<std::string> cells;
+    std::istringstream in(line);
+    for (std::string c; std::getline(in, c, ',');) cells.push_back(c);
+    // the same case alone: identical final |E|
+    auto single = run_cli("run " + source_path("diagrams/inverse_terminal.tdl") + " --json --set kappa=" + cells[0] + " --set delta=" + cells[1]);
+    auto j = nlohmann::json::parse(single.out);
+    EXPECT_EQ(std::stod(cells[4]), j["signals"]["E"]["norm"].get<double>()) << line;
+    EXPECT_EQ(cells.back(), "completed");
+  }
+  EXPECT_EQ(rows, 4);
+}
+
+}  // namespace
