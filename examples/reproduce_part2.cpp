@@ -67,20 +67,11 @@ Network run(const fs::path& diagrams, const fs::path& results, int rho, bool exa
   return n;
 }
 
+// Column numbers (1-based, for gnuplot) of every name in a CSV's header.
 std::map<std::string, int> columns(const std::string& csv) {
-  std::ifstream in(csv);
-  std::string header, name;
-  std::getline(in, header);
   std::map<std::string, int> out;
-  bool quoted = false;
   int k = 0;
-  for (char ch : header + ",") {
-    if (ch == '"') quoted = !quoted;
-    else if (ch == ',' && !quoted) {
-      out[name] = ++k;
-      name.clear();
-    } else name += ch;
-  }
+  for (const auto& name : read_csv_header(csv)) out[name] = ++k;
   return out;
 }
 

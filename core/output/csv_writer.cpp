@@ -3,6 +3,8 @@
 #include "core/output/atomic_file.hpp"
 
 #include <charconv>
+#include <fstream>
+#include <stdexcept>
 
 namespace terminus {
 
@@ -49,6 +51,27 @@ void write_csv(std::ostream& out, const SimulationLog& log) {
     }
     out.put('\n');
   }
+}
+
+std::vector<std::string> read_csv_header(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read '" + path + "'");
+  std::string header;
+  std::getline(in, header);
+  std::vector<std::string> fields;
+  std::string field;
+  bool quoted = false;
+  for (char ch : header + ",") {
+    if (ch == '"') {
+      quoted = !quoted;
+    } else if (ch == ',' && !quoted) {
+      fields.push_back(field);
+      field.clear();
+    } else if (ch != '\r') {
+      field += ch;
+    }
+  }
+  return fields;
 }
 
 void write_csv_file(const std::string& path, const SimulationLog& log) {

@@ -17,6 +17,10 @@ void write_csv(std::ostream& out, const SimulationLog& log);
 // Atomically: the file is complete or absent.
 void write_csv_file(const std::string& path, const SimulationLog& log);
 
+// The column names of a CSV file's header, honouring quotes ("X(1,2)" is one name).
+// Throws std::runtime_error if the file cannot be read.
+std::vector<std::string> read_csv_header(const std::string& path);
+
 // Shortest text that reads back as the same double.
 std::string format_number(double v);
 

@@ -1,5 +1,6 @@
 #include "core/output/plot.hpp"
 
+#include "core/output/csv_writer.hpp"
 #include "core/output/gnuplot.hpp"
 
 #include <filesystem>
@@ -11,37 +12,11 @@
 
 namespace terminus {
 
-namespace {
-
-// Header fields, honouring CSV quotes.
-std::vector<std::string> header_fields(const std::string& csv_path) {
-  std::ifstream in(csv_path);
-  if (!in) throw std::runtime_error("cannot read '" + csv_path + "'");
-  std::string header;
-  std::getline(in, header);
-  std::vector<std::string> fields;
-  std::string field;
-  bool quoted = false;
-  for (char ch : header + ",") {
-    if (ch == '"') {
-      quoted = !quoted;
-    } else if (ch == ',' && !quoted) {
-      fields.push_back(field);
-      field.clear();
-    } else if (ch != '\r') {
-      field += ch;
-    }
-  }
-  if (fields.empty() || fields[0] != "t") throw std::runtime_error("'" + csv_path + "' is not a terminus CSV: its first column is not t");
-  return fields;
-}
-
-}  // namespace
-
 void plot_csv(const std::string& csv_path, const std::string& output_path, const PlotOptions& o) {
   const std::string ext = std::filesystem::path(output_path).extension().string();
   if (ext != ".png" && ext != ".svg") throw std::runtime_error("plot '" + output_path + "': the format is chosen by the extension, .png or .svg");
-  const std::vector<std::string> fields = header_fields(csv_path);
+  const std::vector<std::string> fields = read_csv_header(csv_path);
+  if (fields.empty() || fields[0] != "t") throw std::runtime_error("'" + csv_path + "' is not a terminus CSV: its first column is not t");
   // Group columns by signal: "X(1,2)" belongs to X.
   std::vector<std::string> signals;
   std::map<std::string, std::vector<std::pair<int, std::string>>> columns;

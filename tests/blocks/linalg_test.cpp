@@ -18,13 +18,6 @@ using ::testing::HasSubstr;
 
 namespace {
 
-std::map<std::string, double> block_statistics(const CompiledDiagram& c, const std::string& name) {
-  std::map<std::string, double> out;
-  int b = c.diagram().find(name);
-  EXPECT_GE(b, 0) << name;
-  for (const auto& s : c.diagram().block(b).block->statistics()) out[s.name] = s.value;
-  return out;
-}
 
 // The 2-D Laplacian built independently of the block: kron(I, L) + kron(L, I).
 SparseMatrix reference_laplacian2d(int nx, int ny) {

@@ -13,9 +13,7 @@ using namespace terminus::testing;
 namespace {
 
 std::map<std::string, double> monitor_statistics(const RunResult& r, const std::string& name) {
-  std::map<std::string, double> out;
-  for (const auto& s : r.compiled->diagram().block(r.compiled->diagram().find(name)).block->statistics()) out[s.name] = s.value;
-  return out;
+  return block_statistics(*r.compiled, name);
 }
 
 TEST(ErrorMonitor, MeasuresTheFirstTimeAfterWhichTheNormStaysBelowTheTolerance) {

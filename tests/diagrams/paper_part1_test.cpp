@@ -24,18 +24,9 @@ struct PaperRun {
 };
 
 PaperRun run_diagram(const std::string& name, std::vector<std::pair<std::string, std::string>> overrides = {}) {
-  language::LoadOptions o;
-  o.overrides = std::move(overrides);
-  auto loaded = language::load_diagram_file(source_path("diagrams/" + name), o);
   PaperRun r;
-  r.run.compiled = compile(std::move(loaded.diagram));
-  Simulation sim(*r.run.compiled, loaded.settings);
-  r.run.summary = sim.run();
-  r.run.log = sim.log();
-  const Diagram& d = r.run.compiled->diagram();
-  for (int b = 0; b < d.size(); ++b)
-    if (d.block(b).type == "error_monitor")
-      for (const auto& s : d.block(b).block->statistics()) r.monitor[s.name] = s.value;
+  r.run = run_file(source_path("diagrams/" + name), std::move(overrides));
+  r.monitor = block_statistics(*r.run.compiled, "error_monitor");
   return r;
 }
 

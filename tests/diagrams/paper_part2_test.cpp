@@ -34,14 +34,8 @@ struct Planning {
 };
 
 Planning plan(const std::string& file, std::vector<std::pair<std::string, std::string>> overrides, double from = 2.0) {
-  language::LoadOptions o;
-  o.overrides = std::move(overrides);
-  auto loaded = language::load_diagram_file(source_path("diagrams/" + file), o);
   Planning p;
-  p.run.compiled = compile(std::move(loaded.diagram));
-  Simulation sim(*p.run.compiled, loaded.settings);
-  p.run.summary = sim.run();
-  p.run.log = sim.log();
+  p.run = run_file(source_path("diagrams/" + file), std::move(overrides));
   const LogChannel& theta = *p.run.log.find("theta");
   p.deviation = theta.sample(theta.samples() - 1) - theta_star;
   p.position_error = 0;

@@ -5,7 +5,11 @@
 #include "core/language/front_end.hpp"
 #include "core/simulation.hpp"
 
+#include <map>
+#include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace terminus::testing {
 
@@ -40,6 +44,31 @@ inline RunResult run_text(const std::string& text, const language::LoadOptions& 
 }
 
 inline std::string source_path(const std::string& relative) { return std::string(TERMINUS_SOURCE_DIR) + "/" + relative; }
+
+// Runs a diagram file with its own settings and the given parameter overrides.
+inline RunResult run_file(const std::string& path, std::vector<std::pair<std::string, std::string>> overrides = {}) {
+  language::LoadOptions o;
+  o.overrides = std::move(overrides);
+  auto loaded = language::load_diagram_file(path, o);
+  RunResult r;
+  r.compiled = compile(std::move(loaded.diagram));
+  Simulation sim(*r.compiled, loaded.settings);
+  r.summary = sim.run();
+  r.log = sim.log();
+  return r;
+}
+
+// The statistics of the block named `name`, or of the first block of type `name`.
+inline std::map<std::string, double> block_statistics(const CompiledDiagram& c, const std::string& name) {
+  const Diagram& d = c.diagram();
+  int b = d.find(name);
+  for (int i = 0; b < 0 && i < d.size(); ++i)
+    if (d.block(i).type == name) b = i;
+  std::map<std::string, double> out;
+  if (b < 0) throw std::runtime_error("no block " + name);
+  for (const auto& s : d.block(b).block->statistics()) out[s.name] = s.value;
+  return out;
+}
 
 // Evaluates a diagram once at time t, from its initial state, and returns a logged
 // signal as a dense matrix.
