@@ -6,6 +6,7 @@
 #include "core/compiled_diagram.hpp"
 #include "core/registry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <filesystem>
@@ -89,6 +90,9 @@ struct Target {
   };
   std::vector<Pending> pending;
   bool constant_only = false;
+  // Anonymous stateless blocks by (type, parameters, inputs): `sin(3*t)` written twice is
+  // one block, so it is computed (and differentiated) once.
+  std::map<std::string, int> shared;
 };
 
 class Lowerer {
@@ -212,16 +216,49 @@ class Lowerer {
   }
 
   Value constant_block(Scope& s, const Matrix& m, const std::string& hint, const Expr& e) {
-    return Value::of({add_block(s, "constant", hint, Params{{"value", m}}, e), 0, 0});
+    return operation_on(s, "constant", hint, Params{{"value", m}}, e, {}, {});
   }
 
   // A block with its operands connected in order.
   Value operation(Scope& s, const std::string& type, const std::string& hint, const Params& params, const Expr& e,
                   const std::vector<const Expr*>& operands) {
     std::vector<Value> values;
-    for (const Expr* o : operands) values.push_back(lower(*o, s));
+    std::vector<SourceLocation> where;
+    for (const Expr* o : operands) {
+      values.push_back(lower(*o, s));
+      where.push_back(o->location);
+    }
+    return operation_on(s, type, hint, params, e, values, where);
+  }
+
+  // The block for already lowered inputs: an existing identical one if there is one.
+  Value operation_on(Scope& s, const std::string& type, const std::string& hint, const Params& params, const Expr& e,
+                     const std::vector<Value>& inputs, const std::vector<SourceLocation>& where) {
+    std::string key;
+    const bool shareable = hint.empty() && std::all_of(inputs.begin(), inputs.end(), [](const Value& v) { return v.kind == Value::Kind::signal; });
+    if (shareable) {
+      key = type;
+      for (const auto& [name, value] : params.values()) {
+        key += '\x1f' + name + '=';
+        if (auto* text = std::get_if<std::string>(&value)) {
+          key += "s" + *text;
+        } else {
+          const Matrix& m = std::get<Matrix>(value);
+          key += "m" + std::to_string(m.rows()) + "x" + std::to_string(m.cols()) + ":";
+          key.append(reinterpret_cast<const char*>(m.data()), static_cast<size_t>(m.size()) * sizeof(double));
+        }
+      }
+      for (const Value& v : inputs)
+        key += '\x1e' + std::to_string(v.signal.block) + "." + std::to_string(v.signal.port) + "." + std::to_string(v.signal.order);
+      if (auto it = target_->shared.find(key); it != target_->shared.end()) return block_value(it->second);
+    }
     int id = add_block(s, type, hint, params, e);
-    for (size_t i = 0; i < values.size(); ++i) connect(values[i], {id, static_cast<int>(i)}, operands[i]->location);
+    const Block& b = *target_->diagram->block(id).block;
+    if (static_cast<int>(inputs.size()) != b.input_count())
+      fail(e.args.empty() ? e.location : e.args[0]->location, "'" + type + "' takes " + std::to_string(b.input_count()) + " input" + (b.input_count() == 1 ? "" : "s") + ", " +
+                           std::to_string(inputs.size()) + " given");
+    for (size_t i = 0; i < inputs.size(); ++i) connect(inputs[i], {id, static_cast<int>(i)}, where[i]);
+    if (shareable && b.state_count() == 0 && !b.observes_major_steps()) target_->shared[key] = id;
     return block_value(id);
   }
 
@@ -672,14 +709,12 @@ class Lowerer {
             params.set(pd.name, (std::filesystem::path(e.location.file->name).parent_path() / file).lexically_normal().string());
         }
       std::vector<Value> inputs;
-      for (const Expr* p : positional) inputs.push_back(lower(*p, s));
-      int id = add_block(s, f, hint, params, e);
-      const Block& b = *target_->diagram->block(id).block;
-      if (static_cast<int>(inputs.size()) != b.input_count())
-        fail(callee.location, "'" + f + "' takes " + std::to_string(b.input_count()) + " input" + (b.input_count() == 1 ? "" : "s") +
-                                  ", " + std::to_string(inputs.size()) + " given");
-      for (size_t i = 0; i < inputs.size(); ++i) connect(inputs[i], {id, static_cast<int>(i)}, positional[i]->location);
-      return block_value(id);
+      std::vector<SourceLocation> where;
+      for (const Expr* p : positional) {
+        inputs.push_back(lower(*p, s));
+        where.push_back(p->location);
+      }
+      return operation_on(s, f, hint, params, e, inputs, where);
     }
     std::vector<std::string> candidates = BlockRegistry::instance().names();
     for (const auto& [n, sub] : subsystems_) candidates.push_back(n);
