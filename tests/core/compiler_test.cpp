@@ -11,6 +11,7 @@
 using namespace terminus;
 using terminus::testing::compile_error;
 using terminus::testing::compile_text;
+using terminus::testing::evaluate_logged;
 using ::testing::HasSubstr;
 
 namespace {
@@ -154,6 +155,33 @@ TEST(Derivatives, SharedSubresultsAreComputedOnce) {
   auto c = compile_text("A = [sin(t), t; t*t, cos(t)]\nB = der(A)*2 + der(A)'\n");
   std::set<std::pair<int, int>> seen;
   for (const auto& n : c->evaluation_order()) EXPECT_TRUE(seen.insert({n.block, n.order}).second);
+}
+
+}  // namespace
+
+namespace {
+
+int count_type(const CompiledDiagram& c, const std::string& type) {
+  int n = 0;
+  for (int b = 0; b < c.diagram().size(); ++b) n += c.diagram().block(b).type == type;
+  return n;
+}
+
+TEST(Sharing, IdenticalStatelessSubexpressionsBecomeOneBlock) {
+  auto c = compile_text("y = sin(3*t) + cos(3*t) - sin(3*t)*2 + der(sin(3*t))\nlog y\n");
+  EXPECT_EQ(count_type(*c, "sin"), 1);
+  EXPECT_EQ(count_type(*c, "mtimes"), 2);  // 3*t once, and sin(3*t)*2
+  // and the value is still right: sin + cos - 2 sin + 3 cos
+  const double t = 0.4;
+  EXPECT_NEAR(evaluate_logged("y = sin(3*t) + cos(3*t) - sin(3*t)*2 + der(sin(3*t))\nlog y\n", "y", t)(0),
+              -std::sin(3 * t) + 4 * std::cos(3 * t), 1e-15);
+}
+
+TEST(Sharing, StatefulBlocksAndNamedDefinitionsAreNeverShared) {
+  auto c = compile_text("a = integrator(1, initial = 0)\nb = integrator(1, initial = 0)\nk = 5\nm = 5\ny = a + b + k + m\n");
+  EXPECT_EQ(count_type(*c, "integrator"), 2);
+  EXPECT_GE(c->diagram().find("k"), 0);
+  EXPECT_GE(c->diagram().find("m"), 0);
 }
 
 }  // namespace
