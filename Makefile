@@ -11,7 +11,7 @@ PACKAGES = cmake make g++ pkg-config clang libclang-rt-14-dev \
 
 FUZZ_SECONDS ?= 600
 
-.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build test-sanitize
+.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build test-sanitize benchmark
 
 # Installs only what is missing; does nothing when everything is present.
 deps:
@@ -34,6 +34,10 @@ demo: build
 	$(BUILD)/terminus run diagrams/inverse_terminal.tdl
 	$(BUILD)/reproduce_part1 diagrams results/part1
 	$(BUILD)/reproduce_part2 diagrams results/part2
+
+# The Google Benchmark suite (Release build), see BENCHMARKS.md.
+benchmark: build
+	$(BUILD)/tests/benchmarks/terminus_benchmarks
 
 # The whole test suite again, built with AddressSanitizer and UBSan in build-asan/.
 test-sanitize: deps

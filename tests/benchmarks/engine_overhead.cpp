@@ -1,0 +1,84 @@
+// Engine overhead: the figure-2 network from its .tdl file with ode4, against the same
+// equations, method and step written by hand in C++ with Eigen, measured in one process.
+#include "core/compiled_diagram.hpp"
+#include "core/language/front_end.hpp"
+#include "core/simulation.hpp"
+#include "tests/benchmarks/benchmark_support.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+using namespace terminus;
+
+namespace {
+
+const double kappa = 5, delta = 0.5, h = 1e-4;
+
+// dX/dt of eq. (21) for A = [sin 3t, cos 3t; -cos 3t, sin 3t], by hand.
+struct HandWritten {
+  Matrix a = Matrix(2, 2), da = Matrix(2, 2), e = Matrix(2, 2), s = Matrix(2, 2), rhs = Matrix(2, 2);
+  Eigen::PartialPivLU<Matrix> lu{2};
+  void derivative(double t, const Matrix& x, Matrix& dx) {
+    const double sn = std::sin(3 * t), cs = std::cos(3 * t);
+    a << sn, cs, -cs, sn;
+    da << 3 * cs, -3 * sn, 3 * sn, 3 * cs;
+    e.noalias() = a * x;
+    e.diagonal().array() -= 1.0;
+    for (Index i = 0; i < 4; ++i) {
+      const double m = std::abs(e(i));
+      s(i) = std::copysign(std::sqrt(m / (m + 1 / delta)), e(i));
+    }
+    rhs.noalias() = -da * x;
+    rhs -= kappa * s;
+    lu.compute(a);
+    dx.noalias() = lu.solve(rhs);
+  }
+};
+
+void HandWrittenRk4(benchmark::State& state) {
+  const long steps = state.range(0);
+  HandWritten f;
+  Matrix x = Matrix::Zero(2, 2), k1(2, 2), k2(2, 2), k3(2, 2), k4(2, 2), tmp(2, 2);
+  for (auto _ : state) {
+    x.setZero();
+    for (long i = 0; i < steps; ++i) {
+      const double t = i * h;
+      f.derivative(t, x, k1);
+      tmp = x + (h / 2) * k1;
+      f.derivative(t + h / 2, tmp, k2);
+      tmp = x + (h / 2) * k2;
+      f.derivative(t + h / 2, tmp, k3);
+      tmp = x + h * k3;
+      f.derivative(t + h, tmp, k4);
+      x += (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["ns_per_evaluation"] =
+      benchmark::Counter(static_cast<double>(4 * steps) * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["final_error_norm"] = (x - Matrix((Matrix(2, 2) << std::sin(3 * steps * h), -std::cos(3 * steps * h),
+                                                    std::cos(3 * steps * h), std::sin(3 * steps * h)).finished())).norm();
+}
+
+void EngineRk4(benchmark::State& state) {
+  const long steps = state.range(0);
+  auto loaded = language::load_diagram_file(source_directory() + "/diagrams/inverse_terminal.tdl");
+  auto compiled = compile(std::move(loaded.diagram));
+  SimulationSettings s = loaded.settings;
+  s.stop = steps * h;
+  s.log_step = s.stop;  // log only the ends: this measures the engine, not logging
+  long evaluations = 0;
+  for (auto _ : state) {
+    Simulation sim(*compiled, s);
+    RunSummary r = sim.run();
+    evaluations += r.stats.derivative_evaluations;
+    benchmark::DoNotOptimize(r.end_time);
+  }
+  state.counters["ns_per_evaluation"] = benchmark::Counter(static_cast<double>(evaluations), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+}  // namespace
+
+BENCHMARK(HandWrittenRk4)->Arg(100000)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(EngineRk4)->Arg(100000)->Unit(benchmark::kMillisecond)->Iterations(3);
