@@ -5,8 +5,10 @@
 #include <cholmod.h>
 #include <klu.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace terminus {
 
@@ -17,9 +19,18 @@ std::string singular_message(double rcond) {
 }
 
 double reciprocal_condition(const Eigen::PartialPivLU<Matrix>& lu) {
+  // The pivot ratio min|u_ii| / max|u_ii| is free; Eigen's estimate (which costs more than
+  // the factorisation for small matrices) is computed only when the ratio says the matrix
+  // may be badly conditioned.
   const auto pivots = lu.matrixLU().diagonal();
-  for (Index i = 0; i < pivots.size(); ++i)
-    if (pivots[i] == 0.0 || !std::isfinite(pivots[i])) return 0.0;
+  double smallest = std::numeric_limits<double>::infinity(), largest = 0;
+  for (Index i = 0; i < pivots.size(); ++i) {
+    const double p = std::abs(pivots[i]);
+    if (p == 0.0 || !std::isfinite(p)) return 0.0;
+    smallest = std::min(smallest, p);
+    largest = std::max(largest, p);
+  }
+  if (pivots.size() == 0 || smallest >= 1e-6 * largest) return std::min(1.0, smallest / largest);
   return lu.rcond();
 }
 

@@ -341,7 +341,12 @@ class Concat final : public Block {
     });
   }
   void prepare(const Context& c) override {
-    if (!c.output_shape(y_).sparse) return;
+    if (!c.output_shape(y_).sparse) {
+      for_each_block(c, [&](InputPort u, Index r, Index col) {
+        placements_.push_back({u, r, col, c.input_shape(u).rows, c.input_shape(u).cols});
+      });
+      return;
+    }
     std::vector<Eigen::Triplet<double>> entries;
     for_each_block(c, [&](InputPort u, Index r, Index col) {
       const Shape& s = c.input_shape(u);
@@ -407,14 +412,22 @@ class Concat final : public Block {
       return;
     }
     Matrix& y = order == 0 ? c.out(y_) : c.dout(y_, order);
-    for_each_block(c, [&](InputPort u, Index r, Index col) {
-      const Shape& s = c.input_shape(u);
-      if (order > 0 && c.din_is_zero(u, order))
-        y.block(r, col, s.rows, s.cols).setZero();
-      else
-        y.block(r, col, s.rows, s.cols) = c.din(u, order);
-    });
+    for (const Placement& p : placements_) {
+      if (order > 0 && c.din_is_zero(p.port, order)) {
+        y.block(p.row, p.col, p.rows, p.cols).setZero();
+      } else if (p.rows == 1 && p.cols == 1) {
+        y(p.row, p.col) = c.din(p.port, order)(0, 0);
+      } else {
+        y.block(p.row, p.col, p.rows, p.cols) = c.din(p.port, order);
+      }
+    }
   }
+  // Where each input goes in a dense output, fixed in prepare().
+  struct Placement {
+    InputPort port;
+    Index row, col, rows, cols;
+  };
+  std::vector<Placement> placements_;
   std::vector<std::vector<InputPort>> rows_;
   std::vector<std::vector<int>> maps_;  // sparse output: input entry -> output entry
   OutputPort y_;
