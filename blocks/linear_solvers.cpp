@@ -121,9 +121,11 @@ class Klu final : public LinearSolver {
     klu_solve(symbolic_, numeric_, n_, static_cast<int>(x.cols()), x.data(), &common_);
   }
   std::vector<BlockStatistic> statistics() const override {
+    const double factor_nonzeros = numeric_ ? static_cast<double>(numeric_->lnz) + numeric_->unz : 0.0;
     return {{"symbolic_analyses", static_cast<double>(analyses_)},
             {"factorisations", static_cast<double>(factorisations_)},
-            {"refactorisations", static_cast<double>(refactorisations_)}};
+            {"refactorisations", static_cast<double>(refactorisations_)},
+            {"factor_nonzeros", factor_nonzeros}};
   }
 
  private:
@@ -183,7 +185,11 @@ class Cholmod final : public LinearSolver {
     x = Eigen::Map<const Matrix>(static_cast<const double*>(x_->x), rhs.rows(), rhs.cols());
   }
   std::vector<BlockStatistic> statistics() const override {
-    return {{"symbolic_analyses", static_cast<double>(analyses_)}, {"factorisations", static_cast<double>(factorisations_)}};
+    // entries of L's storage: xsize for a supernodal factor, nzmax for a simplicial one
+    const double factor_nonzeros = factor_ ? static_cast<double>(factor_->is_super ? factor_->xsize : factor_->nzmax) : 0.0;
+    return {{"symbolic_analyses", static_cast<double>(analyses_)},
+            {"factorisations", static_cast<double>(factorisations_)},
+            {"factor_nonzeros", factor_nonzeros}};
   }
 
  private:

@@ -85,6 +85,7 @@ TEST(Solve, SparseNonsymmetricUsesKluAndMatchesEigenSparseLu) {
     EXPECT_LT((c->signal(c->diagram().logs()[0].signal).dense - expected).norm(), 1e-12 * expected.norm()) << "t = " << t;
   }
   auto stats = block_statistics(*c, "x");
+  EXPECT_GE(stats["factor_nonzeros"], 108 + 4 * 108 - 2 * (12 + 9));  // at least the matrix's own entries
   EXPECT_EQ(stats["symbolic_analyses"], 1);  // once per run, in prepare
   EXPECT_EQ(stats["factorisations"] + stats["refactorisations"], 3);
   EXPECT_GE(stats["refactorisations"], 2);   // the pivot order was reused
@@ -105,6 +106,7 @@ TEST(Solve, SparseSpdUsesCholmodAndMatchesEigenLlt) {
     EXPECT_LT((c->signal(c->diagram().logs()[0].signal).dense - expected).norm(), 1e-12 * expected.norm()) << "t = " << t;
   }
   auto stats = block_statistics(*c, "x");
+  EXPECT_GE(stats["factor_nonzeros"], 108 + 2 * 108 - 12 - 9);  // at least the lower triangle of M
   EXPECT_EQ(stats["symbolic_analyses"], 1);
   EXPECT_EQ(stats["factorisations"], 3);
 }
