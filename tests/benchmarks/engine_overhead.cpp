@@ -80,5 +80,5 @@ void EngineRk4(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(HandWrittenRk4)->Arg(100000)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(EngineRk4)->Arg(100000)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(HandWrittenRk4)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(EngineRk4)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
