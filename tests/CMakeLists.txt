@@ -24,7 +24,12 @@ gtest_discover_tests(allocation_test DISCOVERY_TIMEOUT 60)
 add_test(NAME example.harmonic_oscillator COMMAND harmonic_oscillator)
 
 # cmake --install, then a program outside the tree built with find_package(terminus).
-add_test(NAME package.find_package COMMAND ${PROJECT_SOURCE_DIR}/tests/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set(TERMINUS_PACKAGE_TEST_FLAGS "")
+if(TERMINUS_SANITIZE)
+  set(TERMINUS_PACKAGE_TEST_FLAGS "-fsanitize=address,undefined")
+endif()
+add_test(NAME package.find_package
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${TERMINUS_PACKAGE_TEST_FLAGS}")
 set_tests_properties(package.find_package PROPERTIES TIMEOUT 600)
 
 add_subdirectory(benchmarks)
