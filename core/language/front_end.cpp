@@ -224,11 +224,15 @@ class Lowerer {
                   const std::vector<const Expr*>& operands) {
     std::vector<Value> values;
     std::vector<SourceLocation> where;
+    lower_operands(s, operands, values, where);
+    return operation_on(s, type, hint, params, e, values, where);
+  }
+
+  void lower_operands(Scope& s, const std::vector<const Expr*>& operands, std::vector<Value>& values, std::vector<SourceLocation>& where) {
     for (const Expr* o : operands) {
       values.push_back(lower(*o, s));
       where.push_back(o->location);
     }
-    return operation_on(s, type, hint, params, e, values, where);
   }
 
   // The block for already lowered inputs: an existing identical one if there is one.
@@ -710,10 +714,7 @@ class Lowerer {
         }
       std::vector<Value> inputs;
       std::vector<SourceLocation> where;
-      for (const Expr* p : positional) {
-        inputs.push_back(lower(*p, s));
-        where.push_back(p->location);
-      }
+      lower_operands(s, positional, inputs, where);
       return operation_on(s, f, hint, params, e, inputs, where);
     }
     std::vector<std::string> candidates = BlockRegistry::instance().names();

@@ -33,8 +33,8 @@ struct RunResult {
   SimulationLog log;
 };
 
-inline RunResult run_text(const std::string& text, const language::LoadOptions& o = {}) {
-  auto loaded = language::load_diagram_text("test.tdl", text, o);
+// Compiles a loaded diagram and runs it with its own settings.
+inline RunResult run_loaded(language::LoadedDiagram loaded) {
   RunResult r;
   r.compiled = compile(std::move(loaded.diagram));
   Simulation sim(*r.compiled, loaded.settings);
@@ -43,19 +43,17 @@ inline RunResult run_text(const std::string& text, const language::LoadOptions& 
   return r;
 }
 
+inline RunResult run_text(const std::string& text, const language::LoadOptions& o = {}) {
+  return run_loaded(language::load_diagram_text("test.tdl", text, o));
+}
+
 inline std::string source_path(const std::string& relative) { return std::string(TERMINUS_SOURCE_DIR) + "/" + relative; }
 
 // Runs a diagram file with its own settings and the given parameter overrides.
 inline RunResult run_file(const std::string& path, std::vector<std::pair<std::string, std::string>> overrides = {}) {
   language::LoadOptions o;
   o.overrides = std::move(overrides);
-  auto loaded = language::load_diagram_file(path, o);
-  RunResult r;
-  r.compiled = compile(std::move(loaded.diagram));
-  Simulation sim(*r.compiled, loaded.settings);
-  r.summary = sim.run();
-  r.log = sim.log();
-  return r;
+  return run_loaded(language::load_diagram_file(path, o));
 }
 
 // The statistics of the block named `name`, or of the first block of type `name`.
