@@ -65,19 +65,23 @@ void validate(const SimulationSettings& s) {
 Simulation::Simulation(CompiledDiagram& diagram, SimulationSettings settings)
     : diagram_(diagram), settings_(std::move(settings)) {
   validate(settings_);
-  for (const auto& l : diagram_.diagram().logs()) log_.channels.push_back({l.name, diagram_.shape(l.signal), l.signal, {}});
+  for (const auto& l : diagram_.diagram().logs()) {
+    log_.channels.push_back({l.name, diagram_.shape(l.signal), l.signal, {}});
+    sources_.push_back(&diagram_.signal(l.signal));
+  }
 }
 
 void Simulation::record(double t) {
   log_.times.push_back(t);
-  for (auto& c : log_.channels) {
-    const Signal& s = diagram_.signal(c.signal);
+  for (size_t i = 0; i < log_.channels.size(); ++i) {
+    const Signal& s = *sources_[i];
+    const double* values = s.dense.data();
     if (s.shape.sparse) {
-      Matrix dense(s.sparse);
-      c.values.insert(c.values.end(), dense.data(), dense.data() + dense.size());
-    } else {
-      c.values.insert(c.values.end(), s.dense.data(), s.dense.data() + s.dense.size());
+      sparse_scratch_ = s.sparse;
+      values = sparse_scratch_.data();
     }
+    auto& out = log_.channels[i].values;
+    out.insert(out.end(), values, values + s.shape.size());
   }
 }
 

@@ -69,6 +69,8 @@ class Simulation {
   CompiledDiagram& diagram_;
   SimulationSettings settings_;
   SimulationLog log_;
+  std::vector<const Signal*> sources_;  // the buffer of each logged signal
+  Matrix sparse_scratch_;               // a sparse signal's value, dense, while it is recorded
   long next_grid_index_ = 0;
   long output_evaluations_ = 0;
   Vector x_grid_, xdot_scratch_, x_reset_;
