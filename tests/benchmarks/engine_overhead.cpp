@@ -61,43 +61,28 @@ void HandWrittenRk4(benchmark::State& state) {
                                                     std::cos(3 * steps * h), std::sin(3 * steps * h)).finished())).norm();
 }
 
+// The diagram, logging X, X_true, E and J_E every range(1) steps (0: only at the ends).
 void EngineRk4(benchmark::State& state) {
-  const long steps = state.range(0);
+  const long steps = state.range(0), log_every = state.range(1);
   auto loaded = language::load_diagram_file(source_directory() + "/diagrams/inverse_terminal.tdl");
   auto compiled = compile(std::move(loaded.diagram));
   SimulationSettings s = loaded.settings;
   s.stop = steps * h;
-  s.log_step = s.stop;  // log only the ends: this measures the engine, not logging
+  s.log_step = log_every ? log_every * h : s.stop;
   long evaluations = 0;
-  for (auto _ : state) {
-    Simulation sim(*compiled, s);
-    RunSummary r = sim.run();
-    evaluations += r.stats.derivative_evaluations;
-    benchmark::DoNotOptimize(r.end_time);
-  }
-  state.counters["ns_per_evaluation"] = benchmark::Counter(static_cast<double>(evaluations), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
-
-// Logging four signals (X, X_true, E, J_E) every 100 steps, against logging only the ends.
-void EngineRk4Logging(benchmark::State& state) {
-  const long steps = state.range(0);
-  auto loaded = language::load_diagram_file(source_directory() + "/diagrams/inverse_terminal.tdl");
-  auto compiled = compile(std::move(loaded.diagram));
-  SimulationSettings s = loaded.settings;
-  s.stop = steps * h;
-  s.log_step = 100 * h;
   size_t samples = 0;
   for (auto _ : state) {
     Simulation sim(*compiled, s);
     RunSummary r = sim.run();
+    evaluations += r.stats.derivative_evaluations;
     samples = sim.log().times.size();
     benchmark::DoNotOptimize(r.end_time);
   }
+  state.counters["ns_per_evaluation"] = benchmark::Counter(static_cast<double>(evaluations), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["logged_samples"] = static_cast<double>(samples);
 }
 
 }  // namespace
 
-BENCHMARK(EngineRk4Logging)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK(HandWrittenRk4)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK(EngineRk4)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(EngineRk4)->Args({100000, 0})->Args({100000, 100})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
