@@ -80,6 +80,7 @@ target_link_libraries(harmonic_oscillator PRIVATE terminus)
 foreach(part reproduce_part1 reproduce_part2)
   add_executable(${part} examples/${part}.cpp)
   target_link_libraries(${part} PRIVATE terminus)
+  target_include_directories(${part} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
 
 if(TERMINUS_BUILD_TESTS)

@@ -11,6 +11,7 @@
 #include "core/output/csv_writer.hpp"
 #include "core/output/gnuplot.hpp"
 #include "core/simulation.hpp"
+#include "examples/reproduction_support.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -68,14 +69,6 @@ Network run(const fs::path& diagrams, const fs::path& results, const std::string
   return n;
 }
 
-// Column numbers (1-based, for gnuplot) of every name in a CSV's header.
-std::map<std::string, int> columns(const std::string& csv) {
-  std::map<std::string, int> out;
-  int k = 0;
-  for (const auto& name : read_csv_header(csv)) out[name] = ++k;
-  return out;
-}
-
 // Fig. 3 / Fig. 5: every element of X(t) (solid) beside the true (pseudo-)inverse (dashed).
 void plot_solution(const Network& n, int rows, int cols, const fs::path& png, const std::string& title) {
   auto c = columns(n.csv);
@@ -127,7 +120,7 @@ std::string number(double v, const char* format = "%.3g") {
 int main(int argc, char** argv) {
   const fs::path diagrams = argc > 1 ? argv[1] : "diagrams";
   const fs::path results = argc > 2 ? argv[2] : "results/part1";
-  try {
+  return run_reproduction([&] {
     fs::create_directories(results);
     std::map<std::string, std::vector<Network>> by_problem;
     for (const char* problem : {"inverse", "left_inverse", "right_inverse"})
@@ -154,12 +147,5 @@ int main(int argc, char** argv) {
     write_file_atomically((results / "table.md").string(), [&](std::ostream& o) { o << table.str(); });
     std::fputs(table.str().c_str(), stdout);
     std::printf("\nfigures, CSV and table.md written to %s\n", results.string().c_str());
-  } catch (const DiagramError& e) {
-    std::fputs(e.format().c_str(), stderr);
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  });
 }

@@ -11,6 +11,7 @@
 #include "core/output/csv_writer.hpp"
 #include "core/output/gnuplot.hpp"
 #include "core/simulation.hpp"
+#include "examples/reproduction_support.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -65,14 +66,6 @@ Network run(const fs::path& diagrams, const fs::path& results, int rho, bool exa
   n.csv = (results / ("rmp_" + std::string(rho ? "rho" + std::to_string(rho) : "terminal") + (exact ? "" : "_without_dW") + ".csv")).string();
   write_csv_file(n.csv, log);
   return n;
-}
-
-// Column numbers (1-based, for gnuplot) of every name in a CSV's header.
-std::map<std::string, int> columns(const std::string& csv) {
-  std::map<std::string, int> out;
-  int k = 0;
-  for (const auto& name : read_csv_header(csv)) out[name] = ++k;
-  return out;
 }
 
 std::string head(const fs::path& png, const std::string& size) {
@@ -134,7 +127,7 @@ std::string sci(double v) {
 int main(int argc, char** argv) {
   const fs::path diagrams = argc > 1 ? argv[1] : "diagrams";
   const fs::path results = argc > 2 ? argv[2] : "results/part2";
-  try {
+  return run_reproduction([&] {
     const auto start = std::chrono::steady_clock::now();
     fs::create_directories(results);
     std::vector<Network> exact, variant;
@@ -173,12 +166,5 @@ int main(int argc, char** argv) {
     write_file_atomically((results / "table1.md").string(), [&](std::ostream& o) { o << t.str(); });
     std::fputs(t.str().c_str(), stdout);
     std::printf("\nfigures, CSV and table1.md written to %s\n", results.string().c_str());
-  } catch (const DiagramError& e) {
-    std::fputs(e.format().c_str(), stderr);
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  });
 }
