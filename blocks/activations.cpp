@@ -40,6 +40,14 @@ class Activation : public Block {
   virtual double slope(double e) const = 0;
 
  protected:
+  // y = f(e) element-wise, for an output() that calls its own (final) S without a virtual call.
+  template <class F>
+  void apply(const Context& c, F f) const {
+    const Matrix& e = c.in(e_);
+    Matrix& y = c.out(y_);
+    for (Index i = 0; i < e.size(); ++i) y(i) = f(e(i));
+  }
+
   InputPort e_;
   OutputPort y_;
 };
@@ -69,6 +77,7 @@ const ParamDoc epsilon_doc{"epsilon", "1e-8", "S' is evaluated at max(|e|, epsil
 class Linear final : public Activation {
  public:
   explicit Linear(const Params&) {}
+  void output(const Context& c) override { c.out(y_) = c.in(e_); }
   double value(double e) const override { return e; }
   double slope(double) const override { return 1.0; }
   void output_derivative(const Context& c, int order) override { c.dout(y_, order) = c.din(e_, order); }
@@ -312,6 +321,9 @@ TERMINUS_REGISTER_BLOCK(Saturation, {.name = "saturation",
 class Terminal final : public SlopeCapped {
  public:
   explicit Terminal(const Params& p) : SlopeCapped(p), delta_(p.scalar("delta", 0.5, Range::open(0.0, 1.0))) {}
+  void output(const Context& c) override {
+    apply(c, [this](double e) { return Terminal::value(e); });
+  }
   double value(double e) const override {
     const double a = std::abs(e);
     return std::sqrt(a / (a + 1.0 / delta_)) * sgn(e);

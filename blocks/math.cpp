@@ -61,7 +61,18 @@ class Sum final : public Block {
   void combine(const Context& c, int order) {
     if (c.output_shape(y_).sparse) return combine_sparse(c, order);
     Matrix& y = order == 0 ? c.out(y_) : c.dout(y_, order);
-    y.setZero();
+    bool written = false;  // the first dense, full-size input is assigned, not added to zeros
+    for (size_t i = 0; i < inputs_.size(); ++i) {
+      if (order > 0 && c.din_is_zero(inputs_[i], order)) continue;
+      if (c.input_shape(inputs_[i]).sparse) continue;
+      const Matrix& u = c.din(inputs_[i], order);
+      if (u.size() != y.size()) continue;
+      if (written) y.noalias() += signs_[i] * u;
+      else if (signs_[i] > 0) y = u;
+      else y = -u;
+      written = true;
+    }
+    if (!written) y.setZero();
     for (size_t i = 0; i < inputs_.size(); ++i) {
       if (order > 0 && c.din_is_zero(inputs_[i], order)) continue;
       if (c.input_shape(inputs_[i]).sparse) {
@@ -69,10 +80,7 @@ class Sum final : public Block {
         continue;
       }
       const Matrix& u = c.din(inputs_[i], order);
-      if (u.size() == 1 && y.size() != 1)
-        y.array() += signs_[i] * u(0, 0);
-      else
-        y.noalias() += signs_[i] * u;
+      if (u.size() == 1 && y.size() != 1) y.array() += signs_[i] * u(0, 0);
     }
   }
   void combine_sparse(const Context& c, int order) {
@@ -140,18 +148,19 @@ class MatrixProduct final : public Block {
     if (sparse) {
       SparseMatrix& y = c.dout_sparse(y_, order);
       std::fill(y.valuePtr(), y.valuePtr() + y.nonZeros(), 0.0);
-    } else {
-      c.dout(y_, order).setZero();
     }
+    bool written = false;
     for (int j = 0; j <= order; ++j) {
       if ((j > 0 && c.din_is_zero(a_, j)) || (order - j > 0 && c.din_is_zero(b_, order - j))) continue;
       if (sparse) {
         const int js = scaled_.index == a_.index ? j : order - j;
         scale_sparse(binomial(order, j) * c.din(scaled_, js)(0, 0), c.din_sparse(matrix_, order - js), c.dout_sparse(y_, order));
       } else {
-        product(c, j, order - j, c.dout(y_, order), true, binomial(order, j));
+        product(c, j, order - j, c.dout(y_, order), written, binomial(order, j));
+        written = true;
       }
     }
+    if (!sparse && !written) c.dout(y_, order).setZero();
   }
   int derivative_order() const override { return any_order; }
 
@@ -164,19 +173,25 @@ class MatrixProduct final : public Block {
   // y (+)= weight * d^ja a * d^jb b, with dense or sparse operands
   void product(const Context& c, int ja, int jb, Matrix& y, bool accumulate, double weight) const {
     const bool sa = c.input_shape(a_).sparse, sb = c.input_shape(b_).sparse;
-    if (!accumulate) y.setZero();
-    if (sa) {
-      y.noalias() += weight * (c.din_sparse(a_, ja) * c.din(b_, jb));
-      return;
-    }
-    if (sb) {
-      y.noalias() += weight * (c.din(a_, ja) * c.din_sparse(b_, jb));
+    if (sa || sb) {
+      if (!accumulate) y.setZero();
+      if (sa) y.noalias() += weight * (c.din_sparse(a_, ja) * c.din(b_, jb));
+      else y.noalias() += weight * (c.din(a_, ja) * c.din_sparse(b_, jb));
       return;
     }
     const Matrix& a = c.din(a_, ja);
     const Matrix& b = c.din(b_, jb);
+    const bool small = a.cols() <= 8 && y.size() <= 64;  // small: coefficient-wise, no GEMM set-up
+    if (!accumulate) {
+      if (a.size() == 1) y.noalias() = (weight * a(0, 0)) * b;
+      else if (b.size() == 1) y.noalias() = (weight * b(0, 0)) * a;
+      else if (small) y.noalias() = weight * a.lazyProduct(b);
+      else y.noalias() = weight * (a * b);
+      return;
+    }
     if (a.size() == 1) y.noalias() += (weight * a(0, 0)) * b;
     else if (b.size() == 1) y.noalias() += (weight * b(0, 0)) * a;
+    else if (small) y.noalias() += weight * a.lazyProduct(b);
     else y.noalias() += weight * (a * b);
   }
   InputPort a_, b_;

@@ -13,19 +13,36 @@ void CompiledDiagram::initial_state(Vector& x0) {
   point_.initial_state = nullptr;
 }
 
-void CompiledDiagram::evaluate(double t, const double* x, double* xdot) {
-  point_.time = t;
-  point_.state = x;
-  point_.state_derivative = xdot;
+void CompiledDiagram::run_steps(const std::vector<Step>& steps, bool skip_time_only) {
   int current = -1;
   try {
-    for (const Step& s : steps_) {
+    for (const Step& s : steps) {
+      if (skip_time_only && s.time_only) continue;
       current = s.block_id;
       if (s.order == 0)
         s.block->output(*s.context);
       else
         s.block->output_derivative(*s.context, s.order);
     }
+  } catch (const BlockFault& e) {
+    time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // some may not have been computed
+    throw SimulationError(point_.time, describe_block(current) + ": " + e.what());
+  }
+}
+
+void CompiledDiagram::evaluate(double t, const double* x, double* xdot) {
+  evaluate_derivatives(t, x, xdot);
+  complete_outputs();
+}
+
+void CompiledDiagram::evaluate_derivatives(double t, const double* x, double* xdot) {
+  point_.time = t;
+  point_.state = x;
+  point_.state_derivative = xdot;
+  run_steps(derivative_steps_, t == time_only_time_);
+  time_only_time_ = t;
+  int current = -1;
+  try {
     for (int b : stateful_blocks_) {
       current = b;
       diagram_.block(b).block->state_derivative(contexts_[b]);
@@ -33,6 +50,14 @@ void CompiledDiagram::evaluate(double t, const double* x, double* xdot) {
   } catch (const BlockFault& e) {
     throw SimulationError(t, describe_block(current) + ": " + e.what());
   }
+}
+
+void CompiledDiagram::complete_outputs() { run_steps(output_steps_, false); }
+
+int CompiledDiagram::time_only_node_count() const {
+  int n = 0;
+  for (const Step& s : derivative_steps_) n += s.time_only;
+  return n;
 }
 
 void CompiledDiagram::major_step() {
@@ -48,6 +73,7 @@ bool CompiledDiagram::apply_state_resets(Vector& x) {
 }
 
 void CompiledDiagram::reset() {
+  time_only_time_ = std::numeric_limits<double>::quiet_NaN();
   for (int b = 0; b < diagram_.size(); ++b) diagram_.block(b).block->reset();
 }
 
@@ -93,8 +119,8 @@ std::string CompiledDiagram::find_non_finite() const {
   };
   for (const Node& n : constants_)
     if (auto s = check(n); !s.empty()) return s;
-  for (const Node& n : order_)
-    if (auto s = check(n); !s.empty()) return s;
+  for (const Step& step : derivative_steps_)
+    if (auto s = check({step.block_id, step.order}); !s.empty()) return s;
   return "";
 }
 

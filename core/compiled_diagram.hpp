@@ -4,6 +4,7 @@
 
 #include "core/diagram.hpp"
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,6 +27,13 @@ class CompiledDiagram {
   // Computes every signal at (t, x) and writes dx/dt. Allocates nothing.
   // Throws SimulationError naming the block and the time when a block faults.
   void evaluate(double t, const double* x, double* xdot);
+  // Simulink's minor step: computes only the signals dx/dt depends on, and skips the
+  // sub-graph that depends on t alone when t is the time it was last computed at
+  // (RK4's two stages at t + h/2, an accepted step's end and the next step's start).
+  void evaluate_derivatives(double t, const double* x, double* xdot);
+  // After evaluate_derivatives() at an accepted point: the remaining signals (logged
+  // and observed ones that dx/dt does not need) at that same point.
+  void complete_outputs();
   // Tells the blocks that observe major steps that the last evaluation was an accepted point.
   void major_step();
   // Clears what blocks recorded in earlier runs.
@@ -39,13 +47,16 @@ class CompiledDiagram {
   // Nodes computed on every evaluation, in order; and those computed once (constants).
   const std::vector<Node>& evaluation_order() const { return order_; }
   const std::vector<Node>& constant_nodes() const { return constants_; }
+  // How many of the evaluation order's nodes dx/dt needs, and how many of those depend on t alone.
+  int derivative_node_count() const { return static_cast<int>(derivative_steps_.size()); }
+  int time_only_node_count() const;
   bool is_constant(int block) const { return constant_block_[block]; }
   // Offset of a block's first state in the state vector, and the states' names.
   Index state_offset(int block) const { return state_offset_[block]; }
 
   // "integrator 'X' (file:line)": how runtime errors name a block.
   std::string describe_block(int block) const;
-  // The first signal, in evaluation order, holding NaN or Inf: "E = ... holds NaN"; "" if none.
+  // The first signal dx/dt needs, in evaluation order, holding NaN or Inf: "E = ... holds NaN"; "" if none.
   std::string find_non_finite() const;
 
  private:
@@ -57,7 +68,9 @@ class CompiledDiagram {
     const Context* context;
     int order;
     int block_id;
+    bool time_only;  // depends on t alone: no state upstream, no block observing major steps
   };
+  void run_steps(const std::vector<Step>& steps, bool skip_time_only);
 
   Diagram diagram_;
   std::vector<std::unique_ptr<Signal>> storage_;
@@ -65,7 +78,10 @@ class CompiledDiagram {
   std::vector<Context> contexts_;                           // [block]
   EvaluationPoint point_;
   std::vector<Node> order_, constants_;
-  std::vector<Step> steps_;
+  std::vector<Step> steps_;             // every node, in evaluation order
+  std::vector<Step> derivative_steps_;  // the nodes dx/dt needs, in evaluation order
+  std::vector<Step> output_steps_;      // the others
+  double time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // t of the time-only nodes' values
   std::vector<int> stateful_blocks_;
   std::vector<int> observers_;
   std::vector<Index> state_offset_;

@@ -345,7 +345,57 @@ class Compiler {
       if (block(b).observes_major_steps()) r.observers_.push_back(b);
     }
     for (const auto& l : d().logs()) signal_for(l.signal.block, l.signal.port, l.signal.order);
-    for (const auto& node : r.order_) r.steps_.push_back({&block(node.block), &r.contexts_[node.block], node.order, node.block});
+    classify_nodes();
+  }
+
+  // Nodes (b, j) that node (b, k) reads: its inputs' orders and its own lower orders.
+  template <class F>
+  void for_each_dependency(int b, int k, F&& f) {
+    for (int u = 0; u < block(b).input_count(); ++u) {
+      SignalRef s = *entry(b).inputs[u];
+      for (int j = 0; j <= input_order_limit(b, u, k); ++j)
+        if (!is_zero(s.block, s.order + j)) f(s.block, s.order + j);
+    }
+    for (int j = 0; j < k; ++j) f(b, j);
+  }
+
+  // Splits the evaluation order into the nodes dx/dt needs and the rest, and marks the
+  // nodes that depend on t alone (their values can be reused at a repeated t).
+  void classify_nodes() {
+    CompiledDiagram& r = *result_;
+    std::map<std::pair<int, int>, int> index;
+    for (size_t i = 0; i < r.order_.size(); ++i) index[{r.order_[i].block, r.order_[i].order}] = static_cast<int>(i);
+    const size_t n = r.order_.size();
+    std::vector<char> time_only(n, 1), needed(n, 0);
+    for (size_t i = 0; i < n; ++i) {  // the order is topological: dependencies come first
+      const auto [b, k] = r.order_[i];
+      if (block(b).state_count() > 0 || block(b).observes_major_steps()) time_only[i] = 0;
+      for_each_dependency(b, k, [&](int db, int dk) {
+        if (auto it = index.find({db, dk}); it != index.end() && !time_only[it->second]) time_only[i] = 0;
+      });
+    }
+    std::vector<int> stack;
+    auto need = [&](int b, int k) {
+      if (auto it = index.find({b, k}); it != index.end() && !needed[it->second]) {
+        needed[it->second] = 1;
+        stack.push_back(it->second);
+      }
+    };
+    for (int b : r.stateful_blocks_) {  // state_derivative() reads the inputs and the block's own outputs
+      need(b, 0);
+      for (int u = 0; u < block(b).input_count(); ++u) need(entry(b).inputs[u]->block, entry(b).inputs[u]->order);
+    }
+    while (!stack.empty()) {
+      const auto [b, k] = r.order_[stack.back()];
+      stack.pop_back();
+      for_each_dependency(b, k, need);
+    }
+    for (size_t i = 0; i < n; ++i) {
+      const auto [b, k] = r.order_[i];
+      CompiledDiagram::Step step{&block(b), &r.contexts_[b], k, b, static_cast<bool>(time_only[i])};
+      r.steps_.push_back(step);
+      (needed[i] ? r.derivative_steps_ : r.output_steps_).push_back(step);
+    }
   }
 
   void prepare_blocks() {

@@ -16,7 +16,7 @@ class DiagramSystem : public OdeSystem {
  public:
   explicit DiagramSystem(CompiledDiagram& d) : d_(d) {}
   void derivatives(double t, const Vector& x, Vector& xdot) override {
-    d_.evaluate(t, x.data(), xdot.data());
+    d_.evaluate_derivatives(t, x.data(), xdot.data());
     if (!xdot.allFinite()) {
       std::string culprit = d_.find_non_finite();
       throw SimulationError(t, culprit.empty() ? "the state derivative holds NaN or Inf" : culprit);
@@ -140,6 +140,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   try {
     diagram_.reset();
     solver->start(system, settings_.start, x0, settings_.stop);
+    diagram_.complete_outputs();
     diagram_.major_step();
     record(settings_.start);
     while (!solver->done()) {
@@ -150,6 +151,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
       }
       solver->step();
       t_reached = solver->time();
+      diagram_.complete_outputs();  // the solver's last evaluation was at its new point
       diagram_.major_step();
       x_reset_ = solver->state();
       if (diagram_.apply_state_resets(x_reset_)) {
@@ -157,6 +159,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
         if (settings_.log_step > 0) log_step_points(*solver); else record(solver->time());
         accumulate(restarted_, solver->stats());
         solver->start(system, solver->time(), x_reset_, settings_.stop);
+        diagram_.complete_outputs();
         diagram_.major_step();
         continue;
       }

@@ -84,5 +84,6 @@ void EngineRk4(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(HandWrittenRk4)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK(EngineRk4)->Args({100000, 0})->Args({100000, 100})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+// 10^6 steps (4 * 10^6 evaluations), as the issue asks; stop = 100 s.
+BENCHMARK(HandWrittenRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(EngineRk4)->Args({1000000, 0})->Args({1000000, 100})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);

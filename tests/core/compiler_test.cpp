@@ -184,4 +184,37 @@ TEST(Sharing, StatefulBlocksAndNamedDefinitionsAreNeverShared) {
   EXPECT_GE(c->diagram().find("m"), 0);
 }
 
+// Minor steps compute only what dx/dt needs, and reuse the sub-graph of t alone at a repeated t.
+TEST(MinorSteps, SkipOutputOnlyNodesAndReuseTimeOnlyNodes) {
+  const std::string text =
+      "A = [sin(3*t), cos(3*t); -cos(3*t), sin(3*t)]\n"
+      "X = integrator(A \\ (-der(A)*X - 5*(A*X - eye(2))), initial = zeros(2, 2))\n"
+      "X_true = A'\nJ = norm(A*X - eye(2))\nlog X_true, J\n";
+  auto c = compile_text(text);
+  // The t-only part: t, 3*t, sin, cos, -cos, A, their first derivatives, and -der(A).
+  EXPECT_EQ(c->time_only_node_count(), 13);
+  EXPECT_LT(c->derivative_node_count(), static_cast<int>(c->evaluation_order().size()));
+  auto reference = compile_text(text);
+
+  Vector x0, x1(4), xdot(4), expected(4);
+  c->initial_state(x0);
+  x1 << 0.3, -0.2, 0.5, 0.1;
+  c->evaluate(0.4, x0.data(), xdot.data());
+  c->evaluate_derivatives(0.4, x1.data(), xdot.data());  // t repeats: A(t) is reused, X is new
+  reference->evaluate(0.4, x1.data(), expected.data());
+  EXPECT_EQ(xdot, expected);
+
+  // Output-only nodes are left alone until complete_outputs().
+  const Diagram& d = c->diagram();
+  const Signal& x_true = c->signal(d.logs()[0].signal);
+  c->evaluate_derivatives(1.1, x1.data(), xdot.data());
+  EXPECT_DOUBLE_EQ(x_true.dense(0, 0), std::sin(3 * 0.4));
+  c->complete_outputs();
+  EXPECT_DOUBLE_EQ(x_true.dense(0, 0), std::sin(3 * 1.1));
+  EXPECT_DOUBLE_EQ(x_true.dense(1, 0), std::cos(3 * 1.1));
+  reference->evaluate(1.1, x1.data(), expected.data());
+  EXPECT_EQ(xdot, expected);
+  EXPECT_DOUBLE_EQ(c->signal(d.logs()[1].signal).dense(0, 0), reference->signal(reference->diagram().logs()[1].signal).dense(0, 0));
+}
+
 }  // namespace
