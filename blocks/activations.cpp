@@ -71,6 +71,21 @@ class SlopeCapped : public Activation {
   mutable long capped_ = 0;
 };
 
+// Square-root coordinates for |e|^r-type activations (0 < r < 1): e = phi(w) = |w|^(1/r) sgn(w),
+// so |e|^r = |w|, and S(phi(w)) = a w + b |w|^q sgn(w) with q >= 1, smooth enough for Newton.
+class PowerCoordinates final : public RegularisingMap {
+ public:
+  PowerCoordinates(double r, double a, double b, double q) : r_(r), a_(a), b_(b), q_(q) {}
+  double phi(double w) const override { return std::pow(std::abs(w), 1 / r_) * sgn(w); }
+  double dphi(double w) const override { return (1 / r_) * std::pow(std::abs(w), 1 / r_ - 1); }
+  double inverse(double e) const override { return std::pow(std::abs(e), r_) * sgn(e); }
+  double smooth(double w) const override { return a_ * w + b_ * std::pow(std::abs(w), q_) * sgn(w); }
+  double dsmooth(double w) const override { return a_ + (b_ == 0 ? 0.0 : b_ * q_ * std::pow(std::abs(w), q_ - 1)); }
+
+ private:
+  double r_, a_, b_, q_;
+};
+
 const ParamDoc epsilon_doc{"epsilon", "1e-8", "S' is evaluated at max(|e|, epsilon), since S'(0) is infinite"};
 
 // ---- linear ---------------------------------------------------------------
@@ -101,9 +116,12 @@ class Power final : public SlopeCapped {
   }
   double value(double e) const override { return sgn(e) * std::pow(std::abs(e), p_); }
   double slope(double e) const override { return p_ * std::pow(p_ < 1 ? capped(e) : std::abs(e), p_ - 1); }
+  // For 0 < p < 1, e = |w|^(1/p) sgn(w) and S(phi(w)) = w.
+  const RegularisingMap* regularising_map() const override { return p_ < 1 ? &coordinates_ : nullptr; }
 
  private:
   double p_;
+  PowerCoordinates coordinates_{p_ < 1 ? p_ : 0.5, 1.0, 0.0, 1.0};
 };
 TERMINUS_REGISTER_BLOCK(Power, {.name = "power_activation",
                                 .summary = "power activation",
@@ -225,9 +243,12 @@ class SignBiPower final : public SlopeCapped {
     const double a = capped(e);
     return 0.5 * (r_ * std::pow(a, r_ - 1) + (1 / r_) * std::pow(a, 1 / r_ - 1));
   }
+  // e = |w|^(1/r) sgn(w): S(phi(w)) = (w + |w|^(1/r^2) sgn(w)) / 2.
+  const RegularisingMap* regularising_map() const override { return &coordinates_; }
 
  private:
   double r_;
+  PowerCoordinates coordinates_{r_, 0.5, 0.5, 1 / (r_ * r_)};
 };
 TERMINUS_REGISTER_BLOCK(SignBiPower, {.name = "sign_bi_power",
                                       .summary = "sign-bi-power activation: finite-time convergence",
@@ -333,9 +354,27 @@ class Terminal final : public SlopeCapped {
     const double b = a + 1.0 / delta_;
     return (1.0 / delta_) / (2.0 * std::sqrt(a) * b * std::sqrt(b));
   }
+  const RegularisingMap* regularising_map() const override { return &square_root_; }
 
  private:
+  // e = phi(w) = w|w|, so S(phi(w)) = w / sqrt(w^2 + 1/delta): smooth, with slope 1/sqrt(1/delta) at 0.
+  class SquareRoot final : public RegularisingMap {
+   public:
+    explicit SquareRoot(double delta) : inverse_delta_(1.0 / delta) {}
+    double phi(double w) const override { return w * std::abs(w); }
+    double dphi(double w) const override { return 2 * std::abs(w); }
+    double inverse(double e) const override { return std::sqrt(std::abs(e)) * sgn(e); }
+    double smooth(double w) const override { return w / std::sqrt(w * w + inverse_delta_); }
+    double dsmooth(double w) const override {
+      const double b = w * w + inverse_delta_;
+      return inverse_delta_ / (b * std::sqrt(b));
+    }
+
+   private:
+    double inverse_delta_;
+  };
   double delta_;
+  SquareRoot square_root_{delta_};
 };
 TERMINUS_REGISTER_BLOCK(Terminal, {.name = "terminal",
                                    .summary = "finite-value terminal activation of the paper, eq. (13)",

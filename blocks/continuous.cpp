@@ -88,6 +88,25 @@ class Integrator final : public Block {
         if (held(c.state(x_)(i), c.in(u_)(i))) d(i) = 0;
   }
   int derivative_order() const override { return any_order; }
+  // Along a direction v of the state: dy = v and dx' = du, both zero where a limit holds.
+  bool has_tangent_rule() const override { return true; }
+  void output_tangent(const Context& value, const Context& tangent) override {
+    Matrix& y = tangent.out(y_);
+    y = tangent.state(x_);
+    if (!limited_) return;
+    auto x = value.state(x_);
+    for (Index i = 0; i < y.size(); ++i)
+      if (!(x(i) > lower_ && x(i) < upper_)) y(i) = 0;
+  }
+  void state_derivative_tangent(const Context& value, const Context& tangent) override {
+    auto d = tangent.dstate(x_);
+    d = tangent.in(u_);
+    if (!limited_) return;
+    auto x = value.state(x_);
+    const Matrix& u = value.in(u_);
+    for (Index i = 0; i < d.size(); ++i)
+      if (held(x(i), u(i))) d(i) = 0;
+  }
 
  private:
   bool held(double x, double u) const { return (x >= upper_ && u > 0) || (x <= lower_ && u < 0); }
@@ -177,6 +196,10 @@ class StateSpace : public Block {
     if (direct_ && !c.din_is_zero(u_, order)) c.dout(y_, order).noalias() += d_ * c.din(u_, order);
   }
   int derivative_order() const override { return any_order; }
+  // Linear in (x, u): the tangent rules are the block's own equations.
+  bool has_tangent_rule() const override { return true; }
+  void output_tangent(const Context&, const Context& tangent) override { output(tangent); }
+  void state_derivative_tangent(const Context&, const Context& tangent) override { state_derivative(tangent); }
 
  private:
   Matrix a_, b_, c_, d_, initial_;

@@ -112,6 +112,19 @@ class Context {
   std::vector<Slot> states_;
 };
 
+// Square-root coordinates of an activation that is not Lipschitz at 0 (S(e) ~ sqrt|e| there):
+// e = phi(w), and S(phi(w)) is smooth in w. An implicit solver solves for w alongside the state
+// (with the constraint e = phi(w)), so that its Newton matrix stays regular where e = 0.
+class RegularisingMap {
+ public:
+  virtual ~RegularisingMap() = default;
+  virtual double phi(double w) const = 0;      // e = phi(w)
+  virtual double dphi(double w) const = 0;     // phi'(w)
+  virtual double inverse(double e) const = 0;  // w with phi(w) = e: the starting value
+  virtual double smooth(double w) const = 0;   // S(phi(w))
+  virtual double dsmooth(double w) const = 0;  // d S(phi(w)) / dw
+};
+
 // A count a block keeps about its work (factorisations, saturations, ...), reported in
 // the run summary.
 struct BlockStatistic {
@@ -154,6 +167,20 @@ class Block {
   virtual int derivative_order() const { return 0; }
   // True for blocks whose outputs depend on t explicitly (the clock, noise, steps).
   virtual bool depends_on_time() const { return false; }
+  // ---- implicit solvers: Jacobians along directions of the state ----------------------
+  // A stateless block needs nothing here: its first-order rule output_derivative(c, 1), fed
+  // the inputs' tangents in place of their time derivatives, is its tangent rule.
+  // A stateful block says whether it has tangent rules. In `tangent`, state() is the direction,
+  // in() an input's tangent, out() and dstate() receive the tangents; `value` is the block's
+  // ordinary context at the point. A block linear in (x, u) calls output() and
+  // state_derivative() on `tangent`.
+  virtual bool has_tangent_rule() const { return false; }
+  virtual void output_tangent(const Context& /*value*/, const Context& /*tangent*/) {}
+  virtual void state_derivative_tangent(const Context& /*value*/, const Context& /*tangent*/) {}
+  // An activation that is not Lipschitz at 0 returns its square-root coordinates (its one
+  // input and one output have the same size); nullptr for every other block.
+  virtual const RegularisingMap* regularising_map() const { return nullptr; }
+
   // Counts of the block's own work so far, for the run summary; empty for most blocks.
   virtual std::vector<BlockStatistic> statistics() const { return {}; }
 

@@ -19,6 +19,7 @@ class CompiledDiagram {
     int order = 0;
   };
 
+  ~CompiledDiagram();
   CompiledDiagram(const CompiledDiagram&) = delete;
   CompiledDiagram& operator=(const CompiledDiagram&) = delete;
 
@@ -41,6 +42,24 @@ class CompiledDiagram {
   // Lets observing blocks overwrite their states in x (external resets); true if any did.
   bool apply_state_resets(Vector& x);
 
+  // ---- implicit solvers ----------------------------------------------------------------
+  // Sets up what the calls below need (allocates); once, before any of them.
+  void prepare_implicit();
+  // Square-root coordinates: one unknown w per input element of each activation that is not
+  // Lipschitz at 0 and that dx/dt needs (their outputs become S(phi(w)), with e = phi(w)).
+  Index algebraic_size() const;
+  // w = phi^-1(e) from the activations' inputs as last evaluated.
+  void algebraic_start(double* w) const;
+  // dg/dw = -phi'(w), element by element.
+  void algebraic_slopes(const double* w, double* slopes) const;
+  // dx/dt with those activations taking S(phi(w)), and the constraints g = e(x) - phi(w).
+  void evaluate_implicit(double t, const double* x, const double* w, double* xdot, double* g);
+  // True when jacobian() is exact; otherwise jacobian_note() says why (the solver differences).
+  bool exact_jacobian() const;
+  const std::string& jacobian_note() const;
+  // J = d(xdot, g)/d(x, w) at the last evaluate_implicit(), from the blocks' tangent rules.
+  void jacobian(Matrix& j);
+
   const Diagram& diagram() const { return diagram_; }
   const Signal& signal(SignalRef s) const;
   Shape shape(SignalRef s) const { return signal(s).shape; }
@@ -61,7 +80,8 @@ class CompiledDiagram {
 
  private:
   friend class Compiler;
-  CompiledDiagram() = default;
+  struct Implicit;  // tangent contexts and square-root coordinates, see implicit_evaluation.cpp
+  CompiledDiagram();
 
   struct Step {
     Block* block;
@@ -87,6 +107,7 @@ class CompiledDiagram {
   std::vector<Index> state_offset_;
   std::vector<char> constant_block_;
   Index state_size_ = 0;
+  std::unique_ptr<Implicit> implicit_;
 };
 
 // Checks connections, infers shapes, expands der(), sorts the blocks and rejects

@@ -1,6 +1,7 @@
 // The compiler: connections, shape inference, der() expansion into derivative nodes,
 // constant detection, evaluation order with algebraic-loop detection, buffer wiring.
 #include "core/compiled_diagram.hpp"
+#include "core/context_wiring.hpp"
 #include "core/error.hpp"
 
 #include <algorithm>
@@ -8,37 +9,6 @@
 #include <optional>
 
 namespace terminus {
-
-// Gives the compiler write access to a Context's wiring.
-class ContextWiring {
- public:
-  explicit ContextWiring(Context& c) : c_(c) {}
-  void point(const EvaluationPoint* p) { c_.point_ = p; }
-  void inputs(int ports) {
-    c_.inputs_.resize(ports);
-    c_.input_zero_.resize(ports);
-  }
-  void input(int port, int order, const Signal* s, bool zero) {
-    auto& v = c_.inputs_[port];
-    auto& z = c_.input_zero_[port];
-    if (static_cast<int>(v.size()) <= order) {
-      v.resize(order + 1, nullptr);
-      z.resize(order + 1, 0);
-    }
-    v[order] = s;
-    z[order] = zero;
-  }
-  void outputs(int ports) { c_.outputs_.resize(ports); }
-  void output(int port, int order, Signal* s) {
-    auto& v = c_.outputs_[port];
-    if (static_cast<int>(v.size()) <= order) v.resize(order + 1, nullptr);
-    v[order] = s;
-  }
-  void state(Index offset, Shape s) { c_.states_.push_back({offset, s.rows, s.cols}); }
-
- private:
-  Context& c_;
-};
 
 namespace {
 

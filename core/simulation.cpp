@@ -17,13 +17,36 @@ class DiagramSystem : public OdeSystem {
   explicit DiagramSystem(CompiledDiagram& d) : d_(d) {}
   void derivatives(double t, const Vector& x, Vector& xdot) override {
     d_.evaluate_derivatives(t, x.data(), xdot.data());
-    if (!xdot.allFinite()) {
-      std::string culprit = d_.find_non_finite();
-      throw SimulationError(t, culprit.empty() ? "the state derivative holds NaN or Inf" : culprit);
-    }
+    if (!xdot.allFinite()) fault(t);
   }
 
+  void prepare_implicit() override { d_.prepare_implicit(); }
+  Index algebraic_size() const override { return d_.algebraic_size(); }
+  void algebraic_start(Vector& w) override {
+    w.resize(d_.algebraic_size());
+    d_.algebraic_start(w.data());
+  }
+  void algebraic_slopes(const Vector& y, Vector& slopes) override {
+    slopes.resize(d_.algebraic_size());
+    d_.algebraic_slopes(y.data() + d_.state_size(), slopes.data());
+  }
+  void residual(double t, const Vector& y, Vector& f) override {
+    const Index n = d_.state_size();
+    d_.evaluate_implicit(t, y.data(), y.data() + n, f.data(), f.data() + n);
+    if (!f.allFinite()) fault(t);
+  }
+  bool jacobian(Matrix& j) override {
+    if (!d_.exact_jacobian()) return false;
+    d_.jacobian(j);
+    return true;
+  }
+  std::string jacobian_unavailable() const override { return d_.jacobian_note(); }
+
  private:
+  [[noreturn]] void fault(double t) {
+    std::string culprit = d_.find_non_finite();
+    throw SimulationError(t, culprit.empty() ? "the state derivative holds NaN or Inf" : culprit);
+  }
   CompiledDiagram& d_;
 };
 
@@ -34,6 +57,9 @@ static void accumulate(SolverStats& total, const SolverStats& more) {
   total.steps += more.steps;
   total.rejected_steps += more.rejected_steps;
   total.derivative_evaluations += more.derivative_evaluations;
+  total.jacobian_evaluations += more.jacobian_evaluations;
+  total.newton_iterations += more.newton_iterations;
+  total.factorisations += more.factorisations;
 }
 
 const char* to_string(RunStatus s) {
@@ -178,6 +204,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   summary.stats = solver->stats();
   accumulate(summary.stats, restarted_);
   summary.output_evaluations = output_evaluations_;
+  summary.jacobian = solver->jacobian_method();
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return summary;
 }

@@ -48,6 +48,7 @@ struct RunSummary {
   SolverStats stats;
   long output_evaluations = 0;  // evaluations for logging between steps (dense output)
   double wall_seconds = 0;
+  std::string jacobian;  // implicit solvers: "exact", or "finite differences: why"
 };
 
 class Simulation {

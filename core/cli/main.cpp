@@ -100,7 +100,7 @@ std::unique_ptr<CompiledDiagram> load_and_compile(const DiagramOptions& o, langu
 }
 
 void print_summary(const std::string& file, const SimulationSettings& s, const RunSummary& r, const SimulationLog& log) {
-  const bool adaptive = s.solver == "ode23" || s.solver == "ode45";
+  const bool adaptive = make_solver(s.solver, s.solver_options)->adaptive();
   char head[256];
   if (adaptive)
     std::snprintf(head, sizeof head, "%s: %s, t = %g to %g, %s (rtol %g, atol %g)", file.c_str(), to_string(r.status), s.start,
@@ -111,6 +111,9 @@ void print_summary(const std::string& file, const SimulationSettings& s, const R
   std::printf("%s\n", head);
   std::printf("  %ld steps, %ld rejected, %ld derivative evaluations, %ld output evaluations, %.3f s\n", r.stats.steps,
               r.stats.rejected_steps, r.stats.derivative_evaluations, r.output_evaluations, r.wall_seconds);
+  if (!r.jacobian.empty())
+    std::printf("  %ld Jacobians (%s), %ld Newton iterations, %ld factorisations\n", r.stats.jacobian_evaluations,
+                r.jacobian.c_str(), r.stats.newton_iterations, r.stats.factorisations);
   for (const auto& c : log.channels) {
     if (c.samples() == 0) continue;
     Matrix last = c.sample(c.samples() - 1);

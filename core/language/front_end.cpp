@@ -659,8 +659,8 @@ class Lowerer {
     if (f == "eye" || f == "zeros" || f == "ones") {
       no_named();
       arity(1, 2);
-      long rows = constant_integer(*positional[0], s, "a dimension", 0, 100000);
-      long cols = positional.size() == 2 ? constant_integer(*positional[1], s, "a dimension", 0, 100000) : rows;
+      long rows = constant_integer(*positional[0], s, "a dimension", 0, 10000000);
+      long cols = positional.size() == 2 ? constant_integer(*positional[1], s, "a dimension", 0, 10000000) : rows;
       if (static_cast<double>(rows) * static_cast<double>(cols) > options_.max_matrix_elements)
         fail(e.location, "matrix of " + std::to_string(rows) + "x" + std::to_string(cols) + " elements is larger than the limit of " +
                              std::to_string(static_cast<long>(options_.max_matrix_elements)));

@@ -172,34 +172,4 @@ void RungeKuttaSolver::interpolate(double t, Vector& x) const {
   }
 }
 
-const std::vector<std::string>& solver_names() {
-  static const std::vector<std::string> names{"ode1", "ode2", "ode3", "ode4", "ode5", "ode23", "ode45"};
-  return names;
-}
-
-std::unique_ptr<Solver> make_solver(const std::string& name, const SolverOptions& options) {
-  auto positive = [](double v, const char* what) {
-    if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument(std::string(what) + " must be positive and finite");
-  };
-  const bool adaptive = name == "ode23" || name == "ode45";
-  if (adaptive) {
-    positive(options.rtol, "rtol");
-    positive(options.atol, "atol");
-    if (options.initial_step < 0 || options.max_step < 0 || options.min_step < 0)
-      throw std::invalid_argument("step limits must not be negative");
-  } else {
-    positive(options.step, "step");
-  }
-  if (name == "ode1") return std::make_unique<RungeKuttaSolver>(name, euler_tableau(), false, options);
-  if (name == "ode2") return std::make_unique<RungeKuttaSolver>(name, heun_tableau(), false, options);
-  if (name == "ode3") return std::make_unique<RungeKuttaSolver>(name, bogacki_shampine_tableau(), false, options);
-  if (name == "ode4") return std::make_unique<RungeKuttaSolver>(name, classic_rk4_tableau(), false, options);
-  if (name == "ode5") return std::make_unique<RungeKuttaSolver>(name, dormand_prince_tableau(), false, options);
-  if (name == "ode23") return std::make_unique<RungeKuttaSolver>(name, bogacki_shampine_tableau(), true, options);
-  if (name == "ode45") return std::make_unique<RungeKuttaSolver>(name, dormand_prince_tableau(), true, options);
-  std::string list;
-  for (const auto& n : solver_names()) list += (list.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown solver '" + name + "'; known solvers: " + list);
-}
-
 }  // namespace terminus

@@ -14,6 +14,24 @@ class OdeSystem {
  public:
   virtual ~OdeSystem() = default;
   virtual void derivatives(double t, const Vector& x, Vector& xdot) = 0;
+
+  // ---- what implicit solvers ask of a system -------------------------------------------
+  // Called by an implicit solver's start(), before anything below.
+  virtual void prepare_implicit() {}
+  // Algebraic unknowns w with constraints 0 = g(t, x, w), solved for alongside x: the
+  // square-root coordinates of non-Lipschitz activations. None by default.
+  virtual Index algebraic_size() const { return 0; }
+  // Starting values of w, after derivatives() at the point (t, x).
+  virtual void algebraic_start(Vector& /*w*/) {}
+  // dg_q/dw_q at y, per unknown: each constraint involves only its own unknown of w.
+  virtual void algebraic_slopes(const Vector& /*y*/, Vector& /*slopes*/) {}
+  // F(t, y) = (f(t, x, w), g(t, x, w)) for y = (x, w), i.e. M y' = F with M = diag(I, 0).
+  virtual void residual(double t, const Vector& y, Vector& f) { derivatives(t, y, f); }
+  // dF/dy at the point of the last residual(); false when the system has no exact Jacobian
+  // (the solver then differences F).
+  virtual bool jacobian(Matrix& /*j*/) { return false; }
+  // Why jacobian() returns false, for the run summary.
+  virtual std::string jacobian_unavailable() const { return "the system has no Jacobian"; }
 };
 
 struct SolverOptions {
@@ -30,6 +48,9 @@ struct SolverStats {
   long steps = 0;
   long rejected_steps = 0;
   long derivative_evaluations = 0;
+  long jacobian_evaluations = 0;   // implicit solvers: Jacobians formed (exactly, or by differences)
+  long newton_iterations = 0;
+  long factorisations = 0;         // of the Newton matrices
 };
 
 class Solver {
@@ -38,6 +59,8 @@ class Solver {
   virtual std::string name() const = 0;
   virtual bool adaptive() const = 0;
   virtual int order() const = 0;
+  // Implicit solvers: how the Jacobian is obtained ("exact", or why it is differenced).
+  virtual std::string jacobian_method() const { return ""; }
 
   // Sets the initial point and evaluates f there.
   virtual void start(OdeSystem& system, double t0, const Vector& x0, double t_end);

@@ -52,13 +52,13 @@ double peak_rss_mb() {
   return usage.ru_maxrss / 1024.0;
 }
 
-// The network, ode4, two steps: derivative evaluations of the whole diagram.
+// The network, ode4, two steps (one at n = 10^6): derivative evaluations of the whole diagram.
 void Network(benchmark::State& state, Case c, bool dense) {
   const long k = state.range(0);
   auto loaded = language::load_diagram_text("sparse_scaling.tdl", network(k, c, dense));
   auto compiled = compile(std::move(loaded.diagram));
   SimulationSettings s;
-  s.stop = 2e-3;
+  s.stop = k >= 1000 ? 1e-3 : 2e-3;  // n = 10^6: one step (five evaluations), KLU takes minutes per factorisation
   s.solver = "ode4";
   s.solver_options.step = 1e-3;
   long evaluations = 0;
@@ -102,10 +102,13 @@ void BareFactorisation(benchmark::State& state, Case c) {
 
 }  // namespace
 
-// 10^4 and 10^5 by default; 10^6 with --benchmark_filter='.*/1000' (it takes minutes, see BENCHMARKS.md).
-BENCHMARK_CAPTURE(Network, spd_cholmod, spd, false)->Arg(100)->Arg(316)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+// 10^4 and 10^5 by default; 10^6 with --benchmark_filter='.*/1000/' in a process of its own, for its peak memory
+// (it takes minutes, see BENCHMARKS.md).
+BENCHMARK_CAPTURE(Network, spd_cholmod, spd, false)->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(Network, spd_cholmod, spd, false)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK_CAPTURE(BareFactorisation, spd_cholmod, spd)->Arg(100)->Arg(316)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK_CAPTURE(Network, nonsymmetric_klu, nonsymmetric, false)->Arg(100)->Arg(316)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK_CAPTURE(BareFactorisation, nonsymmetric_klu, nonsymmetric)->Arg(100)->Arg(316)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK_CAPTURE(Network, dense_lu, spd, true)->Arg(10)->Arg(20)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
-BENCHMARK_CAPTURE(Network, small_spd_cholmod, spd, false)->Arg(10)->Arg(20)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK_CAPTURE(Network, nonsymmetric_klu, nonsymmetric, false)->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(Network, nonsymmetric_klu, nonsymmetric, false)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK_CAPTURE(BareFactorisation, nonsymmetric_klu, nonsymmetric)->Arg(100)->Arg(316)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK_CAPTURE(Network, dense_lu, spd, true)->Arg(10)->Arg(20)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(Network, small_spd_cholmod, spd, false)->Arg(10)->Arg(20)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);

@@ -1,0 +1,441 @@
+#include "core/solvers/radau5.hpp"
+
+#include "core/error.hpp"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace terminus {
+
+namespace {
+constexpr double eps = std::numeric_limits<double>::epsilon();
+constexpr double safety = 0.9;           // Hairer & Wanner's safety factor
+constexpr double largest_growth = 8.0;   // h_new <= 8 h
+constexpr double largest_shrink = 5.0;   // h_new >= h / 5
+}  // namespace
+
+// Radau IIA (Hairer & Wanner II, Table IV.5.6), and from it the transformation T, the
+// eigenvalues of A^-1, and the weights of the embedded estimate (IV.8, (8.19)).
+const Radau5Solver::Coefficients& Radau5Solver::coefficients() {
+  static const Coefficients k = [] {
+    Coefficients k;
+    const double s6 = std::sqrt(6.0);
+    k.c = {(4 - s6) / 10, (4 + s6) / 10, 1.0};
+    k.a << (88 - 7 * s6) / 360, (296 - 169 * s6) / 1800, (-2 + 3 * s6) / 225,  //
+        (296 + 169 * s6) / 1800, (88 + 7 * s6) / 360, (-2 - 3 * s6) / 225,      //
+        (16 - s6) / 36, (16 + s6) / 36, 1.0 / 9;
+    k.a_inverse = k.a.inverse();
+    Eigen::EigenSolver<Eigen::Matrix3d> eigen(k.a_inverse);
+    int real = 0, complex = 0;
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(eigen.eigenvalues()[i].imag()) < 1e-12) real = i;
+      else if (eigen.eigenvalues()[i].imag() > 0) complex = i;
+    }
+    k.gamma = eigen.eigenvalues()[real].real();
+    k.alpha = eigen.eigenvalues()[complex].real();
+    k.beta = eigen.eigenvalues()[complex].imag();
+    // A^-1 (a + ib) = (alpha + i beta)(a + ib) gives A^-1 T = T Lambda for T = [t1, a, -b].
+    const Eigen::Vector3cd v = eigen.eigenvectors().col(complex);
+    k.t.col(0) = eigen.eigenvectors().col(real).real();
+    k.t.col(1) = v.real();
+    k.t.col(2) = -v.imag();
+    k.t_inverse = k.t.inverse();
+    // The estimate f0 + sum_i e_i Z_i / h vanishes for solutions of degree <= 3.
+    Eigen::Matrix3d powers;
+    for (int p = 0; p < 3; ++p)
+      for (int i = 0; i < 3; ++i) powers(p, i) = std::pow(k.c[i], p + 1);
+    const Eigen::Vector3d e = powers.partialPivLu().solve(Eigen::Vector3d(-1, 0, 0));
+    k.error = {e(0), e(1), e(2)};
+    return k;
+  }();
+  return k;
+}
+
+Radau5Solver::Radau5Solver(bool adaptive, const SolverOptions& options) : adaptive_(adaptive) { options_ = options; }
+
+std::string Radau5Solver::jacobian_method() const {
+  return exact_jacobian_ ? "exact" : "finite differences: " + jacobian_note_;
+}
+
+void Radau5Solver::start(OdeSystem& system, double t0, const Vector& x0, double t_end) {
+  system.prepare_implicit();
+  Solver::start(system, t0, x0, t_end);
+  n_ = x0.size();
+  m_ = system.algebraic_size();
+  size_ = n_ + m_;
+  y_.resize(size_);
+  y_.head(n_) = x0;
+  if (m_ > 0) {
+    Vector w(m_);
+    system.algebraic_start(w);
+    y_.tail(m_) = w;
+  }
+  for (Vector* v : {&y_new_, &y_stage_, &f0_, &scale_, &error_, &work_}) v->setZero(size_);
+  for (int i = 0; i < 3; ++i) {
+    z_[i].setZero(size_);
+    w_[i].setZero(size_);
+    f_stage_[i].setZero(size_);
+    z_accepted_[i].setZero(size_);
+  }
+  jacobian_.setZero(size_, size_);
+  complex_rhs_.setZero(size_);
+  jacobian_current_ = have_previous_step_ = rejected_last_ = false;
+  first_step_ = true;
+  exact_jacobian_ = true;
+  h_ = h_accepted_ = 0;
+  error_accepted_ = 1e-2;
+  contraction_ = 0;
+  step_index_ = 0;
+  last_fault_.clear();
+  // RADAU5's tolerances: the estimate is of third order, so rtol is mapped to 0.1 rtol^(2/3).
+  if (adaptive_) {
+    rtol_ = 0.1 * std::pow(options_.rtol, 2.0 / 3.0);
+    atol_ = rtol_ * (options_.atol / options_.rtol);
+  } else {
+    rtol_ = options_.rtol;
+    atol_ = options_.atol;
+  }
+  newton_tolerance_ = std::max(10 * eps / rtol_, std::min(0.03, std::sqrt(rtol_)));
+  max_newton_ = adaptive_ ? 10 : 50;
+}
+
+void Radau5Solver::residual(double t, const Vector& y, Vector& f) {
+  ++stats_.derivative_evaluations;
+  system_->residual(t, y, f);
+}
+
+// A stage evaluation inside Newton: a fault there (a NaN from a diverging iterate) fails the
+// iteration, and the adaptive solver retries with a smaller step; the fixed one stops.
+bool Radau5Solver::stage_residual(double t, const Vector& y, Vector& f) {
+  try {
+    residual(t, y, f);
+    return true;
+  } catch (const SimulationError& e) {
+    if (!adaptive_) throw;
+    last_fault_ = e.what();
+    return false;
+  }
+}
+
+// J = dF/dy at (t, y), and F there, which the error estimate uses as f(t0, y0).
+void Radau5Solver::form_jacobian() {
+  // Without algebraic unknowns F is f, and the step's last evaluation was f at this point.
+  if (m_ == 0) f0_ = f_;
+  else residual(t_, y_, f0_);
+  if (!(exact_jacobian_ && system_->jacobian(jacobian_))) {
+    if (exact_jacobian_) jacobian_note_ = system_->jacobian_unavailable();
+    exact_jacobian_ = false;
+    for (Index j = 0; j < size_; ++j) {
+      const double delta = std::sqrt(eps * std::max(1e-5, std::abs(y_[j])));
+      y_stage_ = y_;
+      y_stage_[j] += delta;
+      residual(t_, y_stage_, work_);
+      jacobian_.col(j) = (work_ - f0_) / delta;
+    }
+  }
+  ++stats_.jacobian_evaluations;
+  jacobian_current_ = true;
+}
+
+// E1 = gamma/h M - J (real) and, without algebraic unknowns, E2 = (alpha + i beta)/h M - J
+// (complex), M = diag(I, 0).
+void Radau5Solver::factor(double h) {
+  const Coefficients& k = coefficients();
+  e1_ = -jacobian_;
+  for (Index i = 0; i < n_; ++i) e1_(i, i) += k.gamma / h;
+  lu1_.compute(e1_);
+  ++stats_.factorisations;
+  if (m_ > 0) return;  // the coupled iteration factors its own matrix; E1 serves the error estimate
+  e2_ = (-jacobian_).cast<std::complex<double>>();
+  for (Index i = 0; i < n_; ++i) e2_(i, i) += std::complex<double>(k.alpha / h, k.beta / h);
+  lu2_.compute(e2_);
+  ++stats_.factorisations;
+}
+
+// atol + rtol |y|; the algebraic unknowns' divided by h, as RADAU5 does for index-2
+// variables: a square-root coordinate at w = 0 (where phi'(w) = 0) is one, and the state
+// sees an error in it only through h S'(w) dw.
+void Radau5Solver::set_scale(const Vector& a, const Vector& b, double h) {
+  for (Index i = 0; i < size_; ++i) scale_[i] = atol_ + rtol_ * std::max(std::abs(a[i]), std::abs(b[i]));
+  scale_.tail(m_) /= std::min(h, 1.0);
+}
+
+double Radau5Solver::scaled_norm(const Vector& v) const {
+  double sum = 0;
+  for (Index i = 0; i < size_; ++i) sum += (v[i] / scale_[i]) * (v[i] / scale_[i]);
+  return std::sqrt(sum / static_cast<double>(std::max<Index>(size_, 1)));
+}
+
+// The simplified Newton iteration on the collocation equations, in the transformed
+// variables W = (T^-1 x I) Z (Hairer & Wanner IV.8, (8.15)-(8.18)).
+// Starting values: the last step's collocation polynomial, extrapolated; zero at first.
+void Radau5Solver::starting_values(double h) {
+  const Coefficients& k = coefficients();
+  if (have_previous_step_) {
+    const double nodes[4] = {0, k.c[0], k.c[1], 1};
+    for (int i = 0; i < 3; ++i) {
+      const double s = 1 + k.c[i] * h / h_accepted_;
+      z_[i] = -z_accepted_[2];
+      for (int j = 1; j <= 3; ++j) {
+        double l = 1;
+        for (int q = 0; q < 4; ++q)
+          if (q != j) l *= (s - nodes[q]) / (nodes[j] - nodes[q]);
+        z_[i].noalias() += l * z_accepted_[j - 1];
+      }
+    }
+  } else {
+    for (auto& z : z_) z.setZero();
+  }
+}
+
+Radau5Solver::Outcome Radau5Solver::solve_stages(double h) {
+  const Coefficients& k = coefficients();
+  set_scale(y_, y_, h);
+  starting_values(h);
+  if (m_ > 0) return solve_coupled_stages(h);
+  for (int i = 0; i < 3; ++i) w_[i] = k.t_inverse(i, 0) * z_[0] + k.t_inverse(i, 1) * z_[1] + k.t_inverse(i, 2) * z_[2];
+
+  contraction_ = std::pow(std::max(contraction_, eps), 0.8);
+  double previous_norm = 0, previous_ratio = 0;
+  const double g_h = k.gamma / h, a_h = k.alpha / h, b_h = k.beta / h;
+  for (newton_used_ = 0; newton_used_ < max_newton_; ++newton_used_) {
+    for (int i = 0; i < 3; ++i) {
+      y_stage_ = y_ + z_[i];
+      if (!stage_residual(t_ + k.c[i] * h, y_stage_, f_stage_[i])) return Outcome::failed;
+    }
+    ++stats_.newton_iterations;
+    // Right-hand sides (T^-1 x I) F - (h^-1 Lambda x M) W, then the real and the complex solve.
+    Vector& r1 = error_;  // scratch until the error estimate
+    r1 = k.t_inverse(0, 0) * f_stage_[0] + k.t_inverse(0, 1) * f_stage_[1] + k.t_inverse(0, 2) * f_stage_[2];
+    work_ = k.t_inverse(1, 0) * f_stage_[0] + k.t_inverse(1, 1) * f_stage_[1] + k.t_inverse(1, 2) * f_stage_[2];
+    y_new_ = k.t_inverse(2, 0) * f_stage_[0] + k.t_inverse(2, 1) * f_stage_[1] + k.t_inverse(2, 2) * f_stage_[2];
+    r1.head(n_) -= g_h * w_[0].head(n_);
+    work_.head(n_) += -a_h * w_[1].head(n_) + b_h * w_[2].head(n_);
+    y_new_.head(n_) += -b_h * w_[1].head(n_) - a_h * w_[2].head(n_);
+    f_stage_[0] = lu1_.solve(r1);
+    for (Index i = 0; i < size_; ++i) complex_rhs_[i] = {work_[i], y_new_[i]};
+    complex_rhs_ = lu2_.solve(complex_rhs_).eval();
+    f_stage_[1] = complex_rhs_.real();
+    f_stage_[2] = complex_rhs_.imag();
+    if (!f_stage_[0].allFinite() || !f_stage_[1].allFinite() || !f_stage_[2].allFinite()) return Outcome::failed;
+    const double n1 = scaled_norm(f_stage_[0]), n2 = scaled_norm(f_stage_[1]), n3 = scaled_norm(f_stage_[2]);
+    const double norm = std::sqrt((n1 * n1 + n2 * n2 + n3 * n3) / 3);
+    if (newton_used_ >= 1) {
+      const double ratio = norm / previous_norm;
+      const double theta = newton_used_ == 1 ? ratio : std::sqrt(ratio * previous_ratio);
+      previous_ratio = ratio;
+      if (theta < 0.99) {
+        contraction_ = theta / (1 - theta);
+        // Adaptive: give up early when the iteration is predicted not to converge in time.
+        if (adaptive_ && contraction_ * norm * std::pow(theta, max_newton_ - 1 - newton_used_) / newton_tolerance_ >= 1)
+          return Outcome::failed;
+      } else if (adaptive_) {
+        return Outcome::failed;
+      }
+    }
+    previous_norm = std::max(norm, eps);
+    for (int i = 0; i < 3; ++i) w_[i] += f_stage_[i];
+    for (int i = 0; i < 3; ++i) z_[i] = k.t(i, 0) * w_[0] + k.t(i, 1) * w_[1] + k.t(i, 2) * w_[2];
+    double largest_update = 0, largest = 1;
+    for (int i = 0; i < 3; ++i) {
+      largest_update = std::max(largest_update, f_stage_[i].lpNorm<Eigen::Infinity>());
+      largest = std::max(largest, w_[i].lpNorm<Eigen::Infinity>());
+    }
+    // Converged: to the tolerance, or to rounding (the updates no longer above it).
+    if (contraction_ * norm <= newton_tolerance_ || largest_update <= 100 * eps * largest) {
+      ++newton_used_;
+      return Outcome::converged;
+    }
+  }
+  return Outcome::failed;
+}
+
+// With square-root coordinates: Newton on all three stages at once. The slope of each
+// constraint in its own unknown, -phi'(w), is taken at every stage's current w (it is
+// 2|w| for the terminal map, and its change inside a step is what the frozen Jacobian
+// of the simplified iteration misses); the rest of the matrix is J at the step's start.
+Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
+  const Coefficients& k = coefficients();
+  const Index s = size_;
+  // K0 = h^-1 A^-1 (x) M - I (x) J, kept for the iteration; its w diagonal changes per iteration.
+  coupled_base_.setZero(3 * s, 3 * s);
+  for (int i = 0; i < 3; ++i) {
+    coupled_base_.block(i * s, i * s, s, s) = -jacobian_;
+    for (int j = 0; j < 3; ++j)
+      for (Index q = 0; q < n_; ++q) coupled_base_(i * s + q, j * s + q) += k.a_inverse(i, j) / h;
+  }
+  coupled_rhs_.resize(3 * s);
+  double previous_norm = 0, previous_ratio = 0;
+  contraction_ = std::pow(std::max(contraction_, eps), 0.8);
+  for (newton_used_ = 0; newton_used_ < max_newton_; ++newton_used_) {
+    coupled_ = coupled_base_;
+    for (int i = 0; i < 3; ++i) {
+      y_stage_ = y_ + z_[i];
+      if (!stage_residual(t_ + k.c[i] * h, y_stage_, f_stage_[i])) return Outcome::failed;
+      system_->algebraic_slopes(y_stage_, work_);
+      for (Index q = 0; q < m_; ++q) {
+        const Index r = i * s + n_ + q;
+        coupled_(r, r) += jacobian_(n_ + q, n_ + q) - work_[q];
+      }
+    }
+    ++stats_.newton_iterations;
+    for (int i = 0; i < 3; ++i) {
+      auto r = coupled_rhs_.segment(i * s, s);
+      r = f_stage_[i];
+      for (int j = 0; j < 3; ++j) r.head(n_) -= (k.a_inverse(i, j) / h) * z_[j].head(n_);
+    }
+    coupled_lu_.compute(coupled_);
+    ++stats_.factorisations;
+    coupled_rhs_ = coupled_lu_.solve(coupled_rhs_).eval();
+    if (!coupled_rhs_.allFinite()) return Outcome::failed;
+    double sum = 0, largest_update = 0, largest = 1;
+    for (int i = 0; i < 3; ++i) {
+      const auto dz = coupled_rhs_.segment(i * s, s);
+      for (Index q = 0; q < s; ++q) sum += (dz[q] / scale_[q]) * (dz[q] / scale_[q]);
+      z_[i] += dz;
+      largest_update = std::max(largest_update, dz.lpNorm<Eigen::Infinity>());
+      largest = std::max(largest, z_[i].lpNorm<Eigen::Infinity>() + y_.lpNorm<Eigen::Infinity>());
+    }
+    const double norm = std::sqrt(sum / static_cast<double>(3 * std::max<Index>(s, 1)));
+    if (newton_used_ >= 1) {
+      const double ratio = norm / previous_norm;
+      const double theta = newton_used_ == 1 ? ratio : std::sqrt(ratio * previous_ratio);
+      previous_ratio = ratio;
+      if (theta < 0.99) {
+        contraction_ = theta / (1 - theta);
+        if (adaptive_ && contraction_ * norm * std::pow(theta, max_newton_ - 1 - newton_used_) / newton_tolerance_ >= 1)
+          return Outcome::failed;
+      } else if (adaptive_) {
+        return Outcome::failed;
+      }
+    }
+    previous_norm = std::max(norm, eps);
+    // Converged: to the tolerance, or to rounding (the updates no longer above it). The
+    // constraints must hold at every accepted point, so the first update never suffices.
+    if ((newton_used_ >= 1 && contraction_ * norm <= newton_tolerance_) || largest_update <= 100 * eps * largest) {
+      ++newton_used_;
+      return Outcome::converged;
+    }
+  }
+  return Outcome::failed;
+}
+
+// err = E1^-1 (f0 + M sum_i e_i Z_i / h), in the scaled RMS norm (Hairer & Wanner IV.8, (8.20)).
+double Radau5Solver::error_estimate(double h) {
+  const Coefficients& k = coefficients();
+  set_scale(y_, y_new_, h);
+  work_ = (k.error[0] * z_[0] + k.error[1] * z_[1] + k.error[2] * z_[2]) / h;
+  work_.tail(m_).setZero();
+  error_ = lu1_.solve(f0_ + work_);
+  double err = std::max(scaled_norm(error_), 1e-10);
+  if (err >= 1 && (first_step_ || rejected_last_)) {
+    // A second estimate, from f at y0 + err, filters stiff components out of the first.
+    y_stage_ = y_ + error_;
+    residual(t_, y_stage_, f_stage_[0]);
+    error_ = lu1_.solve(f_stage_[0] + work_);
+    err = std::max(scaled_norm(error_), 1e-10);
+  }
+  return std::isfinite(err) ? err : std::numeric_limits<double>::infinity();
+}
+
+void Radau5Solver::step() {
+  if (done()) return;
+  if (options_.max_steps > 0 && stats_.steps + stats_.rejected_steps >= options_.max_steps)
+    throw SimulationError(t_, "the maximum number of steps (" + std::to_string(options_.max_steps) + ") was reached before the stop time");
+  double h = 0, t_new = 0;
+  if (!adaptive_) {
+    t_new = t_start_ + static_cast<double>(step_index_ + 1) * options_.step;
+    if (t_new >= t_end_ - 1e-9 * options_.step) t_new = t_end_;
+    h = t_new - t_;
+    if (!jacobian_current_) form_jacobian();
+    factor(h);
+    if (solve_stages(h) != Outcome::converged) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "radau5: the Newton iteration did not converge in %d iterations with step %.3g; try a smaller step",
+                    max_newton_, h);
+      throw SimulationError(t_, buf);
+    }
+    y_new_ = y_ + z_[2];
+  } else {
+    const double max_step = options_.max_step > 0 ? options_.max_step : (t_end_ - t_start_) / 10;
+    if (h_ <= 0) h_ = options_.initial_step > 0 ? options_.initial_step : std::min(1e-6 * std::max(1.0, t_end_ - t_start_), max_step);
+    for (;;) {
+      h = std::min(h_, max_step);
+      const bool last = t_ + 1.1 * h >= t_end_;
+      if (last) h = t_end_ - t_;
+      const double min_step = std::max(options_.min_step, 16 * eps * std::abs(t_));
+      if (h < min_step && !last) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "step size %.3g fell below the minimum %.3g: the solution may be singular here, or the tolerances too tight", h, min_step);
+        throw SimulationError(t_, buf + (last_fault_.empty() ? std::string() : "; the last failed iteration: " + last_fault_));
+      }
+      if (!jacobian_current_) form_jacobian();
+      factor(h);
+      if (solve_stages(h) != Outcome::converged) {
+        ++stats_.rejected_steps;
+        rejected_last_ = true;
+        h_ = h / 2;
+        continue;
+      }
+      y_new_ = y_ + z_[2];
+      const double err = error_estimate(h);
+      const double fac = std::min(safety, safety * (1 + 2 * max_newton_) / (newton_used_ + 2 * max_newton_));
+      double quot = std::clamp(std::pow(err, 0.25) / fac, 1 / largest_growth, largest_shrink);
+      if (err < 1) {
+        if (!first_step_) {  // Gustafsson's predictive controller
+          const double predicted = (h_accepted_ / h) * std::pow(err * err / error_accepted_, 0.25) / safety;
+          quot = std::max(quot, std::clamp(predicted, 1 / largest_growth, largest_shrink));
+        }
+        double h_next = h / quot;
+        if (rejected_last_) h_next = std::min(h_next, h);
+        error_accepted_ = std::max(1e-2, err);
+        t_new = last ? t_end_ : t_ + h;
+        h_ = h_next;
+        break;
+      }
+      ++stats_.rejected_steps;
+      h_ = first_step_ ? h / 10 : h / quot;
+      rejected_last_ = true;
+      if (options_.max_steps > 0 && stats_.steps + stats_.rejected_steps >= options_.max_steps)
+        throw SimulationError(t_, "the maximum number of steps (" + std::to_string(options_.max_steps) + ") was reached before the stop time");
+    }
+  }
+  // Accept: y1 = y0 + Z3 (stiffly accurate), then f at the new point for the signals.
+  first_step_ = rejected_last_ = false;
+  h_accepted_ = h;
+  z_accepted_ = z_;
+  have_previous_step_ = true;
+  y_.swap(y_new_);
+  x_previous_.swap(x_);
+  x_ = y_.head(n_);
+  t_previous_ = t_;
+  t_ = t_new;
+  f_previous_.swap(f_);
+  evaluate(t_, x_, f_);
+  jacobian_current_ = false;
+  ++step_index_;
+  ++stats_.steps;
+}
+
+void Radau5Solver::interpolate(double t, Vector& x) const {
+  if (!have_previous_step_ || h_accepted_ <= 0) {
+    x = x_;
+    return;
+  }
+  const Coefficients& k = coefficients();
+  const double nodes[4] = {0, k.c[0], k.c[1], 1};
+  const double s = (t - t_previous_) / h_accepted_;
+  x = x_previous_;
+  for (int j = 1; j <= 3; ++j) {
+    double l = 1;
+    for (int q = 0; q < 4; ++q)
+      if (q != j) l *= (s - nodes[q]) / (nodes[j] - nodes[q]);
+    x.noalias() += l * z_accepted_[j - 1].head(n_);
+  }
+}
+
+}  // namespace terminus

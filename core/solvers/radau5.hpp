@@ -1,0 +1,76 @@
+// Radau IIA, three stages, order 5: the implicit solver for stiff diagrams and for the
+// terminal networks, after Hairer & Wanner's RADAU5 (Solving ODEs II, IV.8).
+#pragma once
+
+#include "core/solvers/solver.hpp"
+
+#include <Eigen/LU>
+
+#include <array>
+#include <complex>
+
+namespace terminus {
+
+// Solves M y' = F(t, y) with y = (x, w) and M = diag(I, 0): the system's state x and its
+// algebraic unknowns w (OdeSystem::algebraic_size(), the square-root coordinates of the
+// diagram's non-Lipschitz activations). Each step solves the collocation equations by the
+// simplified Newton iteration, its matrix split by the eigenvalues of A^-1 into one real
+// and one complex linear system. `radau5` controls its step by the embedded third-order
+// estimate; `radau5_fixed` keeps options.step and iterates Newton to convergence.
+class Radau5Solver : public Solver {
+ public:
+  Radau5Solver(bool adaptive, const SolverOptions& options);
+
+  std::string name() const override { return adaptive_ ? "radau5" : "radau5_fixed"; }
+  bool adaptive() const override { return adaptive_; }
+  int order() const override { return 5; }
+  std::string jacobian_method() const override;
+  void start(OdeSystem& system, double t0, const Vector& x0, double t_end) override;
+  void step() override;
+  // The collocation polynomial of the last step, in x.
+  void interpolate(double t, Vector& x) const override;
+
+  // The method's constants, derived from its Butcher matrix A (public for the tests).
+  struct Coefficients {
+    std::array<double, 3> c;         // nodes
+    Eigen::Matrix3d a, a_inverse, t, t_inverse;  // T^-1 A^-1 T = [gamma 0 0; 0 alpha -beta; 0 beta alpha]
+    double gamma, alpha, beta;
+    std::array<double, 3> error;     // sum_i error_i c_i^k = -[k = 1], k = 1..3: the embedded estimate
+  };
+  static const Coefficients& coefficients();
+
+ private:
+  enum class Outcome { converged, failed };
+  Outcome solve_stages(double h);
+  Outcome solve_coupled_stages(double h);
+  void starting_values(double h);
+  double error_estimate(double h);
+  void form_jacobian();
+  void factor(double h);
+  double scaled_norm(const Vector& v) const;
+  void set_scale(const Vector& a, const Vector& b, double h);
+  void residual(double t, const Vector& y, Vector& f);
+  bool stage_residual(double t, const Vector& y, Vector& f);
+
+  bool adaptive_;
+  Index n_ = 0, m_ = 0, size_ = 0;  // state, algebraic unknowns, and both
+  Vector y_, y_new_, y_stage_, f0_, scale_, error_, work_;
+  std::array<Vector, 3> z_, w_, f_stage_, z_accepted_;
+  Matrix jacobian_, e1_;
+  Eigen::MatrixXcd e2_;
+  Eigen::PartialPivLU<Matrix> lu1_;
+  Eigen::PartialPivLU<Eigen::MatrixXcd> lu2_;
+  Eigen::VectorXcd complex_rhs_;
+  Matrix coupled_base_, coupled_;  // the three stages' Newton matrix, with square-root coordinates
+  Eigen::PartialPivLU<Matrix> coupled_lu_;
+  Vector coupled_rhs_;
+  bool jacobian_current_ = false, exact_jacobian_ = true, have_previous_step_ = false, rejected_last_ = false;
+  bool first_step_ = true;
+  std::string jacobian_note_, last_fault_;
+  double h_ = 0, h_accepted_ = 0, error_accepted_ = 1e-2, contraction_ = 0, newton_tolerance_ = 0;
+  double rtol_ = 0, atol_ = 0;
+  long step_index_ = 0;
+  int max_newton_ = 7, newton_used_ = 0;
+};
+
+}  // namespace terminus
