@@ -88,7 +88,7 @@ void Radau5Solver::start(OdeSystem& system, double t0, const Vector& x0, double 
   exact_jacobian_ = true;
   h_ = h_accepted_ = 0;
   error_accepted_ = 1e-2;
-  contraction_ = 0;
+  contraction_ = 1;  // RADAU5's FACCON: no convergence on a first iterate until a rate is known
   step_index_ = 0;
   last_fault_.clear();
   // RADAU5's tolerances: the estimate is of third order, so rtol is mapped to 0.1 rtol^(2/3).

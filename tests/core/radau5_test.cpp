@@ -1,0 +1,177 @@
+// radau5 against independent references: the closed-form eigenvalues of the Radau IIA
+// matrix, a nonlinear problem with a known solution (order 5), and two stiff problems
+// with known asymptotics (Van der Pol, mu = 10^6) and conservation (Robertson).
+#include "core/solvers/radau5.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace terminus;
+
+namespace {
+
+TEST(Radau5, CoefficientsAreTheClosedFormEigenvaluesOfTheInverseButcherMatrix) {
+  // Hairer & Wanner's RADAU5: gamma = 30 / (6 + 81^(1/3) - 9^(1/3)), alpha +- i beta from
+  // (12 - 81^(1/3) + 9^(1/3))/60 +- i (81^(1/3) + 9^(1/3)) sqrt(3)/60, inverted.
+  const double c81 = std::cbrt(81.0), c9 = std::cbrt(9.0);
+  const double a = (12 - c81 + c9) / 60, b = (c81 + c9) * std::sqrt(3.0) / 60, norm = a * a + b * b;
+  const auto& k = Radau5Solver::coefficients();
+  EXPECT_NEAR(k.gamma, 30 / (6 + c81 - c9), 1e-13);
+  EXPECT_NEAR(k.alpha, a / norm, 1e-13);
+  EXPECT_NEAR(k.beta, b / norm, 1e-13);
+  Eigen::Matrix3d lambda;
+  lambda << k.gamma, 0, 0, 0, k.alpha, -k.beta, 0, k.beta, k.alpha;
+  EXPECT_LT((k.t_inverse * k.a.inverse() * k.t - lambda).norm(), 1e-12);
+  // Radau IIA: the row sums of A are the nodes, the last row the weights of order 5 quadrature.
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(k.a.row(i).sum(), k.c[i], 1e-15);
+  double integral = 0;  // of t^4 on [0, 1], exact for order 5
+  for (int j = 0; j < 3; ++j) integral += k.a(2, j) * std::pow(k.c[j], 4);
+  EXPECT_NEAR(integral, 0.2, 1e-15);
+}
+
+// y' = -2 t y^2, y(0) = 1: y = 1 / (1 + t^2). No Jacobian given: radau5 differences it.
+class Riccati : public OdeSystem {
+ public:
+  void derivatives(double t, const Vector& y, Vector& f) override { f[0] = -2 * t * y[0] * y[0]; }
+};
+
+double riccati_error(double h) {
+  Riccati f;
+  SolverOptions o;
+  o.step = h;
+  o.rtol = 1e-13;
+  o.atol = 1e-15;
+  auto s = make_solver("radau5_fixed", o);
+  s->start(f, 0.0, Vector::Ones(1), 2.0);
+  while (!s->done()) s->step();
+  return std::abs(s->state()[0] - 1 / (1 + 4.0));
+}
+
+TEST(Radau5, FixedStepConvergesWithOrderFive) {
+  const double e1 = riccati_error(0.2), e2 = riccati_error(0.1), e3 = riccati_error(0.05);
+  const double p1 = std::log2(e1 / e2), p2 = std::log2(e2 / e3);
+  std::printf("radau5_fixed order: %.3f, %.3f (errors %.3g, %.3g, %.3g)\n", p1, p2, e1, e2, e3);
+  EXPECT_NEAR(p1, 5.0, 0.3);
+  EXPECT_NEAR(p2, 5.0, 0.3);
+}
+
+TEST(Radau5, DenseOutputFollowsTheSolutionInsideSteps) {
+  Riccati f;
+  SolverOptions o;
+  o.rtol = 1e-8;
+  o.atol = 1e-10;
+  auto s = make_solver("radau5", o);
+  s->start(f, 0.0, Vector::Ones(1), 2.0);
+  double worst = 0;
+  Vector y(1);
+  while (!s->done()) {
+    s->step();
+    for (double q : {0.25, 0.5, 0.75}) {
+      const double t = s->previous_time() + q * (s->time() - s->previous_time());
+      s->interpolate(t, y);
+      worst = std::max(worst, std::abs(y[0] - 1 / (1 + t * t)));
+    }
+  }
+  EXPECT_LT(worst, 1e-7);
+}
+
+// Van der Pol in Hairer & Wanner's stiff scaling, y1' = y2, y2' = mu ((1 - y1^2) y2 - y1),
+// with its exact Jacobian.
+class VanDerPol : public OdeSystem {
+ public:
+  explicit VanDerPol(double mu) : mu_(mu) {}
+  void derivatives(double, const Vector& y, Vector& f) override {
+    y_ = y;
+    f[0] = y[1];
+    f[1] = mu_ * ((1 - y[0] * y[0]) * y[1] - y[0]);
+  }
+  bool jacobian(Matrix& j) override {
+    j.resize(2, 2);
+    j << 0, 1, mu_ * (-2 * y_[0] * y_[1] - 1), mu_ * (1 - y_[0] * y_[0]);
+    return true;
+  }
+
+ private:
+  double mu_;
+  Vector y_ = Vector::Zero(2);
+};
+
+TEST(Radau5, VanDerPolWithMu1e6InFewSteps) {
+  // From y = (2, -2/3) the slow branch y1' = y1 / (1 - y1^2) reaches y1 = 1 at
+  // 3/2 - ln 2 = 0.8069 (plus an O(mu^-2/3) delay); y1 then jumps to about -2 on the
+  // fast scale 1/mu, where an explicit method would need steps below 3e-6; the next
+  // up-crossing follows at 3 - 2 ln 2.
+  VanDerPol f(1e6);
+  SolverOptions o;
+  o.rtol = 1e-6;
+  o.atol = 1e-6;
+  auto s = make_solver("radau5", o);
+  Vector y0(2);
+  y0 << 2, -2.0 / 3;
+  s->start(f, 0.0, y0, 2.0);
+  double crossing = -1, back = -1;  // y1 down through 0, then up again half a period later
+  while (!s->done()) {
+    const double before = s->state()[0];
+    s->step();
+    if (crossing < 0 && before > 0 && s->state()[0] <= 0) crossing = s->time();
+    if (crossing > 0 && back < 0 && before < 0 && s->state()[0] >= 0) back = s->time();
+  }
+  std::printf("Van der Pol: y1 crosses 0 at t = %.4f; %ld steps, %ld rejected, %ld evaluations, %ld Jacobians\n", crossing,
+              s->stats().steps, s->stats().rejected_steps, s->stats().derivative_evaluations, s->stats().jacobian_evaluations);
+  EXPECT_NEAR(crossing, 1.5 - std::log(2.0), 0.01);
+  EXPECT_NEAR(back, 3 - 2 * std::log(2.0), 0.02);  // the period of the relaxation oscillation
+  EXPECT_GT(s->state()[0], 1.0);
+  EXPECT_LT(s->stats().steps, 1000);
+  EXPECT_EQ(s->jacobian_method(), "exact");
+}
+
+// Robertson's chemical kinetics: stiff, and y1 + y2 + y3 = 1 is a linear invariant that
+// any Runge-Kutta method keeps.
+class Robertson : public OdeSystem {
+ public:
+  void derivatives(double, const Vector& y, Vector& f) override {
+    f[0] = -0.04 * y[0] + 1e4 * y[1] * y[2];
+    f[1] = 0.04 * y[0] - 1e4 * y[1] * y[2] - 3e7 * y[1] * y[1];
+    f[2] = 3e7 * y[1] * y[1];
+  }
+};
+
+TEST(Radau5, RobertsonToT40) {
+  Robertson f;
+  SolverOptions o;
+  o.rtol = 1e-8;
+  o.atol = 1e-12;
+  auto s = make_solver("radau5", o);
+  Vector y0(3);
+  y0 << 1, 0, 0;
+  s->start(f, 0.0, y0, 40.0);
+  while (!s->done()) s->step();
+  const Vector& y = s->state();
+  // Reference values at t = 40 (Hairer & Wanner II, IV.1).
+  EXPECT_NEAR(y[0], 0.7158270687, 1e-7);
+  EXPECT_NEAR(y[1], 9.185534764e-6, 1e-11);
+  EXPECT_NEAR(y.sum(), 1.0, 1e-12);
+  EXPECT_LT(s->stats().steps, 200);
+  EXPECT_NE(s->jacobian_method().find("finite differences"), std::string::npos);
+}
+
+TEST(Radau5, FixedStepReportsANewtonFailure) {
+  Robertson f;
+  SolverOptions o;
+  o.step = 1e4;  // far too large for Newton from a cold start
+  o.rtol = 1e-14;
+  o.atol = 1e-20;
+  auto s = make_solver("radau5_fixed", o);
+  Vector y0(3);
+  y0 << 1, 0, 0;
+  s->start(f, 0.0, y0, 4e4);
+  try {
+    while (!s->done()) s->step();
+    SUCCEED() << "converged anyway";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("Newton"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

@@ -1,0 +1,129 @@
+// The implicit solver on diagrams: the Jacobian assembled from the blocks' tangent rules
+// against central differences, and the paper's terminal networks, which radau5 solves in
+// square-root coordinates to the rounding level after their settling time.
+#include "blocks/settling_time.hpp"
+#include "core/language/front_end.hpp"
+#include "tests/support/diagram_helpers.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace terminus;
+using namespace terminus::testing;
+
+namespace {
+
+// J from tangent rules against central differences of (xdot, g) at (t, x, w).
+double jacobian_mismatch(CompiledDiagram& c, double t, const Vector& x) {
+  c.prepare_implicit();
+  EXPECT_TRUE(c.exact_jacobian()) << c.jacobian_note();
+  const Index n = c.state_size(), m = c.algebraic_size(), size = n + m;
+  Vector xdot(n), y(size), f(size), f_plus(size), f_minus(size);
+  c.evaluate(t, x.data(), xdot.data());
+  y.head(n) = x;
+  Vector w(m);
+  c.algebraic_start(w.data());
+  y.tail(m) = w;
+  for (Index i = 0; i < m; ++i) y[n + i] += 0.1 * std::sin(1.0 + i);  // off the constraint, to test every term
+  Matrix differences(size, size);
+  for (Index j = 0; j < size; ++j) {
+    Vector plus = y, minus = y;
+    const double d = 1e-6;
+    plus[j] += d;
+    minus[j] -= d;
+    c.evaluate_implicit(t, plus.data(), plus.data() + n, f_plus.data(), f_plus.data() + n);
+    c.evaluate_implicit(t, minus.data(), minus.data() + n, f_minus.data(), f_minus.data() + n);
+    differences.col(j) = (f_plus - f_minus) / (2 * d);
+  }
+  c.evaluate_implicit(t, y.data(), y.data() + n, f.data(), f.data() + n);
+  Matrix exact;
+  c.jacobian(exact);
+  return (exact - differences).cwiseAbs().maxCoeff() / std::max(1.0, exact.cwiseAbs().maxCoeff());
+}
+
+TEST(Jacobian, FromTangentRulesMatchesDifferencesOnTheFigure2Network) {
+  auto c = compile(language::load_diagram_file(source_path("diagrams/inverse_terminal.tdl")).diagram);
+  Vector x(4);
+  x << 0.3, -0.2, 0.5, 0.1;
+  EXPECT_LT(jacobian_mismatch(*c, 0.4, x), 1e-8);
+  EXPECT_EQ(c->algebraic_size(), 4);  // one square-root coordinate per element of E
+}
+
+TEST(Jacobian, ThroughStateSpaceLimitedIntegratorsSolvesAndElementwiseFunctions) {
+  auto c = compile_text(
+      "x = integrator(-sin(x) + A \\ [u(1); 1], initial = [0.2; -0.1], lower = -5, upper = 5)\n"
+      "A = [2 + cos(t), x(1); 0.5, 3]\n"
+      "u = state_space(x, A = [-1, 0.5; 0, -2], B = eye(2), C = eye(2))\n"
+      "z = integrator(-3*sign_bi_power(z - x(2), r = 0.5), initial = 1)\n");
+  Vector x(5);
+  x << 0.2, -0.1, 0.4, -0.3, 0.7;
+  EXPECT_LT(jacobian_mismatch(*c, 0.3, x), 1e-8);
+  EXPECT_EQ(c->algebraic_size(), 1);
+}
+
+TEST(Jacobian, DerOfAStateDependentSignalFallsBackToDifferences) {
+  auto c = compile_text("x = integrator(-x, initial = 1)\nz = integrator(der(x*x), initial = 0)\n");
+  c->prepare_implicit();
+  EXPECT_FALSE(c->exact_jacobian());
+  EXPECT_NE(c->jacobian_note().find("der() of"), std::string::npos) << c->jacobian_note();
+}
+
+RunResult run_with(const std::string& file, const std::string& solver, double step, double rtol, double atol) {
+  auto loaded = language::load_diagram_file(source_path("diagrams/" + file));
+  loaded.settings.solver = solver;
+  loaded.settings.solver_options.step = step;
+  loaded.settings.solver_options.rtol = rtol;
+  loaded.settings.solver_options.atol = atol;
+  return run_loaded(std::move(loaded));
+}
+
+double max_after(const RunResult& r, const std::string& name, double from) {
+  const LogChannel& c = *r.log.find(name);
+  double worst = 0;
+  for (Index i = 0; i < c.samples(); ++i)
+    if (r.log.times[i] >= from) worst = std::max(worst, c.sample(i).cwiseAbs().maxCoeff());
+  return worst;
+}
+
+double solution_error_after(const RunResult& r, double from) {
+  const LogChannel& x = *r.log.find("X");
+  const LogChannel& truth = *r.log.find("X_true");
+  double worst = 0;
+  for (Index i = 0; i < x.samples(); ++i)
+    if (r.log.times[i] >= from) worst = std::max(worst, (x.sample(i) - truth.sample(i)).cwiseAbs().maxCoeff());
+  return worst;
+}
+
+TEST(PaperImplicit, TerminalInverseAtStep002StaysBelow1e11AfterSettling) {
+  RunResult r = run_with("inverse_terminal.tdl", "radau5_fixed", 0.02, 1e-12, 1e-14);
+  ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
+  const double t_s = terminal_settling_time(5, 0.5, 1.0);  // eq. (18): 0.6098 s
+  // The step holding t_s ends at 0.62; two steps later the error is at the rounding level.
+  const double worst = max_after(r, "J_E", t_s + 0.05);
+  std::printf("radau5_fixed h = 0.02: max J_E after t_s + 0.05 = %.3g, max |X - X*| = %.3g, %ld evaluations\n", worst,
+              solution_error_after(r, t_s + 0.05), r.summary.stats.derivative_evaluations);
+  EXPECT_LT(worst, 1e-11);
+  EXPECT_LT(solution_error_after(r, t_s + 0.05), 1e-11);
+  EXPECT_GT(max_after(r, "J_E", 0), 1.0);  // it did start from |E(0)|_F = sqrt(2)
+  EXPECT_EQ(r.summary.jacobian, "exact");
+}
+
+TEST(PaperImplicit, SeedInverseAdaptiveReaches1e10InUnder2e4Evaluations) {
+  RunResult r = run_with("inverse_terminal.tdl", "radau5", 0, 1e-8, 1e-10);
+  ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
+  const double worst = max_after(r, "J_E", 1.0);
+  std::printf("radau5 rtol 1e-8: max J_E on [1, 10] = %.3g with %ld evaluations, %ld Jacobians, %ld steps\n", worst,
+              r.summary.stats.derivative_evaluations, r.summary.stats.jacobian_evaluations, r.summary.stats.steps);
+  EXPECT_LT(worst, 1e-10);
+  EXPECT_LE(r.summary.stats.derivative_evaluations, 20000);
+}
+
+TEST(PaperImplicit, LeftInverseAdaptive) {
+  RunResult r = run_with("left_inverse_terminal.tdl", "radau5", 0, 1e-8, 1e-10);
+  ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
+  EXPECT_LT(max_after(r, "J_E", 1.0), 1e-10);
+  EXPECT_LT(solution_error_after(r, 1.0), 1e-10);
+}
+
+}  // namespace
