@@ -77,7 +77,7 @@ target_compile_options(terminus_cli PRIVATE ${TERMINUS_WARNINGS})
 # ---- examples ----------------------------------------------------------------
 add_executable(harmonic_oscillator examples/harmonic_oscillator.cpp)
 target_link_libraries(harmonic_oscillator PRIVATE terminus)
-foreach(part reproduce_part1 reproduce_part2)
+foreach(part reproduce_part1 reproduce_part2 work_precision)
   add_executable(${part} examples/${part}.cpp)
   target_link_libraries(${part} PRIVATE terminus)
   target_include_directories(${part} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

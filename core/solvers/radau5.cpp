@@ -164,10 +164,10 @@ void Radau5Solver::set_scale(const Vector& a, const Vector& b, double h) {
   scale_.tail(m_) /= std::min(h, 1.0);
 }
 
-double Radau5Solver::scaled_norm(const Vector& v) const {
+double Radau5Solver::scaled_norm(const Vector& v, Index count) const {
   double sum = 0;
-  for (Index i = 0; i < size_; ++i) sum += (v[i] / scale_[i]) * (v[i] / scale_[i]);
-  return std::sqrt(sum / static_cast<double>(std::max<Index>(size_, 1)));
+  for (Index i = 0; i < count; ++i) sum += (v[i] / scale_[i]) * (v[i] / scale_[i]);
+  return std::sqrt(sum / static_cast<double>(std::max<Index>(count, 1)));
 }
 
 // The simplified Newton iteration on the collocation equations, in the transformed
@@ -222,7 +222,7 @@ Radau5Solver::Outcome Radau5Solver::solve_stages(double h) {
     f_stage_[1] = complex_rhs_.real();
     f_stage_[2] = complex_rhs_.imag();
     if (!f_stage_[0].allFinite() || !f_stage_[1].allFinite() || !f_stage_[2].allFinite()) return Outcome::failed;
-    const double n1 = scaled_norm(f_stage_[0]), n2 = scaled_norm(f_stage_[1]), n3 = scaled_norm(f_stage_[2]);
+    const double n1 = scaled_norm(f_stage_[0], size_), n2 = scaled_norm(f_stage_[1], size_), n3 = scaled_norm(f_stage_[2], size_);
     const double norm = std::sqrt((n1 * n1 + n2 * n2 + n3 * n3) / 3);
     if (newton_used_ >= 1) {
       const double ratio = norm / previous_norm;
@@ -331,13 +331,13 @@ double Radau5Solver::error_estimate(double h) {
   work_ = (k.error[0] * z_[0] + k.error[1] * z_[1] + k.error[2] * z_[2]) / h;
   work_.tail(m_).setZero();
   error_ = lu1_.solve(f0_ + work_);
-  double err = std::max(scaled_norm(error_), 1e-10);
+  double err = std::max(scaled_norm(error_, size_), 1e-10);
   if (err >= 1 && (first_step_ || rejected_last_)) {
     // A second estimate, from f at y0 + err, filters stiff components out of the first.
     y_stage_ = y_ + error_;
     residual(t_, y_stage_, f_stage_[0]);
     error_ = lu1_.solve(f_stage_[0] + work_);
-    err = std::max(scaled_norm(error_), 1e-10);
+    err = std::max(scaled_norm(error_, size_), 1e-10);
   }
   return std::isfinite(err) ? err : std::numeric_limits<double>::infinity();
 }
@@ -416,6 +416,13 @@ void Radau5Solver::step() {
   t_ = t_new;
   f_previous_.swap(f_);
   evaluate(t_, x_, f_);
+  if (m_ > 0) {
+    // Consistent again: w = phi^-1(e(x)) exactly, which Newton met only to its tolerance. At
+    // w = 0 (phi' = 0) a residual left in the constraint cannot be removed by a later,
+    // smaller step, and the step size would collapse.
+    system_->algebraic_start(work_);
+    y_.tail(m_) = work_.head(m_);
+  }
   jacobian_current_ = false;
   ++step_index_;
   ++stats_.steps;

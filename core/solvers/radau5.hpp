@@ -47,7 +47,7 @@ class Radau5Solver : public Solver {
   double error_estimate(double h);
   void form_jacobian();
   void factor(double h);
-  double scaled_norm(const Vector& v) const;
+  double scaled_norm(const Vector& v, Index count) const;
   void set_scale(const Vector& a, const Vector& b, double h);
   void residual(double t, const Vector& y, Vector& f);
   bool stage_residual(double t, const Vector& y, Vector& f);
