@@ -82,8 +82,10 @@ int main(int argc, char** argv) {
       std::snprintf(line, sizeof line, "%s,%g,%g,%ld,%ld,%.3e,%.4f,%s\n", c.solver.c_str(), c.step, c.rtol, p.evaluations, p.jacobians,
                     p.worst, p.wall, p.status.c_str());
       csv << line;
-      std::snprintf(line, sizeof line, "| %s | %s | %s | %ld | %ld | %.2e | %.3f |\n", c.solver.c_str(),
-                    c.step > 0 ? std::to_string(c.step).c_str() : "", c.rtol > 0 ? std::to_string(c.rtol).c_str() : "", p.evaluations,
+      char step[32] = "", rtol[32] = "";
+      if (c.step > 0) std::snprintf(step, sizeof step, "%g", c.step);
+      if (c.rtol > 0) std::snprintf(rtol, sizeof rtol, "%g", c.rtol);
+      std::snprintf(line, sizeof line, "| %s | %s | %s | %ld | %ld | %.2e | %.3f |\n", c.solver.c_str(), step, rtol, p.evaluations,
                     p.jacobians, p.worst, p.wall);
       md << line;
       std::printf("%s", line);
@@ -96,7 +98,7 @@ int main(int argc, char** argv) {
       << "set xlabel 'derivative evaluations'\nset ylabel 'max J_E on [1, 10]'\nset grid\nset key top right\n"
       << "set title 'Inverse network of figure 2 (kappa = 5, delta = 0.5): work against precision'\n"
       << "plot for [s in 'ode4 ode45 radau5 radau5_fixed'] " << gnuplot_quote(data)
-      << " using (strcol(1) eq s ? $4 : NaN):6 with linespoints lw 2 pt 7 title s\n";
+      << " using (strcol(1) eq s ? $4 : NaN):6 with linespoints lw 2 pt 7 title s noenhanced\n";
     run_gnuplot(g.str());
   });
 }
