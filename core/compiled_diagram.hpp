@@ -57,8 +57,9 @@ class CompiledDiagram {
   // True when jacobian() is exact; otherwise jacobian_note() says why (the solver differences).
   bool exact_jacobian() const;
   const std::string& jacobian_note() const;
-  // J = d(xdot, g)/d(x, w) at the last evaluate_implicit(), from the blocks' tangent rules.
-  void jacobian(Matrix& j);
+  // J = d(xdot, g)/d(x, w) at the last evaluation's x (evaluate_derivatives or evaluate_implicit)
+  // and at w, from the blocks' tangent rules.
+  void jacobian(const double* w, Matrix& j);
 
   const Diagram& diagram() const { return diagram_; }
   const Signal& signal(SignalRef s) const;

@@ -213,8 +213,9 @@ void CompiledDiagram::evaluate_implicit(double t, const double* x, const double*
     for (Index k = 0; k < r.size; ++k) g[r.offset + k] = r.input->dense(k) - r.map->phi(w[r.offset + k]);
 }
 
-void CompiledDiagram::jacobian(Matrix& j) {
+void CompiledDiagram::jacobian(const double* w, Matrix& j) {
   Implicit& im = *implicit_;
+  im.w = w;
   const Index n = state_size_, size = n + im.algebraic;
   j.resize(size, size);
   im.point.time = point_.time;

@@ -35,9 +35,9 @@ class DiagramSystem : public OdeSystem {
     d_.evaluate_implicit(t, y.data(), y.data() + n, f.data(), f.data() + n);
     if (!f.allFinite()) fault(t);
   }
-  bool jacobian(Matrix& j) override {
+  bool jacobian(const Vector& y, Matrix& j) override {
     if (!d_.exact_jacobian()) return false;
-    d_.jacobian(j);
+    d_.jacobian(y.data() + d_.state_size(), j);
     return true;
   }
   std::string jacobian_unavailable() const override { return d_.jacobian_note(); }

@@ -123,10 +123,11 @@ bool Radau5Solver::stage_residual(double t, const Vector& y, Vector& f) {
 
 // J = dF/dy at (t, y), and F there, which the error estimate uses as f(t0, y0).
 void Radau5Solver::form_jacobian() {
-  // Without algebraic unknowns F is f, and the step's last evaluation was f at this point.
-  if (m_ == 0) f0_ = f_;
-  else residual(t_, y_, f0_);
-  if (!(exact_jacobian_ && system_->jacobian(jacobian_))) {
+  // The step's last evaluation was f at this point, and w = phi^-1(e(x)) there (start() and
+  // every accepted step make it so): F = (f, 0), and the system's signals are at the point.
+  f0_.head(n_) = f_;
+  f0_.tail(m_).setZero();
+  if (!(exact_jacobian_ && system_->jacobian(y_, jacobian_))) {
     if (exact_jacobian_) jacobian_note_ = system_->jacobian_unavailable();
     exact_jacobian_ = false;
     for (Index j = 0; j < size_; ++j) {

@@ -27,9 +27,9 @@ class OdeSystem {
   virtual void algebraic_slopes(const Vector& /*y*/, Vector& /*slopes*/) {}
   // F(t, y) = (f(t, x, w), g(t, x, w)) for y = (x, w), i.e. M y' = F with M = diag(I, 0).
   virtual void residual(double t, const Vector& y, Vector& f) { derivatives(t, y, f); }
-  // dF/dy at the point of the last residual() or derivatives(); false when the system has no exact Jacobian
-  // (the solver then differences F).
-  virtual bool jacobian(Matrix& /*j*/) { return false; }
+  // dF/dy at y, which is also the point of the last residual() or derivatives() (their x,
+  // with y's w); false when the system has no exact Jacobian (the solver then differences F).
+  virtual bool jacobian(const Vector& /*y*/, Matrix& /*j*/) { return false; }
   // Why jacobian() returns false, for the run summary.
   virtual std::string jacobian_unavailable() const { return "the system has no Jacobian"; }
 };

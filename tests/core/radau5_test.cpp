@@ -82,19 +82,17 @@ class VanDerPol : public OdeSystem {
  public:
   explicit VanDerPol(double mu) : mu_(mu) {}
   void derivatives(double, const Vector& y, Vector& f) override {
-    y_ = y;
     f[0] = y[1];
     f[1] = mu_ * ((1 - y[0] * y[0]) * y[1] - y[0]);
   }
-  bool jacobian(Matrix& j) override {
+  bool jacobian(const Vector& y, Matrix& j) override {
     j.resize(2, 2);
-    j << 0, 1, mu_ * (-2 * y_[0] * y_[1] - 1), mu_ * (1 - y_[0] * y_[0]);
+    j << 0, 1, mu_ * (-2 * y[0] * y[1] - 1), mu_ * (1 - y[0] * y[0]);
     return true;
   }
 
  private:
   double mu_;
-  Vector y_ = Vector::Zero(2);
 };
 
 TEST(Radau5, VanDerPolWithMu1e6InFewSteps) {

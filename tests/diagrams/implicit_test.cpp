@@ -38,7 +38,7 @@ double jacobian_mismatch(CompiledDiagram& c, double t, const Vector& x) {
   }
   c.evaluate_implicit(t, y.data(), y.data() + n, f.data(), f.data() + n);
   Matrix exact;
-  c.jacobian(exact);
+  c.jacobian(y.data() + n, exact);
   return (exact - differences).cwiseAbs().maxCoeff() / std::max(1.0, exact.cwiseAbs().maxCoeff());
 }
 
