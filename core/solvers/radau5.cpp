@@ -272,11 +272,16 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
   coupled_rhs_.resize(3 * s);
   double previous_norm = 0, previous_ratio = 0;
   contraction_ = std::pow(std::max(contraction_, eps), 0.8);
+  double theta = 1;
   for (newton_used_ = 0; newton_used_ < max_newton_; ++newton_used_) {
-    coupled_ = coupled_base_;
+    // The matrix is refactored with the stages' current slopes while the iteration is slow
+    // (theta > 0.1); once it contracts fast, the last factorisation is kept.
+    const bool refactor = newton_used_ == 0 || theta > 0.1;
+    if (refactor) coupled_ = coupled_base_;
     for (int i = 0; i < 3; ++i) {
       y_stage_ = y_ + z_[i];
       if (!stage_residual(t_ + k.c[i] * h, y_stage_, f_stage_[i])) return Outcome::failed;
+      if (!refactor) continue;
       system_->algebraic_slopes(y_stage_, work_);
       for (Index q = 0; q < m_; ++q) {
         const Index r = i * s + n_ + q;
@@ -289,8 +294,10 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
       r = f_stage_[i];
       for (int j = 0; j < 3; ++j) r.head(n_) -= (k.a_inverse(i, j) / h) * z_[j].head(n_);
     }
-    coupled_lu_.compute(coupled_);
-    ++stats_.factorisations;
+    if (refactor) {
+      coupled_lu_.compute(coupled_);
+      ++stats_.factorisations;
+    }
     coupled_rhs_ = coupled_lu_.solve(coupled_rhs_).eval();
     if (!coupled_rhs_.allFinite()) return Outcome::failed;
     double sum = 0, largest_update = 0, largest = 1;
@@ -304,7 +311,7 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
     const double norm = std::sqrt(sum / static_cast<double>(3 * std::max<Index>(s, 1)));
     if (newton_used_ >= 1) {
       const double ratio = norm / previous_norm;
-      const double theta = newton_used_ == 1 ? ratio : std::sqrt(ratio * previous_ratio);
+      theta = newton_used_ == 1 ? ratio : std::sqrt(ratio * previous_ratio);
       previous_ratio = ratio;
       if (theta < 0.99) {
         contraction_ = theta / (1 - theta);
