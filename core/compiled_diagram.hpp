@@ -43,11 +43,14 @@ class CompiledDiagram {
   bool apply_state_resets(Vector& x);
 
   // ---- implicit solvers ----------------------------------------------------------------
-  // Sets up what the calls below need (allocates); once, before any of them.
-  void prepare_implicit();
+  // Sets up what the calls below need (allocates), before any of them; again to leave the
+  // activations `plain_blocks` in their own coordinates.
+  void prepare_implicit(const std::vector<int>& plain_blocks = {});
   // Square-root coordinates: one unknown w per input element of each activation that is not
   // Lipschitz at 0 and that dx/dt needs (their outputs become S(phi(w)), with e = phi(w)).
   Index algebraic_size() const;
+  // The block whose square-root coordinates hold unknown q of w.
+  int algebraic_owner(Index q) const;
   // w = phi^-1(e) from the activations' inputs as last evaluated.
   void algebraic_start(double* w) const;
   // dg/dw = -phi'(w), element by element.

@@ -5,6 +5,7 @@
 #include "core/context_wiring.hpp"
 #include "core/error.hpp"
 
+#include <algorithm>
 #include <deque>
 #include <map>
 #include <tuple>
@@ -20,6 +21,7 @@ struct CompiledDiagram::Implicit {
     const Signal* input_tangent;  // de along the current direction
     Signal* output_tangent;
     Index offset = 0, size = 0;   // its unknowns in w
+    int block = -1;
   };
   // A node of dx/dt that depends on the state, in evaluation order.
   struct TangentStep {
@@ -41,6 +43,7 @@ struct CompiledDiagram::Implicit {
   Index algebraic = 0;
   bool exact = true;
   std::string note;
+  std::vector<int> plain_blocks;  // non-Lipschitz activations left in their own coordinates
 
   Signal* new_signal(const Shape& s) {
     storage.push_back(std::make_unique<Signal>());
@@ -52,10 +55,11 @@ struct CompiledDiagram::Implicit {
 CompiledDiagram::CompiledDiagram() = default;
 CompiledDiagram::~CompiledDiagram() = default;
 
-void CompiledDiagram::prepare_implicit() {
-  if (implicit_) return;
+void CompiledDiagram::prepare_implicit(const std::vector<int>& plain_blocks) {
+  if (implicit_ && implicit_->plain_blocks == plain_blocks) return;
   implicit_ = std::make_unique<Implicit>();
   Implicit& im = *implicit_;
+  im.plain_blocks = plain_blocks;
   const int steps = static_cast<int>(derivative_steps_.size());
   im.regularised_at.assign(steps, -1);
 
@@ -80,11 +84,13 @@ void CompiledDiagram::prepare_implicit() {
     for (int p = 0; p < b.output_count(); ++p)
       if (signals_[s.block_id][p][0]->shape.sparse) not_exact(describe_block(s.block_id) + " has a sparse output that depends on the state");
     const RegularisingMap* map = b.regularising_map();
-    if (map && b.input_count() == 1 && b.output_count() == 1 && highest_order[s.block_id] == 0) {
+    const bool plain = std::find(plain_blocks.begin(), plain_blocks.end(), s.block_id) != plain_blocks.end();
+    if (map && !plain && b.input_count() == 1 && b.output_count() == 1 && highest_order[s.block_id] == 0) {
       const SignalRef in = *e.inputs[0];
       Implicit::Regularised r{map, signals_[in.block][in.port][in.order], signals_[s.block_id][0][0], nullptr, nullptr};
       r.offset = im.algebraic;
       r.size = r.output->shape.size();
+      r.block = s.block_id;
       im.algebraic += r.size;
       im.regularised_at[i] = static_cast<int>(im.regularised.size());
       im.regularised.push_back(r);
@@ -162,6 +168,12 @@ void CompiledDiagram::prepare_implicit() {
 }
 
 Index CompiledDiagram::algebraic_size() const { return implicit_ ? implicit_->algebraic : 0; }
+
+int CompiledDiagram::algebraic_owner(Index q) const {
+  for (const Implicit::Regularised& r : implicit_->regularised)
+    if (q >= r.offset && q < r.offset + r.size) return r.block;
+  return -1;
+}
 bool CompiledDiagram::exact_jacobian() const { return implicit_ && implicit_->exact; }
 const std::string& CompiledDiagram::jacobian_note() const {
   static const std::string none = "prepare_implicit() was not called";

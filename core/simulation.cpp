@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -20,7 +21,7 @@ class DiagramSystem : public OdeSystem {
     if (!xdot.allFinite()) fault(t);
   }
 
-  void prepare_implicit() override { d_.prepare_implicit(); }
+  void prepare_implicit() override { d_.prepare_implicit(plain_); }
   Index algebraic_size() const override { return d_.algebraic_size(); }
   void algebraic_start(Vector& w) override {
     w.resize(d_.algebraic_size());
@@ -41,6 +42,17 @@ class DiagramSystem : public OdeSystem {
     return true;
   }
   std::string jacobian_unavailable() const override { return d_.jacobian_note(); }
+  std::string drop_algebraic(const std::vector<Index>& unknowns) override {
+    std::string dropped;
+    for (Index q : unknowns) {
+      const int b = d_.algebraic_owner(q);
+      if (b < 0 || std::find(plain_.begin(), plain_.end(), b) != plain_.end()) continue;
+      plain_.push_back(b);
+      dropped += (dropped.empty() ? "" : ", ") + d_.describe_block(b);
+    }
+    d_.prepare_implicit(plain_);
+    return dropped;
+  }
 
  private:
   [[noreturn]] void fault(double t) {
@@ -48,6 +60,7 @@ class DiagramSystem : public OdeSystem {
     throw SimulationError(t, culprit.empty() ? "the state derivative holds NaN or Inf" : culprit);
   }
   CompiledDiagram& d_;
+  std::vector<int> plain_;
 };
 
 }  // namespace

@@ -58,12 +58,41 @@ const Radau5Solver::Coefficients& Radau5Solver::coefficients() {
 Radau5Solver::Radau5Solver(bool adaptive, const SolverOptions& options) : adaptive_(adaptive) { options_ = options; }
 
 std::string Radau5Solver::jacobian_method() const {
-  return exact_jacobian_ ? "exact" : "finite differences: " + jacobian_note_;
+  std::string method = exact_jacobian_ ? "exact" : "finite differences: " + jacobian_note_;
+  if (!plain_note_.empty()) method += "; in their own coordinates (index 3 at 0): " + plain_note_;
+  return method;
 }
 
 void Radau5Solver::start(OdeSystem& system, double t0, const Vector& x0, double t_end) {
   system.prepare_implicit();
   Solver::start(system, t0, x0, t_end);
+  plain_note_.clear();
+  set_up(x0);
+  if (m_ > 0) keep_high_index_activations_plain(x0);
+}
+
+// A square-root coordinate whose activation reaches dx/dt only through a further
+// integration has (dg/dx)(df/dw) = 0: where w = 0 its constraint is then of index 3, and
+// Newton fails. Such activations stay in their own coordinates.
+void Radau5Solver::keep_high_index_activations_plain(const Vector& x0) {
+  f0_.head(n_) = f_;
+  f0_.tail(m_).setZero();
+  form_jacobian();
+  std::vector<Index> plain;
+  for (Index q = 0; q < m_; ++q) {
+    const auto row = jacobian_.row(n_ + q).head(n_);
+    const auto column = jacobian_.col(n_ + q).head(n_);
+    const double coupling = std::abs(row.dot(column)), size = row.norm() * column.norm();
+    if (!(coupling > 1e-7 * size)) plain.push_back(q);  // zero, to the accuracy of a differenced Jacobian
+  }
+  if (plain.empty()) return;
+  plain_note_ = system_->drop_algebraic(plain);
+  evaluate(t_, x0, f_);  // the signals at the start again, for the new coordinates
+  set_up(x0);
+}
+
+void Radau5Solver::set_up(const Vector& x0) {
+  OdeSystem& system = *system_;
   n_ = x0.size();
   m_ = system.algebraic_size();
   size_ = n_ + m_;
@@ -282,10 +311,10 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
       y_stage_ = y_ + z_[i];
       if (!stage_residual(t_ + k.c[i] * h, y_stage_, f_stage_[i])) return Outcome::failed;
       if (!refactor) continue;
-      system_->algebraic_slopes(y_stage_, work_);
+      system_->algebraic_slopes(y_stage_, algebraic_);
       for (Index q = 0; q < m_; ++q) {
         const Index r = i * s + n_ + q;
-        coupled_(r, r) += jacobian_(n_ + q, n_ + q) - work_[q];
+        coupled_(r, r) += jacobian_(n_ + q, n_ + q) - algebraic_[q];
       }
     }
     ++stats_.newton_iterations;
@@ -428,8 +457,8 @@ void Radau5Solver::step() {
     // Consistent again: w = phi^-1(e(x)) exactly, which Newton met only to its tolerance. At
     // w = 0 (phi' = 0) a residual left in the constraint cannot be removed by a later,
     // smaller step, and the step size would collapse.
-    system_->algebraic_start(work_);
-    y_.tail(m_) = work_.head(m_);
+    system_->algebraic_start(algebraic_);
+    y_.tail(m_) = algebraic_;
   }
   jacobian_current_ = false;
   ++step_index_;

@@ -44,6 +44,8 @@ class Radau5Solver : public Solver {
   Outcome solve_stages(double h);
   Outcome solve_coupled_stages(double h);
   void starting_values(double h);
+  void set_up(const Vector& x0);
+  void keep_high_index_activations_plain(const Vector& x0);
   double error_estimate(double h);
   void form_jacobian();
   void factor(double h);
@@ -55,6 +57,7 @@ class Radau5Solver : public Solver {
   bool adaptive_;
   Index n_ = 0, m_ = 0, size_ = 0;  // state, algebraic unknowns, and both
   Vector y_, y_new_, y_stage_, f0_, scale_, error_, work_;
+  Vector algebraic_;  // m: starting values and slopes of the square-root coordinates
   std::array<Vector, 3> z_, w_, f_stage_, z_accepted_;
   Matrix jacobian_, e1_;
   Eigen::MatrixXcd e2_;
@@ -66,7 +69,7 @@ class Radau5Solver : public Solver {
   Vector coupled_rhs_;
   bool jacobian_current_ = false, exact_jacobian_ = true, have_previous_step_ = false, rejected_last_ = false;
   bool first_step_ = true;
-  std::string jacobian_note_, last_fault_;
+  std::string jacobian_note_, last_fault_, plain_note_;
   double h_ = 0, h_accepted_ = 0, error_accepted_ = 1e-2, contraction_ = 0, newton_tolerance_ = 0;
   double rtol_ = 0, atol_ = 0;
   long step_index_ = 0;

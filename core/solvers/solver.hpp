@@ -30,6 +30,9 @@ class OdeSystem {
   // dF/dy at y, which is also the point of the last residual() or derivatives() (their x,
   // with y's w); false when the system has no exact Jacobian (the solver then differences F).
   virtual bool jacobian(const Vector& /*y*/, Matrix& /*j*/) { return false; }
+  // Drops the unknowns (with all that share their block) whose constraint the solver found
+  // to be of index above 2; returns what it dropped, for the run summary.
+  virtual std::string drop_algebraic(const std::vector<Index>& /*unknowns*/) { return ""; }
   // Why jacobian() returns false, for the run summary.
   virtual std::string jacobian_unavailable() const { return "the system has no Jacobian"; }
 };

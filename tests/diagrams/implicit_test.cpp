@@ -139,3 +139,30 @@ TEST(PaperImplicit, LeftInverseAdaptive) {
 }
 
 }  // namespace
+
+namespace {
+
+// Square-root coordinates with a differenced Jacobian (der() of a state-dependent signal),
+// against ode45 at a tight tolerance.
+TEST(PaperImplicit, DifferencedJacobianWithSquareRootCoordinatesMatchesOde45) {
+  const std::string text =
+      "x = integrator(-x, initial = 1)\n"
+      "z = integrator(-4*terminal(z - x, delta = 0.5) + der(x*x), initial = 2)\n"
+      "log z\nsimulate stop = 3\n";
+  auto run = [&](const std::string& solver, double rtol) {
+    auto loaded = language::load_diagram_text("test.tdl", text);
+    loaded.settings.solver = solver;
+    loaded.settings.solver_options.rtol = rtol;
+    loaded.settings.solver_options.atol = rtol / 100;
+    return run_loaded(std::move(loaded));
+  };
+  RunResult implicit = run("radau5", 1e-8), reference = run("ode45", 1e-12);
+  ASSERT_EQ(implicit.summary.status, RunStatus::completed) << implicit.summary.message;
+  ASSERT_EQ(reference.summary.status, RunStatus::completed) << reference.summary.message;
+  EXPECT_NE(implicit.summary.jacobian.find("finite differences"), std::string::npos) << implicit.summary.jacobian;
+  const LogChannel& a = *implicit.log.find("z");
+  const LogChannel& b = *reference.log.find("z");
+  EXPECT_NEAR(a.values.back(), b.values.back(), 1e-6);
+}
+
+}  // namespace
