@@ -16,6 +16,28 @@ constexpr double eps = std::numeric_limits<double>::epsilon();
 constexpr double safety = 0.9;           // Hairer & Wanner's safety factor
 constexpr double largest_growth = 8.0;   // h_new <= 8 h
 constexpr double largest_shrink = 5.0;   // h_new >= h / 5
+
+// Hairer & Wanner's rate monitor for the Newton iteration: theta from successive update
+// norms, and the contraction theta / (1 - theta). False when the iteration diverges or,
+// with step control, is predicted not to converge within the allowed iterations.
+struct NewtonRate {
+  double previous_norm = 0, previous_ratio = 0, theta = 1;
+  bool update(double norm, int iteration, int max_iterations, bool adaptive, double tolerance, double& contraction) {
+    if (iteration >= 1) {
+      const double ratio = norm / previous_norm;
+      theta = iteration == 1 ? ratio : std::sqrt(ratio * previous_ratio);
+      previous_ratio = ratio;
+      if (theta < 0.99) {
+        contraction = theta / (1 - theta);
+        if (adaptive && contraction * norm * std::pow(theta, max_iterations - 1 - iteration) / tolerance >= 1) return false;
+      } else if (adaptive) {
+        return false;
+      }
+    }
+    previous_norm = std::max(norm, eps);
+    return true;
+  }
+};
 }  // namespace
 
 // Radau IIA (Hairer & Wanner II, Table IV.5.6), and from it the transformation T, the
@@ -230,7 +252,7 @@ Radau5Solver::Outcome Radau5Solver::solve_stages(double h) {
   for (int i = 0; i < 3; ++i) w_[i] = k.t_inverse(i, 0) * z_[0] + k.t_inverse(i, 1) * z_[1] + k.t_inverse(i, 2) * z_[2];
 
   contraction_ = std::pow(std::max(contraction_, eps), 0.8);
-  double previous_norm = 0, previous_ratio = 0;
+  NewtonRate rate;
   const double g_h = k.gamma / h, a_h = k.alpha / h, b_h = k.beta / h;
   for (newton_used_ = 0; newton_used_ < max_newton_; ++newton_used_) {
     for (int i = 0; i < 3; ++i) {
@@ -254,20 +276,7 @@ Radau5Solver::Outcome Radau5Solver::solve_stages(double h) {
     if (!f_stage_[0].allFinite() || !f_stage_[1].allFinite() || !f_stage_[2].allFinite()) return Outcome::failed;
     const double n1 = scaled_norm(f_stage_[0], size_), n2 = scaled_norm(f_stage_[1], size_), n3 = scaled_norm(f_stage_[2], size_);
     const double norm = std::sqrt((n1 * n1 + n2 * n2 + n3 * n3) / 3);
-    if (newton_used_ >= 1) {
-      const double ratio = norm / previous_norm;
-      const double theta = newton_used_ == 1 ? ratio : std::sqrt(ratio * previous_ratio);
-      previous_ratio = ratio;
-      if (theta < 0.99) {
-        contraction_ = theta / (1 - theta);
-        // Adaptive: give up early when the iteration is predicted not to converge in time.
-        if (adaptive_ && contraction_ * norm * std::pow(theta, max_newton_ - 1 - newton_used_) / newton_tolerance_ >= 1)
-          return Outcome::failed;
-      } else if (adaptive_) {
-        return Outcome::failed;
-      }
-    }
-    previous_norm = std::max(norm, eps);
+    if (!rate.update(norm, newton_used_, max_newton_, adaptive_, newton_tolerance_, contraction_)) return Outcome::failed;
     for (int i = 0; i < 3; ++i) w_[i] += f_stage_[i];
     for (int i = 0; i < 3; ++i) z_[i] = k.t(i, 0) * w_[0] + k.t(i, 1) * w_[1] + k.t(i, 2) * w_[2];
     double largest_update = 0, largest = 1;
@@ -299,13 +308,12 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
       for (Index q = 0; q < n_; ++q) coupled_base_(i * s + q, j * s + q) += k.a_inverse(i, j) / h;
   }
   coupled_rhs_.resize(3 * s);
-  double previous_norm = 0, previous_ratio = 0;
   contraction_ = std::pow(std::max(contraction_, eps), 0.8);
-  double theta = 1;
+  NewtonRate rate;
   for (newton_used_ = 0; newton_used_ < max_newton_; ++newton_used_) {
     // The matrix is refactored with the stages' current slopes while the iteration is slow
     // (theta > 0.1); once it contracts fast, the last factorisation is kept.
-    const bool refactor = newton_used_ == 0 || theta > 0.1;
+    const bool refactor = newton_used_ == 0 || rate.theta > 0.1;
     if (refactor) coupled_ = coupled_base_;
     for (int i = 0; i < 3; ++i) {
       y_stage_ = y_ + z_[i];
@@ -338,19 +346,7 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
       largest = std::max(largest, z_[i].lpNorm<Eigen::Infinity>() + y_.lpNorm<Eigen::Infinity>());
     }
     const double norm = std::sqrt(sum / static_cast<double>(3 * std::max<Index>(s, 1)));
-    if (newton_used_ >= 1) {
-      const double ratio = norm / previous_norm;
-      theta = newton_used_ == 1 ? ratio : std::sqrt(ratio * previous_ratio);
-      previous_ratio = ratio;
-      if (theta < 0.99) {
-        contraction_ = theta / (1 - theta);
-        if (adaptive_ && contraction_ * norm * std::pow(theta, max_newton_ - 1 - newton_used_) / newton_tolerance_ >= 1)
-          return Outcome::failed;
-      } else if (adaptive_) {
-        return Outcome::failed;
-      }
-    }
-    previous_norm = std::max(norm, eps);
+    if (!rate.update(norm, newton_used_, max_newton_, adaptive_, newton_tolerance_, contraction_)) return Outcome::failed;
     // Converged: to the tolerance, or to rounding (the updates no longer above it). The
     // constraints must hold at every accepted point, so the first update never suffices.
     if ((newton_used_ >= 1 && contraction_ * norm <= newton_tolerance_) || largest_update <= 100 * eps * largest) {
