@@ -29,11 +29,13 @@ test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 
 # The paper's figure-2 network (the terminal network for the inverse of A(t)), then
-# sections 3 and 4 reproduced: figures and tables in results/part1/ and results/part2/.
+# sections 3 and 4 reproduced: figures and tables in results/part1/ and results/part2/;
+# and the work-precision comparison of ode4, ode45 and radau5 in results/work_precision/.
 demo: build
 	$(BUILD)/terminus run diagrams/inverse_terminal.tdl
 	$(BUILD)/reproduce_part1 diagrams results/part1
 	$(BUILD)/reproduce_part2 diagrams results/part2
+	$(BUILD)/work_precision diagrams results/work_precision
 
 # The Google Benchmark suite (Release build), see BENCHMARKS.md.
 benchmark: build
