@@ -50,8 +50,9 @@ std::string describe_evaluation(const CompiledDiagram& c) {
   int derivative_nodes = 0;
   for (const auto& n : c.evaluation_order()) derivative_nodes += n.order > 0;
   out << d.size() << " blocks, " << c.state_size() << " state" << (c.state_size() == 1 ? "" : "s") << ", "
-      << c.evaluation_order().size() << " evaluations per derivative (" << derivative_nodes << " from der), "
-      << c.constant_nodes().size() << " constant" << (c.constant_nodes().size() == 1 ? "" : "s") << " folded\n";
+      << c.evaluation_order().size() << " nodes (" << derivative_nodes << " from der), " << c.derivative_node_count()
+      << " of them for dx/dt (" << c.time_only_node_count() << " on t alone), " << c.constant_nodes().size() << " constant"
+      << (c.constant_nodes().size() == 1 ? "" : "s") << " folded\n";
   if (!c.constant_nodes().empty()) {
     out << "\nconstants, computed once:\n";
     for (const auto& n : c.constant_nodes())

@@ -84,6 +84,14 @@ TEST(Der, CheckShowsWhatDerExpandedTo) {
   EXPECT_THAT(r.out, HasSubstr("from der"));
 }
 
+TEST(Der, CheckCountsTheMinorStepAndTheTimeOnlyNodesOfFigure2) {
+  // 23 nodes: t, 3*t, sin, cos, -cos, A and their 6 derivatives, with_dM*der(M) (13 on t alone),
+  // then X, der(M)*X, M*X, E, S(E), gain*S(E), the sum and the solve; J and X_true only for the log.
+  auto r = run_cli("check " + source_path("diagrams/inverse_terminal.tdl"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("23 nodes (6 from der), 21 of them for dx/dt (13 on t alone)"));
+}
+
 TEST(Der, NoFiniteDifferencesTheDerivativeIsExactEvenWithHugeSteps) {
   // With a step of 1, a difference quotient would be far off; der() is exact at every logged point.
   auto r = run_text("y = sin(5*t)\nlog y, der(y)\nsimulate stop = 4, solver = ode1, step = 1\n");
