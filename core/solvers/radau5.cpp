@@ -193,15 +193,13 @@ void Radau5Solver::form_jacobian() {
   jacobian_current_ = true;
 }
 
-// E1 = gamma/h M - J (real) and, without algebraic unknowns, E2 = (alpha + i beta)/h M - J
-// (complex), M = diag(I, 0).
+// E1 = gamma/h M - J (real) and E2 = (alpha + i beta)/h M - J (complex), M = diag(I, 0).
 void Radau5Solver::factor(double h) {
   const Coefficients& k = coefficients();
   e1_ = -jacobian_;
   for (Index i = 0; i < n_; ++i) e1_(i, i) += k.gamma / h;
   lu1_.compute(e1_);
   ++stats_.factorisations;
-  if (m_ > 0) return;  // the coupled iteration factors its own matrix; E1 serves the error estimate
   e2_ = (-jacobian_).cast<std::complex<double>>();
   for (Index i = 0; i < n_; ++i) e2_(i, i) += std::complex<double>(k.alpha / h, k.beta / h);
   lu2_.compute(e2_);
@@ -248,13 +246,27 @@ Radau5Solver::Outcome Radau5Solver::solve_stages(double h) {
   const Coefficients& k = coefficients();
   set_scale(y_, y_, h);
   starting_values(h);
-  if (m_ > 0) return solve_coupled_stages(h);
+  if (m_ == 0) return simplified_stages(h, max_newton_);
+  // First the simplified iteration, with its two N x N matrices; where the coordinates'
+  // slopes change too much inside the step it fails within a few iterations, and the
+  // coupled iteration starts again from the same starting values.
+  z_start_ = z_;
+  const double contraction = contraction_;
+  if (simplified_stages(h, 4) == Outcome::converged) return Outcome::converged;
+  z_ = z_start_;
+  contraction_ = contraction;
+  return solve_coupled_stages(h);
+}
+
+// The simplified Newton iteration in the transformed variables, at most `iterations` times.
+Radau5Solver::Outcome Radau5Solver::simplified_stages(double h, int iterations) {
+  const Coefficients& k = coefficients();
   for (int i = 0; i < 3; ++i) w_[i] = k.t_inverse(i, 0) * z_[0] + k.t_inverse(i, 1) * z_[1] + k.t_inverse(i, 2) * z_[2];
 
   contraction_ = std::pow(std::max(contraction_, eps), 0.8);
   NewtonRate rate;
   const double g_h = k.gamma / h, a_h = k.alpha / h, b_h = k.beta / h;
-  for (newton_used_ = 0; newton_used_ < max_newton_; ++newton_used_) {
+  for (newton_used_ = 0; newton_used_ < iterations; ++newton_used_) {
     for (int i = 0; i < 3; ++i) {
       y_stage_ = y_ + z_[i];
       if (!stage_residual(t_ + k.c[i] * h, y_stage_, f_stage_[i])) return Outcome::failed;
@@ -276,7 +288,7 @@ Radau5Solver::Outcome Radau5Solver::solve_stages(double h) {
     if (!f_stage_[0].allFinite() || !f_stage_[1].allFinite() || !f_stage_[2].allFinite()) return Outcome::failed;
     const double n1 = scaled_norm(f_stage_[0], size_), n2 = scaled_norm(f_stage_[1], size_), n3 = scaled_norm(f_stage_[2], size_);
     const double norm = std::sqrt((n1 * n1 + n2 * n2 + n3 * n3) / 3);
-    if (!rate.update(norm, newton_used_, max_newton_, adaptive_, newton_tolerance_, contraction_)) return Outcome::failed;
+    if (!rate.update(norm, newton_used_, iterations, adaptive_, newton_tolerance_, contraction_)) return Outcome::failed;
     for (int i = 0; i < 3; ++i) w_[i] += f_stage_[i];
     for (int i = 0; i < 3; ++i) z_[i] = k.t(i, 0) * w_[0] + k.t(i, 1) * w_[1] + k.t(i, 2) * w_[2];
     double largest_update = 0, largest = 1;
@@ -285,7 +297,8 @@ Radau5Solver::Outcome Radau5Solver::solve_stages(double h) {
       largest = std::max(largest, w_[i].lpNorm<Eigen::Infinity>());
     }
     // Converged: to the tolerance, or to rounding (the updates no longer above it).
-    if (contraction_ * norm <= newton_tolerance_ || largest_update <= 100 * eps * largest) {
+    // With square-root coordinates the constraints must hold at the new point: never on a first update.
+    if (((m_ == 0 || newton_used_ >= 1) && contraction_ * norm <= newton_tolerance_) || largest_update <= 100 * eps * largest) {
       ++newton_used_;
       return Outcome::converged;
     }

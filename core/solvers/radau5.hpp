@@ -43,6 +43,7 @@ class Radau5Solver : public Solver {
   enum class Outcome { converged, failed };
   Outcome solve_stages(double h);
   Outcome solve_coupled_stages(double h);
+  Outcome simplified_stages(double h, int iterations);
   void starting_values(double h);
   void set_up(const Vector& x0);
   void keep_high_index_activations_plain(const Vector& x0);
@@ -58,7 +59,7 @@ class Radau5Solver : public Solver {
   Index n_ = 0, m_ = 0, size_ = 0;  // state, algebraic unknowns, and both
   Vector y_, y_new_, y_stage_, f0_, scale_, error_, work_;
   Vector algebraic_;  // m: starting values and slopes of the square-root coordinates
-  std::array<Vector, 3> z_, w_, f_stage_, z_accepted_;
+  std::array<Vector, 3> z_, w_, f_stage_, z_accepted_, z_start_;
   Matrix jacobian_, e1_;
   Eigen::MatrixXcd e2_;
   Eigen::PartialPivLU<Matrix> lu1_;

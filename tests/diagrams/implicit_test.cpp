@@ -109,16 +109,18 @@ TEST(PaperImplicit, TerminalInverseAtStep002StaysBelow1e11AfterSettling) {
   EXPECT_EQ(r.summary.jacobian, "exact");
 }
 
-// Issue 11 asks for max J_E <= 1e-10 within 2e4 evaluations; at rtol 1e-8 radau5 reaches
-// 6.9e-12 with 2.1e4 (see README), bounded here so that a regression shows.
-TEST(PaperImplicit, SeedInverseAdaptiveReaches1e10) {
-  RunResult r = run_with("inverse_terminal.tdl", "radau5", 0, 1e-8, 1e-10);
-  ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
-  const double worst = max_after(r, "J_E", 1.0);
-  std::printf("radau5 rtol 1e-8: max J_E on [1, 10] = %.3g with %ld evaluations, %ld Jacobians, %ld steps\n", worst,
-              r.summary.stats.derivative_evaluations, r.summary.stats.jacobian_evaluations, r.summary.stats.steps);
-  EXPECT_LT(worst, 1e-10);
-  EXPECT_LE(r.summary.stats.derivative_evaluations, 25000);
+// Issue 11: max J_E <= 1e-10 on [1, 10] within 2e4 derivative evaluations.
+TEST(PaperImplicit, SeedInverseAdaptiveReaches1e10InUnder2e4Evaluations) {
+  for (double rtol : {1e-6, 1e-8}) {
+    RunResult r = run_with("inverse_terminal.tdl", "radau5", 0, rtol, rtol / 100);
+    ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
+    const double worst = max_after(r, "J_E", 1.0);
+    std::printf("radau5 rtol %g: max J_E on [1, 10] = %.3g with %ld evaluations, %ld Jacobians, %ld steps\n", rtol, worst,
+                r.summary.stats.derivative_evaluations, r.summary.stats.jacobian_evaluations, r.summary.stats.steps);
+    EXPECT_LT(worst, 1e-10) << "rtol " << rtol;
+    EXPECT_LE(r.summary.stats.derivative_evaluations, 20000) << "rtol " << rtol;
+    EXPECT_EQ(r.summary.jacobian, "exact");
+  }
 }
 
 // Every tolerance completes: the step's start is made consistent (w = phi^-1(e)) after each
