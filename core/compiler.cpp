@@ -236,11 +236,7 @@ class Compiler {
     }
     mark = Mark::active;
     stack_.push_back({b, k});
-    for (int u = 0; u < block(b).input_count(); ++u) {
-      SignalRef s = *entry(b).inputs[u];
-      for (int j = 0; j <= input_order_limit(b, u, k); ++j) visit(s.block, s.order + j);
-    }
-    for (int j = 0; j < k; ++j) visit(b, j);
+    for_each_dependency(b, k, [this](int db, int dk) { visit(db, dk); });
     stack_.pop_back();
     marks_[key] = Mark::done;
     if (loop_found_) return;
