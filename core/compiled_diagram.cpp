@@ -39,16 +39,31 @@ void CompiledDiagram::evaluate_derivatives(double t, const double* x, double* xd
   point_.time = t;
   point_.state = x;
   point_.state_derivative = xdot;
-  run_steps(derivative_steps_, t == time_only_time_);
-  time_only_time_ = t;
+  compute_derivatives(nullptr);
+}
+
+void CompiledDiagram::compute_derivatives(const double* w) {
+  const bool reuse = point_.time == time_only_time_;
   int current = -1;
   try {
+    for (const Step& s : derivative_steps_) {
+      if (reuse && s.time_only) continue;
+      current = s.block_id;
+      if (w && s.regularised >= 0)
+        regularised_output(s.regularised, w);
+      else if (s.order == 0)
+        s.block->output(*s.context);
+      else
+        s.block->output_derivative(*s.context, s.order);
+    }
+    time_only_time_ = point_.time;
     for (int b : stateful_blocks_) {
       current = b;
       diagram_.block(b).block->state_derivative(contexts_[b]);
     }
   } catch (const BlockFault& e) {
-    throw SimulationError(t, describe_block(current) + ": " + e.what());
+    time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // some may not have been computed
+    throw SimulationError(point_.time, describe_block(current) + ": " + e.what());
   }
 }
 

@@ -31,7 +31,6 @@ struct CompiledDiagram::Implicit {
     Context* tangent = nullptr;
   };
   std::vector<Regularised> regularised;
-  std::vector<int> regularised_at;  // per derivative step
   std::vector<TangentStep> steps;
   std::vector<std::pair<int, Context*>> stateful;
   std::deque<Context> contexts;
@@ -61,7 +60,7 @@ void CompiledDiagram::prepare_implicit(const std::vector<int>& plain_blocks) {
   Implicit& im = *implicit_;
   im.plain_blocks = plain_blocks;
   const int steps = static_cast<int>(derivative_steps_.size());
-  im.regularised_at.assign(steps, -1);
+  for (Step& s : derivative_steps_) s.regularised = -1;
 
   auto not_exact = [&](const std::string& why) {
     if (im.exact) im.note = why;
@@ -92,7 +91,7 @@ void CompiledDiagram::prepare_implicit(const std::vector<int>& plain_blocks) {
       r.size = r.output->shape.size();
       r.block = s.block_id;
       im.algebraic += r.size;
-      im.regularised_at[i] = static_cast<int>(im.regularised.size());
+      derivative_steps_[i].regularised = static_cast<int>(im.regularised.size());
       im.regularised.push_back(r);
     } else if (b.state_count() > 0) {
       if (!b.has_tangent_rule()) not_exact(describe_block(s.block_id) + " has no tangent rule");
@@ -121,7 +120,7 @@ void CompiledDiagram::prepare_implicit(const std::vector<int>& plain_blocks) {
     if (s.time_only) continue;
     const DiagramBlock& e = diagram_.block(s.block_id);
     Block& b = *e.block;
-    Implicit::TangentStep ts{s.block_id, im.regularised_at[i], b.state_count() > 0, nullptr};
+    Implicit::TangentStep ts{s.block_id, s.regularised, b.state_count() > 0, nullptr};
     if (ts.regularised >= 0) {
       Implicit::Regularised& r = im.regularised[ts.regularised];
       bool zero = false;
@@ -190,38 +189,17 @@ void CompiledDiagram::algebraic_slopes(const double* w, double* slopes) const {
     for (Index k = 0; k < r.size; ++k) slopes[r.offset + k] = -r.map->dphi(w[r.offset + k]);
 }
 
+void CompiledDiagram::regularised_output(int regularised, const double* w) {
+  const Implicit::Regularised& r = implicit_->regularised[regularised];
+  for (Index k = 0; k < r.size; ++k) r.output->dense(k) = r.map->smooth(w[r.offset + k]);
+}
+
 void CompiledDiagram::evaluate_implicit(double t, const double* x, const double* w, double* xdot, double* g) {
-  Implicit& im = *implicit_;
   point_.time = t;
   point_.state = x;
   point_.state_derivative = xdot;
-  im.w = w;
-  const bool reuse = t == time_only_time_;
-  int current = -1;
-  try {
-    for (size_t i = 0; i < derivative_steps_.size(); ++i) {
-      const Step& s = derivative_steps_[i];
-      if (reuse && s.time_only) continue;
-      current = s.block_id;
-      if (const int r = im.regularised_at[i]; r >= 0) {
-        const Implicit::Regularised& reg = im.regularised[r];
-        for (Index k = 0; k < reg.size; ++k) reg.output->dense(k) = reg.map->smooth(w[reg.offset + k]);
-      } else if (s.order == 0) {
-        s.block->output(*s.context);
-      } else {
-        s.block->output_derivative(*s.context, s.order);
-      }
-    }
-    time_only_time_ = t;
-    for (int b : stateful_blocks_) {
-      current = b;
-      diagram_.block(b).block->state_derivative(contexts_[b]);
-    }
-  } catch (const BlockFault& e) {
-    time_only_time_ = std::numeric_limits<double>::quiet_NaN();
-    throw SimulationError(t, describe_block(current) + ": " + e.what());
-  }
-  for (const Implicit::Regularised& r : im.regularised)
+  compute_derivatives(w);
+  for (const Implicit::Regularised& r : implicit_->regularised)
     for (Index k = 0; k < r.size; ++k) g[r.offset + k] = r.input->dense(k) - r.map->phi(w[r.offset + k]);
 }
 
