@@ -25,10 +25,12 @@ class RightSolve final : public Block {
     });
   }
   void prepare(const Context& c) override {
-    const Index n = c.input_shape(m_).rows;
-    lu_ = Eigen::PartialPivLU<Matrix>(n);
-    rhs_.resize(c.input_shape(b_).rows, c.input_shape(b_).cols);
+    const Index n = c.input_shape(m_).rows, p = c.input_shape(b_).rows;
+    lu_ = make_dense_lu(n, rcond_min_);
+    rhs_.resize(p, n);
     mt_.resize(n, n);
+    rhs_t_.resize(n, p);
+    x_t_.resize(n, p);
   }
   void output(const Context& c) override {
     const Matrix& m = c.in(m_);
@@ -38,9 +40,8 @@ class RightSolve final : public Block {
       return;
     }
     mt_ = m.transpose();
-    lu_.compute(mt_);
-    check_condition(lu_, rcond_min_);
-    c.out(x_).noalias() = lu_.solve(c.in(b_).transpose()).transpose();
+    lu_->factor(mt_);
+    solve_transposed(c.in(b_), c.out(x_));
   }
   // X M = B: d^k X = (d^k B - sum_{j>=1} C(k, j) d^(k-j) X d^j M) / M
   void output_derivative(const Context& c, int order) override {
@@ -54,14 +55,21 @@ class RightSolve final : public Block {
     }
     const Matrix& m = c.in(m_);
     if (m.size() == 1) c.dout(x_, order).noalias() = rhs_ / m(0, 0);
-    else c.dout(x_, order).noalias() = lu_.solve(rhs_.transpose()).transpose();
+    else solve_transposed(rhs_, c.dout(x_, order));
   }
   int derivative_order() const override { return any_order; }
 
  private:
+  // x = b / M, as x' = M' \ b'
+  void solve_transposed(const Matrix& b, Matrix& x) {
+    rhs_t_ = b.transpose();
+    lu_->solve(rhs_t_, x_t_);
+    x = x_t_.transpose();
+  }
+
   double rcond_min_;
-  Eigen::PartialPivLU<Matrix> lu_;
-  Matrix rhs_, mt_;
+  std::unique_ptr<DenseLu> lu_;  // of M'
+  Matrix rhs_, mt_, rhs_t_, x_t_;
   InputPort b_, m_;
   OutputPort x_;
 };
@@ -166,13 +174,12 @@ class Inverse final : public Block {
   }
   void prepare(const Context& c) override {
     const Index n = c.input_shape(u_).rows;
-    lu_ = Eigen::PartialPivLU<Matrix>(n);
+    lu_ = make_dense_lu(n, rcond_min_);
     work_.resize(n, n);
   }
   void output(const Context& c) override {
-    lu_.compute(c.in(u_));
-    if (c.in(u_).size() > 0) check_condition(lu_, rcond_min_);
-    c.out(x_) = lu_.inverse();
+    lu_->factor(c.in(u_));
+    lu_->inverse(c.out(x_));
   }
   // X U = I: d^k X = -(sum_{j=1..k} C(k, j) d^(k-j) X d^j U) X
   void output_derivative(const Context& c, int order) override {
@@ -188,7 +195,7 @@ class Inverse final : public Block {
 
  private:
   double rcond_min_;
-  Eigen::PartialPivLU<Matrix> lu_;
+  std::unique_ptr<DenseLu> lu_;
   Matrix work_;
   InputPort u_;
   OutputPort x_;

@@ -12,59 +12,28 @@
 
 namespace terminus {
 
-std::string singular_message(double rcond) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "matrix is singular (rcond %.2g)", rcond);
-  return buf;
-}
-
-double reciprocal_condition(const Eigen::PartialPivLU<Matrix>& lu) {
-  // The pivot ratio min|u_ii| / max|u_ii| is free; Eigen's estimate (which costs more than
-  // the factorisation for small matrices) is computed only when the ratio says the matrix
-  // may be badly conditioned.
-  const auto pivots = lu.matrixLU().diagonal();
-  double smallest = std::numeric_limits<double>::infinity(), largest = 0;
-  for (Index i = 0; i < pivots.size(); ++i) {
-    const double p = std::abs(pivots[i]);
-    if (p == 0.0 || !std::isfinite(p)) return 0.0;
-    smallest = std::min(smallest, p);
-    largest = std::max(largest, p);
-  }
-  if (pivots.size() == 0 || smallest >= 1e-6 * largest) return std::min(1.0, smallest / largest);
-  return lu.rcond();
-}
-
-void check_condition(const Eigen::PartialPivLU<Matrix>& lu, double rcond_min) {
-  const double rcond = reciprocal_condition(lu);
-  if (!(rcond >= rcond_min)) throw BlockFault(singular_message(rcond));
-}
-
 namespace {
 
-// Dense M: LU with partial pivoting. A sparse M given to it is copied into a dense buffer.
-class DenseLu final : public LinearSolver {
+// Dense M: LU with partial pivoting (dense_lu.hpp). A sparse M given to it is copied into a
+// dense buffer.
+class DenseLuSolver final : public LinearSolver {
  public:
-  explicit DenseLu(double rcond_min) : rcond_min_(rcond_min) {}
+  explicit DenseLuSolver(double rcond_min) : rcond_min_(rcond_min) {}
   void analyse(const Signal& m) override {
-    lu_ = Eigen::PartialPivLU<Matrix>(m.shape.rows);
+    lu_ = make_dense_lu(m.shape.rows, rcond_min_);
     if (m.shape.sparse) dense_.resize(m.shape.rows, m.shape.cols);
   }
   void factor(const Signal& m) override {
-    if (m.shape.sparse) {
-      dense_ = m.sparse;
-      lu_.compute(dense_);
-    } else {
-      lu_.compute(m.dense);
-    }
+    if (m.shape.sparse) dense_ = m.sparse;
+    lu_->factor(m.shape.sparse ? dense_ : m.dense);
     ++factorisations_;
-    if (m.shape.rows > 0) check_condition(lu_, rcond_min_);
   }
-  void solve(const Matrix& rhs, Matrix& x) override { x.noalias() = lu_.solve(rhs); }
+  void solve(const Matrix& rhs, Matrix& x) override { lu_->solve(rhs, x); }
   std::vector<BlockStatistic> statistics() const override { return {{"factorisations", static_cast<double>(factorisations_)}}; }
 
  private:
   double rcond_min_;
-  Eigen::PartialPivLU<Matrix> lu_;
+  std::unique_ptr<DenseLu> lu_;
   Matrix dense_;
   long factorisations_ = 0;
 };
@@ -218,7 +187,7 @@ class Cholmod final : public LinearSolver {
 
 }  // namespace
 
-std::unique_ptr<LinearSolver> make_dense_lu_solver(double rcond_min) { return std::make_unique<DenseLu>(rcond_min); }
+std::unique_ptr<LinearSolver> make_dense_lu_solver(double rcond_min) { return std::make_unique<DenseLuSolver>(rcond_min); }
 std::unique_ptr<LinearSolver> make_klu_solver(double rcond_min) { return std::make_unique<Klu>(rcond_min); }
 std::unique_ptr<LinearSolver> make_cholmod_solver(double rcond_min) { return std::make_unique<Cholmod>(rcond_min); }
 

@@ -3,6 +3,7 @@
 // once and factors numerically on every evaluation.
 #pragma once
 
+#include "blocks/dense_lu.hpp"
 #include "core/block.hpp"
 #include "core/value.hpp"
 
@@ -28,15 +29,5 @@ class LinearSolver {
 std::unique_ptr<LinearSolver> make_dense_lu_solver(double rcond_min);
 std::unique_ptr<LinearSolver> make_klu_solver(double rcond_min);
 std::unique_ptr<LinearSolver> make_cholmod_solver(double rcond_min);
-
-// "matrix is singular (rcond 2.3e-17)"
-std::string singular_message(double rcond);
-
-// The reciprocal condition of an LU-factorised matrix: 0 for a zero pivot (Eigen's estimate
-// reports 1 for an exactly singular matrix), the pivot ratio when it is at least 1e-6,
-// Eigen's rcond estimate below that.
-double reciprocal_condition(const Eigen::PartialPivLU<Matrix>& lu);
-// Throws BlockFault with singular_message when the factorised matrix is too badly conditioned.
-void check_condition(const Eigen::PartialPivLU<Matrix>& lu, double rcond_min);
 
 }  // namespace terminus

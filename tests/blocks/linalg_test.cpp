@@ -143,6 +143,62 @@ TEST(Solve, NonSquareMatrixIsACompileError) {
   EXPECT_THAT(compile_error("x = solve(eye(2), [1; 1], method = \"klu\")\n"), HasSubstr("method \"klu\" needs a sparse M"));
 }
 
+// "[a, b; c, d]" for a matrix literal in a diagram, to 17 significant digits.
+std::string literal(const Matrix& m) {
+  std::string s = "[";
+  char buf[40];
+  for (Index i = 0; i < m.rows(); ++i)
+    for (Index j = 0; j < m.cols(); ++j) {
+      std::snprintf(buf, sizeof buf, "%.17g", m(i, j));
+      s += buf;
+      s += j + 1 < m.cols() ? ", " : i + 1 < m.rows() ? "; " : "]";
+    }
+  return s;
+}
+
+// Orders 1 to 6 take Eigen's fixed-size LU, larger ones the dynamic-size one: every order from
+// 1 to 8 against Eigen's full-pivoting LU, for M(t) = M0 + sin(t) M1 whose small diagonal makes
+// partial pivoting swap rows. Checks solve, its derivative dX = -M^-1 dM X, B / M and inv.
+TEST(Solve, EveryOrderMatchesFullPivotLuWithDerivatives) {
+  const double t = 0.7;
+  for (int n = 1; n <= 8; ++n) {
+    Matrix m0 = Matrix::Zero(n, n), m1(n, n), b(n, 2);
+    for (int i = 0; i < n; ++i) {
+      m0(i, (i + 1) % n) = 2.0 + i;  // a cyclic shift: pivoting is needed
+      m0(i, i) += 0.01 * (i + 1);
+      for (int j = 0; j < n; ++j) m1(i, j) = 0.1 * std::cos(1.0 + i + 2.0 * j);
+      b(i, 0) = 1.0 + i;
+      b(i, 1) = std::sin(3.0 * i);
+    }
+    const std::string text = "M = " + literal(m0) + " + sin(t)*" + literal(m1) + "\nB = " + literal(b) +
+                             "\nX = M \\ B\ndX = der(X)\nY = B' / M\nV = inv(M)\nlog X, dX, Y, V\n";
+    const Matrix m = m0 + std::sin(t) * m1, dm = std::cos(t) * m1;
+    const Eigen::FullPivLU<Matrix> reference(m);
+    const Matrix x = reference.solve(b);
+    const Matrix dx = -reference.solve(dm * x);
+    const Matrix y = m.transpose().fullPivLu().solve(b).transpose();
+    const Matrix v = reference.inverse();
+    EXPECT_LT((evaluate_logged(text, "X", t) - x).norm(), 1e-13 * x.norm()) << "n = " << n;
+    EXPECT_LT((evaluate_logged(text, "dX", t) - dx).norm(), 1e-13 * dx.norm()) << "n = " << n;
+    EXPECT_LT((evaluate_logged(text, "Y", t) - y).norm(), 1e-13 * y.norm()) << "n = " << n;
+    EXPECT_LT((evaluate_logged(text, "V", t) - v).norm(), 1e-13 * v.norm()) << "n = " << n;
+  }
+}
+
+TEST(Solve, SingularMatrixOfEveryOrderIsAnError) {
+  for (int n = 1; n <= 8; ++n) {
+    Matrix m = Matrix::Identity(n, n);
+    m(n - 1, n - 1) = 0;  // times (1 - t): singular at t = 1
+    const std::string text = "M = eye(" + std::to_string(n) + ") - " + literal(Matrix::Identity(n, n) - m) +
+                             "*t\nx = integrator(M \\ ones(" + std::to_string(n) + ", 1), initial = zeros(" + std::to_string(n) +
+                             ", 1))\nlog x\nsimulate stop = 2, solver = ode1, step = 0.5\n";
+    auto r = run_text(text);
+    EXPECT_EQ(r.summary.status, RunStatus::failed) << "n = " << n;
+    EXPECT_THAT(r.summary.message, HasSubstr("at t = 1: solve")) << "n = " << n;
+    EXPECT_THAT(r.summary.message, HasSubstr("matrix is singular (rcond 0)")) << "n = " << n;
+  }
+}
+
 TEST(RightSolve, SolvesXMEqualsB) {
   Matrix x = evaluate_logged("M = [2, 1; 1, 3]\nB = [1, 2; 3, 4; 5, 6]\nX = B / M\nlog X\n", "X");
   Matrix m(2, 2), b(3, 2);

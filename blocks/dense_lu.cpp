@@ -1,0 +1,63 @@
+#include "blocks/dense_lu.hpp"
+
+#include "core/error.hpp"
+
+#include <cstdio>
+
+namespace terminus {
+
+std::string singular_message(double rcond) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "matrix is singular (rcond %.2g)", rcond);
+  return buf;
+}
+
+namespace {
+
+// N: Eigen's compile-time order, or Eigen::Dynamic.
+template <int N>
+class PivotedLu final : public DenseLu {
+  using Square = Eigen::Matrix<double, N, N>;
+  using Column = Eigen::Matrix<double, N, 1>;
+
+ public:
+  PivotedLu(Index n, double rcond_min) : lu_(n), n_(n), rcond_min_(rcond_min) {}
+  void factor(const Matrix& m) override {
+    if constexpr (N == Eigen::Dynamic) lu_.compute(m);
+    else lu_.compute(Eigen::Map<const Square>(m.data()));
+    if (n_ == 0) return;
+    const double rcond = reciprocal_condition(lu_);
+    if (!(rcond >= rcond_min_)) throw BlockFault(singular_message(rcond));
+  }
+  void solve(const Matrix& rhs, Matrix& x) const override {
+    if constexpr (N == Eigen::Dynamic) {
+      x.noalias() = lu_.solve(rhs);
+    } else {
+      // column by column: Eigen unrolls the triangular solves for a fixed-size vector only
+      for (Index j = 0; j < rhs.cols(); ++j)
+        Eigen::Map<Column>(x.col(j).data()) = lu_.solve(Eigen::Map<const Column>(rhs.col(j).data()));
+    }
+  }
+  void inverse(Matrix& x) const override { x = lu_.inverse(); }
+
+ private:
+  Eigen::PartialPivLU<Square> lu_;
+  Index n_;
+  double rcond_min_;
+};
+
+}  // namespace
+
+std::unique_ptr<DenseLu> make_dense_lu(Index n, double rcond_min) {
+  switch (n) {
+    case 1: return std::make_unique<PivotedLu<1>>(n, rcond_min);
+    case 2: return std::make_unique<PivotedLu<2>>(n, rcond_min);
+    case 3: return std::make_unique<PivotedLu<3>>(n, rcond_min);
+    case 4: return std::make_unique<PivotedLu<4>>(n, rcond_min);
+    case 5: return std::make_unique<PivotedLu<5>>(n, rcond_min);
+    case 6: return std::make_unique<PivotedLu<6>>(n, rcond_min);
+    default: return std::make_unique<PivotedLu<Eigen::Dynamic>>(n, rcond_min);
+  }
+}
+
+}  // namespace terminus

@@ -1,0 +1,53 @@
+// LU with partial pivoting of a dense square matrix, as every dense solve in the block
+// library uses it: solve(M, B), B / M and inv. Orders 1 to 6 (the networks of the paper,
+// a 6-joint arm's Jacobian) use Eigen's fixed-size LU, whose loops are unrolled at compile
+// time; for a 2x2 the blocked kernels of the dynamic-size LU cost more than the arithmetic.
+#pragma once
+
+#include "core/value.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+
+namespace terminus {
+
+// "matrix is singular (rcond 2.3e-17)"
+std::string singular_message(double rcond);
+
+// The reciprocal condition of an LU-factorised matrix: 0 for a zero pivot (Eigen's estimate
+// reports 1 for an exactly singular matrix), the pivot ratio min|u_ii| / max|u_ii| when it is
+// at least 1e-6 (free), Eigen's rcond estimate below that (it costs more than the
+// factorisation of a small matrix, so it is computed only when the ratio raises a doubt).
+template <class Lu>
+double reciprocal_condition(const Lu& lu) {
+  const auto pivots = lu.matrixLU().diagonal();
+  double smallest = std::numeric_limits<double>::infinity(), largest = 0;
+  for (Index i = 0; i < pivots.size(); ++i) {
+    const double p = std::abs(pivots[i]);
+    if (p == 0.0 || !std::isfinite(p)) return 0.0;
+    smallest = std::min(smallest, p);
+    largest = std::max(largest, p);
+  }
+  if (pivots.size() == 0 || smallest >= 1e-6 * largest) return std::min(1.0, smallest / largest);
+  return lu.rcond();
+}
+
+class DenseLu {
+ public:
+  virtual ~DenseLu() = default;
+  // Factors m (n x n); throws BlockFault with singular_message() when the reciprocal
+  // condition is below rcond_min.
+  virtual void factor(const Matrix& m) = 0;
+  // x = M \ rhs, rhs and x n x p and distinct.
+  virtual void solve(const Matrix& rhs, Matrix& x) const = 0;
+  // x = M^-1
+  virtual void inverse(Matrix& x) const = 0;
+};
+
+// For matrices of order n (n >= 0).
+std::unique_ptr<DenseLu> make_dense_lu(Index n, double rcond_min);
+
+}  // namespace terminus
