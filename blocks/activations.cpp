@@ -341,18 +341,19 @@ TERMINUS_REGISTER_BLOCK(Saturation, {.name = "saturation",
 // S'(e) = (1/delta) / (2 sqrt|e| (|e| + 1/delta)^(3/2)) is unbounded at 0.
 class Terminal final : public SlopeCapped {
  public:
-  explicit Terminal(const Params& p) : SlopeCapped(p), delta_(p.scalar("delta", 0.5, Range::open(0.0, 1.0))) {}
+  explicit Terminal(const Params& p)
+      : SlopeCapped(p), delta_(p.scalar("delta", 0.5, Range::open(0.0, 1.0))), inverse_delta_(1.0 / delta_) {}
   void output(const Context& c) override {
     apply(c, [this](double e) { return Terminal::value(e); });
   }
   double value(double e) const override {
     const double a = std::abs(e);
-    return std::sqrt(a / (a + 1.0 / delta_)) * sgn(e);
+    return std::copysign(std::sqrt(a / (a + inverse_delta_)), e);
   }
   double slope(double e) const override {
     const double a = capped(e);
-    const double b = a + 1.0 / delta_;
-    return (1.0 / delta_) / (2.0 * std::sqrt(a) * b * std::sqrt(b));
+    const double b = a + inverse_delta_;
+    return inverse_delta_ / (2.0 * std::sqrt(a) * b * std::sqrt(b));
   }
   const RegularisingMap* regularising_map() const override { return &square_root_; }
 
@@ -373,7 +374,7 @@ class Terminal final : public SlopeCapped {
    private:
     double inverse_delta_;
   };
-  double delta_;
+  double delta_, inverse_delta_;
   SquareRoot square_root_{delta_};
 };
 TERMINUS_REGISTER_BLOCK(Terminal, {.name = "terminal",

@@ -45,7 +45,17 @@ class Sum final : public Block {
   }
 
   void prepare(const Context& c) override {
-    if (!c.output_shape(y_).sparse) return;
+    if (!c.output_shape(y_).sparse) {
+      broadcast_.clear();
+      for (InputPort u : inputs_) {
+        const Shape& s = c.input_shape(u);
+        if (s.sparse) has_sparse_input_ = true;
+        broadcast_.push_back(s.size() == 1 && c.output_shape(y_).size() != 1);
+        any_broadcast_ = any_broadcast_ || broadcast_.back();
+      }
+      terms_.resize(inputs_.size());
+      return;
+    }
     SparseMatrix pattern = pattern_of(c.in_sparse(inputs_[0]));
     for (size_t i = 1; i < inputs_.size(); ++i) pattern = pattern + pattern_of(c.in_sparse(inputs_[i]));
     pattern.makeCompressed();
@@ -58,8 +68,15 @@ class Sum final : public Block {
   int derivative_order() const override { return any_order; }
 
  private:
+  // One signed input of a dense sum: stride 0 broadcasts a 1x1 input.
+  struct Term {
+    const double* values;
+    double sign;
+    Index stride;
+  };
   void combine(const Context& c, int order) {
     if (c.output_shape(y_).sparse) return combine_sparse(c, order);
+    if (!has_sparse_input_) return combine_dense(c, order);
     Matrix& y = order == 0 ? c.out(y_) : c.dout(y_, order);
     bool written = false;  // the first dense, full-size input is assigned, not added to zeros
     for (size_t i = 0; i < inputs_.size(); ++i) {
@@ -83,6 +100,43 @@ class Sum final : public Block {
       if (u.size() == 1 && y.size() != 1) y.array() += signs_[i] * u(0, 0);
     }
   }
+  // Every input dense: one pass over y for up to three terms, which is most sums.
+  void combine_dense(const Context& c, int order) {
+    size_t m = 0;
+    for (size_t i = 0; i < inputs_.size(); ++i) {
+      if (order > 0 && c.din_is_zero(inputs_[i], order)) continue;
+      terms_[m++] = {c.din(inputs_[i], order).data(), signs_[i], broadcast_[i] ? 0 : 1};
+    }
+    Matrix& out = order == 0 ? c.out(y_) : c.dout(y_, order);
+    double* y = out.data();
+    const Index n = out.size();
+    const Term* t = terms_.data();
+    if (!any_broadcast_ && m == 2) {  // the common case, in a loop the compiler vectorises
+      const double *a = t[0].values, *b = t[1].values, sa = t[0].sign, sb = t[1].sign;
+      for (Index k = 0; k < n; ++k) y[k] = sa * a[k] + sb * b[k];
+      return;
+    }
+    if (!any_broadcast_ && m == 3) {
+      const double *a = t[0].values, *b = t[1].values, *d = t[2].values, sa = t[0].sign, sb = t[1].sign, sd = t[2].sign;
+      for (Index k = 0; k < n; ++k) y[k] = sa * a[k] + sb * b[k] + sd * d[k];
+      return;
+    }
+    switch (m) {
+      case 0: std::fill(y, y + n, 0.0); return;
+      case 1:
+        for (Index k = 0; k < n; ++k) y[k] = t[0].sign * t[0].values[k * t[0].stride];
+        return;
+      case 2:
+        for (Index k = 0; k < n; ++k) y[k] = t[0].sign * t[0].values[k * t[0].stride] + t[1].sign * t[1].values[k * t[1].stride];
+        return;
+      default:
+        for (Index k = 0; k < n; ++k)
+          y[k] = t[0].sign * t[0].values[k * t[0].stride] + t[1].sign * t[1].values[k * t[1].stride] +
+                 t[2].sign * t[2].values[k * t[2].stride];
+        for (size_t j = 3; j < m; ++j)
+          for (Index k = 0; k < n; ++k) y[k] += t[j].sign * t[j].values[k * t[j].stride];
+    }
+  }
   void combine_sparse(const Context& c, int order) {
     SparseMatrix& y = order == 0 ? c.out_sparse(y_) : c.dout_sparse(y_, order);
     double* values = y.valuePtr();
@@ -98,6 +152,10 @@ class Sum final : public Block {
   std::vector<double> signs_;
   std::vector<InputPort> inputs_;
   std::vector<std::vector<int>> maps_;  // sparse: input entry -> output entry
+  // dense output, fixed in prepare(): a 1x1 input added to every element; a sparse input
+  std::vector<char> broadcast_;
+  bool has_sparse_input_ = false, any_broadcast_ = false;
+  std::vector<Term> terms_;  // combine_dense()'s work list
   OutputPort y_;
 };
 TERMINUS_REGISTER_BLOCK(Sum, {.name = "sum",
@@ -127,13 +185,26 @@ class MatrixProduct final : public Block {
   }
   void prepare(const Context& c) override {
     const Shape& y = c.output_shape(y_);
-    if (!y.sparse) return;
-    scaled_ = c.input_shape(a_).sparse ? b_ : a_;  // the scalar side
-    InputPort matrix = c.input_shape(a_).sparse ? a_ : b_;
-    set_sparse_pattern(c, y_, c.in_sparse(matrix));
-    matrix_ = matrix;
+    const Shape &a = c.input_shape(a_), &b = c.input_shape(b_);
+    if (y.sparse) {
+      scaled_ = a.sparse ? b_ : a_;  // the scalar side
+      matrix_ = a.sparse ? a_ : b_;
+      set_sparse_pattern(c, y_, c.in_sparse(matrix_));
+      return;
+    }
+    if (a.sparse || b.sparse) return;
+    // Both dense: the kernel follows from the shapes, the same in every context.
+    rows_ = a.rows;
+    inner_ = a.cols;
+    cols_ = b.cols;
+    kernel_ = a.size() == 1 ? Kernel::scale_b
+              : b.size() == 1 ? Kernel::scale_a
+              : inner_ >= 1 && inner_ <= 8 && y.size() <= 64 ? Kernel::small
+                                                              : Kernel::eigen;
+    small_ = small_product_for(inner_);
   }
   void output(const Context& c) override {
+    if (kernel_ != Kernel::none) return dense_product(c.in(a_), c.in(b_), c.out(y_), 1.0, false);
     if (c.output_shape(y_).sparse) {
       SparseMatrix& y = c.out_sparse(y_);
       std::fill(y.valuePtr(), y.valuePtr() + y.nonZeros(), 0.0);
@@ -165,6 +236,9 @@ class MatrixProduct final : public Block {
   int derivative_order() const override { return any_order; }
 
  private:
+  enum class Kernel { none, scale_a, scale_b, small, eigen };  // none: a sparse operand
+  using SmallProduct = void (*)(const double*, const double*, double*, Index, Index, double, bool);
+
   static void scale_sparse(double s, const SparseMatrix& x, SparseMatrix& y) {
     const double* in = x.valuePtr();
     double* out = y.valuePtr();
@@ -172,28 +246,57 @@ class MatrixProduct final : public Block {
   }
   // y (+)= weight * d^ja a * d^jb b, with dense or sparse operands
   void product(const Context& c, int ja, int jb, Matrix& y, bool accumulate, double weight) const {
-    const bool sa = c.input_shape(a_).sparse, sb = c.input_shape(b_).sparse;
-    if (sa || sb) {
-      if (!accumulate) y.setZero();
-      if (sa) y.noalias() += weight * (c.din_sparse(a_, ja) * c.din(b_, jb));
-      else y.noalias() += weight * (c.din(a_, ja) * c.din_sparse(b_, jb));
-      return;
-    }
-    const Matrix& a = c.din(a_, ja);
-    const Matrix& b = c.din(b_, jb);
-    const bool small = a.cols() <= 8 && y.size() <= 64;  // small: coefficient-wise, no GEMM set-up
-    if (!accumulate) {
-      if (a.size() == 1) y.noalias() = (weight * a(0, 0)) * b;
-      else if (b.size() == 1) y.noalias() = (weight * b(0, 0)) * a;
-      else if (small) y.noalias() = weight * a.lazyProduct(b);
-      else y.noalias() = weight * (a * b);
-      return;
-    }
-    if (a.size() == 1) y.noalias() += (weight * a(0, 0)) * b;
-    else if (b.size() == 1) y.noalias() += (weight * b(0, 0)) * a;
-    else if (small) y.noalias() += weight * a.lazyProduct(b);
-    else y.noalias() += weight * (a * b);
+    if (kernel_ != Kernel::none) return dense_product(c.din(a_, ja), c.din(b_, jb), y, weight, accumulate);
+    if (!accumulate) y.setZero();
+    if (c.input_shape(a_).sparse) y.noalias() += weight * (c.din_sparse(a_, ja) * c.din(b_, jb));
+    else y.noalias() += weight * (c.din(a_, ja) * c.din_sparse(b_, jb));
   }
+  void dense_product(const Matrix& a, const Matrix& b, Matrix& y, double weight, bool accumulate) const {
+    switch (kernel_) {
+      case Kernel::scale_b: return scale(weight * a(0, 0), b, y, accumulate);
+      case Kernel::scale_a: return scale(weight * b(0, 0), a, y, accumulate);
+      case Kernel::small: return small_(a.data(), b.data(), y.data(), rows_, cols_, weight, accumulate);
+      default:
+        if (accumulate) y.noalias() += weight * (a * b);
+        else y.noalias() = weight * (a * b);
+    }
+  }
+  // y (+)= s x, in one pass
+  static void scale(double s, const Matrix& x, Matrix& y, bool accumulate) {
+    const double* in = x.data();
+    double* out = y.data();
+    const Index n = y.size();
+    if (accumulate) for (Index k = 0; k < n; ++k) out[k] += s * in[k];
+    else for (Index k = 0; k < n; ++k) out[k] = s * in[k];
+  }
+  // y (+)= weight a b for small a (m x N) and b (N x p), coefficient by coefficient: for a 2x2,
+  // Eigen's product set-up (and its dynamic-size loops) costs several times the arithmetic.
+  // N is a template argument, so that the compiler unrolls the dot products.
+  static SmallProduct small_product_for(Index inner) {
+    switch (inner) {
+      case 1: return small_product<1>;
+      case 2: return small_product<2>;
+      case 3: return small_product<3>;
+      case 4: return small_product<4>;
+      case 5: return small_product<5>;
+      case 6: return small_product<6>;
+      case 7: return small_product<7>;
+      default: return small_product<8>;
+    }
+  }
+  template <int N>
+  static void small_product(const double* a, const double* b, double* y, Index m, Index p, double weight, bool accumulate) {
+    for (Index j = 0; j < p; ++j, b += N, y += m)
+      for (Index i = 0; i < m; ++i) {
+        double dot = 0;
+        for (int k = 0; k < N; ++k) dot += a[i + k * m] * b[k];
+        y[i] = accumulate ? y[i] + weight * dot : weight * dot;
+      }
+  }
+
+  Kernel kernel_ = Kernel::none;
+  SmallProduct small_ = nullptr;
+  Index rows_ = 0, inner_ = 0, cols_ = 0;
   InputPort a_, b_;
   InputPort scaled_, matrix_;  // for a scalar times a sparse matrix
   OutputPort y_;
@@ -358,7 +461,8 @@ class Concat final : public Block {
   void prepare(const Context& c) override {
     if (!c.output_shape(y_).sparse) {
       for_each_block(c, [&](InputPort u, Index r, Index col) {
-        placements_.push_back({u, r, col, c.input_shape(u).rows, c.input_shape(u).cols});
+        const Index stride = c.output_shape(y_).rows;
+        placements_.push_back({u, c.input_shape(u).rows, c.input_shape(u).cols, r + col * stride, stride});
       });
       return;
     }
@@ -426,21 +530,25 @@ class Concat final : public Block {
         }
       return;
     }
-    Matrix& y = order == 0 ? c.out(y_) : c.dout(y_, order);
+    double* y = (order == 0 ? c.out(y_) : c.dout(y_, order)).data();
     for (const Placement& p : placements_) {
-      if (order > 0 && c.din_is_zero(p.port, order)) {
-        y.block(p.row, p.col, p.rows, p.cols).setZero();
-      } else if (p.rows == 1 && p.cols == 1) {
-        y(p.row, p.col) = c.din(p.port, order)(0, 0);
-      } else {
-        y.block(p.row, p.col, p.rows, p.cols) = c.din(p.port, order);
+      const bool zero = order > 0 && c.din_is_zero(p.port, order);
+      const double* x = zero ? nullptr : c.din(p.port, order).data();
+      if (p.rows * p.cols == 1) {  // [a, b; c, d] of scalars, the usual A(t)
+        y[p.offset] = zero ? 0.0 : x[0];
+        continue;
+      }
+      for (Index j = 0; j < p.cols; ++j) {  // a plain loop: most blocks are a few elements
+        double* column = y + p.offset + j * p.stride;
+        for (Index i = 0; i < p.rows; ++i) column[i] = zero ? 0.0 : x[i + j * p.rows];
       }
     }
   }
   // Where each input goes in a dense output, fixed in prepare().
   struct Placement {
     InputPort port;
-    Index row, col, rows, cols;
+    Index rows, cols;
+    Index offset, stride;  // of the block's first element in the output, and between its columns
   };
   std::vector<Placement> placements_;
   std::vector<std::vector<InputPort>> rows_;
