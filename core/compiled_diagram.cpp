@@ -43,18 +43,19 @@ void CompiledDiagram::evaluate_derivatives(double t, const double* x, double* xd
 }
 
 void CompiledDiagram::compute_derivatives(const double* w) {
-  const bool reuse = point_.time == time_only_time_;
   int current = -1;
   try {
-    for (const Step& s : derivative_steps_) {
-      if (reuse && s.time_only) continue;
-      current = s.block_id;
-      if (w && s.regularised >= 0)
-        regularised_output(s.regularised, w);
-      else if (s.order == 0)
-        s.block->output(*s.context);
+    const Step* step = derivative_steps_.data();
+    const Step* const end = step + derivative_steps_.size();
+    if (point_.time == time_only_time_) step += time_only_steps_;  // on t alone, and computed at this t
+    for (; step != end; ++step) {
+      current = step->block_id;
+      if (w && step->regularised >= 0)
+        regularised_output(step->regularised, w);
+      else if (step->order == 0)
+        step->block->output(*step->context);
       else
-        s.block->output_derivative(*s.context, s.order);
+        step->block->output_derivative(*step->context, step->order);
     }
     time_only_time_ = point_.time;
     for (int b : stateful_blocks_) {
@@ -68,12 +69,6 @@ void CompiledDiagram::compute_derivatives(const double* w) {
 }
 
 void CompiledDiagram::complete_outputs() { run_steps(output_steps_, false); }
-
-int CompiledDiagram::time_only_node_count() const {
-  int n = 0;
-  for (const Step& s : derivative_steps_) n += s.time_only;
-  return n;
-}
 
 void CompiledDiagram::major_step() {
   for (int b : observers_) diagram_.block(b).block->major_step(contexts_[b]);

@@ -72,7 +72,7 @@ class CompiledDiagram {
   const std::vector<Node>& constant_nodes() const { return constants_; }
   // How many of the evaluation order's nodes dx/dt needs, and how many of those depend on t alone.
   int derivative_node_count() const { return static_cast<int>(derivative_steps_.size()); }
-  int time_only_node_count() const;
+  int time_only_node_count() const { return time_only_steps_; }
   bool is_constant(int block) const { return constant_block_[block]; }
   // Offset of a block's first state in the state vector, and the states' names.
   Index state_offset(int block) const { return state_offset_[block]; }
@@ -108,7 +108,8 @@ class CompiledDiagram {
   EvaluationPoint point_;
   std::vector<Node> order_, constants_;
   std::vector<Step> steps_;             // every node, in evaluation order
-  std::vector<Step> derivative_steps_;  // the nodes dx/dt needs, in evaluation order
+  std::vector<Step> derivative_steps_;  // the nodes dx/dt needs: those on t alone, then the others
+  int time_only_steps_ = 0;             // how many of them depend on t alone
   std::vector<Step> output_steps_;      // the others
   double time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // t of the time-only nodes' values
   std::vector<int> stateful_blocks_;

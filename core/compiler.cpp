@@ -362,6 +362,11 @@ class Compiler {
       r.steps_.push_back(step);
       (needed[i] ? r.derivative_steps_ : r.output_steps_).push_back(step);
     }
+    // The nodes on t alone first: they read nothing else (besides constants), so the order stays
+    // topological, and a repeated t skips a prefix of it.
+    auto& steps = r.derivative_steps_;
+    const auto state_part = std::stable_partition(steps.begin(), steps.end(), [](const CompiledDiagram::Step& s) { return s.time_only; });
+    r.time_only_steps_ = static_cast<int>(state_part - steps.begin());
   }
 
   void prepare_blocks() {

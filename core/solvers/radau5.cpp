@@ -243,7 +243,6 @@ void Radau5Solver::starting_values(double h) {
 }
 
 Radau5Solver::Outcome Radau5Solver::solve_stages(double h) {
-  const Coefficients& k = coefficients();
   set_scale(y_, y_, h);
   starting_values(h);
   if (m_ == 0) return simplified_stages(h, max_newton_);
