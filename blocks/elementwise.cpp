@@ -15,6 +15,8 @@ struct ElementwiseFunction {
   double (*first)(double);   // f'
   double (*second)(double);  // f''
   double (*nth)(double, int) = nullptr;  // f^(k) for k = 1..4, where there is a closed form
+  // f and f' together, where that is cheaper than apart (sin and cos in one sincos call)
+  void (*with_first)(double u, double& f, double& first) = nullptr;
 };
 
 // sin^(k)(u) = sin(u + k pi/2), and alike for cos; exp, sinh, cosh repeat.
@@ -36,14 +38,25 @@ double sqrt_nth(double u, int k) {
   return c * std::pow(u, 0.5 - k);
 }
 
+// GCC turns a sin and a cos of the same argument into one sincos call.
+void sin_with_first(double u, double& f, double& first) {
+  f = std::sin(u);
+  first = std::cos(u);
+}
+void cos_with_first(double u, double& f, double& first) {
+  f = std::cos(u);
+  first = -std::sin(u);
+}
+void exp_with_first(double u, double& f, double& first) { f = first = std::exp(u); }
+
 double sec2(double u) { return 1.0 / (std::cos(u) * std::cos(u)); }
 double sign(double u) { return static_cast<double>((u > 0) - (u < 0)); }
 
 const ElementwiseFunction functions[] = {
-    {"sin", "y = sin(u)", [](double u) { return std::sin(u); }, [](double u) { return std::cos(u); }, [](double u) { return -std::sin(u); }, sin_nth},
-    {"cos", "y = cos(u)", [](double u) { return std::cos(u); }, [](double u) { return -std::sin(u); }, [](double u) { return -std::cos(u); }, cos_nth},
+    {"sin", "y = sin(u)", [](double u) { return std::sin(u); }, [](double u) { return std::cos(u); }, [](double u) { return -std::sin(u); }, sin_nth, sin_with_first},
+    {"cos", "y = cos(u)", [](double u) { return std::cos(u); }, [](double u) { return -std::sin(u); }, [](double u) { return -std::cos(u); }, cos_nth, cos_with_first},
     {"tan", "y = tan(u)", [](double u) { return std::tan(u); }, sec2, [](double u) { return 2 * std::tan(u) * sec2(u); }},
-    {"exp", "y = exp(u)", [](double u) { return std::exp(u); }, [](double u) { return std::exp(u); }, [](double u) { return std::exp(u); }, exp_nth},
+    {"exp", "y = exp(u)", [](double u) { return std::exp(u); }, [](double u) { return std::exp(u); }, [](double u) { return std::exp(u); }, exp_nth, exp_with_first},
     {"log", "y = log(u), natural logarithm", [](double u) { return std::log(u); }, [](double u) { return 1 / u; }, [](double u) { return -1 / (u * u); }, log_nth},
     {"sqrt", "y = sqrt(u)", [](double u) { return std::sqrt(u); }, [](double u) { return 0.5 / std::sqrt(u); }, [](double u) { return -0.25 / (u * std::sqrt(u)); }, sqrt_nth},
     {"abs", "y = |u|", [](double u) { return std::abs(u); }, sign, [](double) { return 0.0; }},
@@ -66,7 +79,24 @@ class Elementwise final : public Block {
   void check_shapes(const ShapeQuery& q) const override {
     if (q[u_].sparse) throw ShapeError(std::string(f_.name) + " of a sparse matrix is not supported", {u_});
   }
-  void output(const Context& c) override { c.out(y_) = c.in(u_).unaryExpr(f_.value); }
+  void prepare(const Context& c) override {
+    if (!f_.with_first) return;
+    memo_input_.resize(c.input_shape(u_).rows, c.input_shape(u_).cols);
+    memo_first_.resizeLike(memo_input_);
+  }
+  void output(const Context& c) override {
+    const Matrix& u = c.in(u_);
+    Matrix& y = c.out(y_);
+    if (!f_.with_first) {
+      for (Index i = 0; i < u.size(); ++i) y(i) = f_.value(u(i));
+      return;
+    }
+    // f' at the same u as well, for the derivative nodes that follow: der() of sin(3t) is
+    // cos(3t) 3, at the t just computed.
+    for (Index i = 0; i < u.size(); ++i) f_.with_first(u(i), y(i), memo_first_(i));
+    memo_input_ = u;
+    memo_valid_ = true;
+  }
   // Faa di Bruno, with u_k = d^k u:
   //   d1 = f' u1;  d2 = f'' u1^2 + f' u2;  d3 = f''' u1^3 + 3 f'' u1 u2 + f' u3;
   //   d4 = f'''' u1^4 + 6 f''' u1^2 u2 + f'' (3 u2^2 + 4 u1 u3) + f' u4
@@ -74,9 +104,11 @@ class Elementwise final : public Block {
     const Matrix& u = c.in(u_);
     Matrix& y = c.dout(y_, order);
     auto d = [&](int k, Index i) { return k <= order && !c.din_is_zero(u_, k) ? c.din(u_, k)(i) : 0.0; };
+    // f'(u) from output() when u is the same (compared exactly; a NaN never matches)
+    const bool memo = memo_valid_ && (u.array() == memo_input_.array()).all();
     for (Index i = 0; i < u.size(); ++i) {
       const double x = u(i), u1 = d(1, i), u2 = d(2, i), u3 = d(3, i), u4 = d(4, i);
-      auto f = [&](int k) { return k == 1 ? f_.first(x) : k == 2 ? f_.second(x) : f_.nth(x, k); };
+      auto f = [&](int k) { return k == 1 ? (memo ? memo_first_(i) : f_.first(x)) : k == 2 ? f_.second(x) : f_.nth(x, k); };
       switch (order) {
         case 1: y(i) = f(1) * u1; break;
         case 2: y(i) = f(2) * u1 * u1 + f(1) * u2; break;
@@ -89,6 +121,8 @@ class Elementwise final : public Block {
 
  private:
   const ElementwiseFunction& f_;
+  Matrix memo_input_, memo_first_;  // u and f'(u) at the last output(), for functions with with_first
+  bool memo_valid_ = false;
   InputPort u_;
   OutputPort y_;
 };

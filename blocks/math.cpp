@@ -204,6 +204,7 @@ class MatrixProduct final : public Block {
     small_ = small_product_for(inner_);
   }
   void output(const Context& c) override {
+    if (kernel_ == Kernel::small) return small_(c.in(a_).data(), c.in(b_).data(), c.out(y_).data(), rows_, cols_, 1.0, false);
     if (kernel_ != Kernel::none) return dense_product(c.in(a_), c.in(b_), c.out(y_), 1.0, false);
     if (c.output_shape(y_).sparse) {
       SparseMatrix& y = c.out_sparse(y_);
