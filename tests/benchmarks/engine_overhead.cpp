@@ -61,6 +61,55 @@ void HandWrittenRk4(benchmark::State& state) {
                                                     std::cos(3 * steps * h), std::sin(3 * steps * h)).finished())).norm();
 }
 
+// The same loop as an expert writes it knowing n = 2 at compile time: Matrix2d throughout
+// (unrolled by Eigen, no heap, no size checks). Not the issue's reference, which has the
+// sizes at run time as the engine has; it bounds what any engine could reach.
+struct HandWrittenFixed {
+  using M2 = Eigen::Matrix2d;
+  M2 a, da, e, s, rhs;
+  Eigen::PartialPivLU<M2> lu;
+  void derivative(double t, const M2& x, M2& dx) {
+    const double sn = std::sin(3 * t), cs = std::cos(3 * t);
+    a << sn, cs, -cs, sn;
+    da << 3 * cs, -3 * sn, 3 * sn, 3 * cs;
+    e.noalias() = a * x;
+    e.diagonal().array() -= 1.0;
+    for (Index i = 0; i < 4; ++i) {
+      const double m = std::abs(e(i));
+      s(i) = std::copysign(std::sqrt(m / (m + 1 / delta)), e(i));
+    }
+    rhs.noalias() = -da * x;
+    rhs -= kappa * s;
+    lu.compute(a);
+    dx.noalias() = lu.solve(rhs);
+  }
+};
+
+void HandWrittenFixedSizeRk4(benchmark::State& state) {
+  const long steps = state.range(0);
+  HandWrittenFixed f;
+  Eigen::Matrix2d x, k1, k2, k3, k4, tmp;
+  for (auto _ : state) {
+    x.setZero();
+    for (long i = 0; i < steps; ++i) {
+      const double t = i * h;
+      f.derivative(t, x, k1);
+      tmp = x + (h / 2) * k1;
+      f.derivative(t + h / 2, tmp, k2);
+      tmp = x + (h / 2) * k2;
+      f.derivative(t + h / 2, tmp, k3);
+      tmp = x + h * k3;
+      f.derivative(t + h, tmp, k4);
+      x += (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["ns_per_evaluation"] =
+      benchmark::Counter(static_cast<double>(4 * steps) * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["final_error_norm"] = (x - Eigen::Matrix2d((Eigen::Matrix2d() << std::sin(3 * steps * h), -std::cos(3 * steps * h),
+                                                             std::cos(3 * steps * h), std::sin(3 * steps * h)).finished())).norm();
+}
+
 // The diagram, logging X, X_true, E and J_E every range(1) steps (0: only at the ends).
 void EngineRk4(benchmark::State& state) {
   const long steps = state.range(0), log_every = state.range(1);
@@ -86,4 +135,5 @@ void EngineRk4(benchmark::State& state) {
 
 // 10^6 steps (4 * 10^6 evaluations), as the issue asks; stop = 100 s.
 BENCHMARK(HandWrittenRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(HandWrittenFixedSizeRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 BENCHMARK(EngineRk4)->Args({1000000, 0})->Args({1000000, 100})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
