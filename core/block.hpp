@@ -67,23 +67,23 @@ class Context {
  public:
   double time() const { return point_->time; }
 
-  const Matrix& in(InputPort u) const { return inputs_[u.index][0]->dense; }
-  const SparseMatrix& in_sparse(InputPort u) const { return inputs_[u.index][0]->sparse; }
-  const Shape& input_shape(InputPort u) const { return inputs_[u.index][0]->shape; }
-  const Signal* input_signal(InputPort u, int order = 0) const { return inputs_[u.index][order]; }
-  const Matrix& din(InputPort u, int order = 1) const { return inputs_[u.index][order]->dense; }
-  const SparseMatrix& din_sparse(InputPort u, int order = 1) const { return inputs_[u.index][order]->sparse; }
+  const Matrix& in(InputPort u) const { return input(u, 0)->dense; }
+  const SparseMatrix& in_sparse(InputPort u) const { return input(u, 0)->sparse; }
+  const Shape& input_shape(InputPort u) const { return input(u, 0)->shape; }
+  const Signal* input_signal(InputPort u, int order = 0) const { return input(u, order); }
+  const Matrix& din(InputPort u, int order = 1) const { return input(u, order)->dense; }
+  const SparseMatrix& din_sparse(InputPort u, int order = 1) const { return input(u, order)->sparse; }
   // True when the compiler proved this derivative identically zero (a constant input).
-  bool din_is_zero(InputPort u, int order = 1) const { return input_zero_[u.index][order]; }
+  bool din_is_zero(InputPort u, int order = 1) const { return input_zero_[u.index * input_stride_ + order]; }
 
-  Matrix& out(OutputPort y) const { return outputs_[y.index][0]->dense; }
-  SparseMatrix& out_sparse(OutputPort y) const { return outputs_[y.index][0]->sparse; }
-  const Shape& output_shape(OutputPort y) const { return outputs_[y.index][0]->shape; }
-  Matrix& dout(OutputPort y, int order = 1) const { return outputs_[y.index][order]->dense; }
-  SparseMatrix& dout_sparse(OutputPort y, int order = 1) const { return outputs_[y.index][order]->sparse; }
+  Matrix& out(OutputPort y) const { return output(y, 0)->dense; }
+  SparseMatrix& out_sparse(OutputPort y) const { return output(y, 0)->sparse; }
+  const Shape& output_shape(OutputPort y) const { return output(y, 0)->shape; }
+  Matrix& dout(OutputPort y, int order = 1) const { return output(y, order)->dense; }
+  SparseMatrix& dout_sparse(OutputPort y, int order = 1) const { return output(y, order)->sparse; }
   // How many orders of an output are wired (1 + the highest derivative computed):
   // a block with a sparse output fixes the pattern of each in prepare().
-  int output_orders(OutputPort y) const { return static_cast<int>(outputs_[y.index].size()); }
+  int output_orders(OutputPort y) const { return output_orders_[y.index]; }
 
   Eigen::Map<const Matrix> state(StatePort s) const {
     const Slot& k = states_[s.index];
@@ -105,10 +105,17 @@ class Context {
   struct Slot {
     Index offset = 0, rows = 0, cols = 0;
   };
+  const Signal* input(InputPort u, int order) const { return inputs_[u.index * input_stride_ + order]; }
+  Signal* output(OutputPort y, int order) const { return outputs_[y.index * output_stride_ + order]; }
+
+  // Flat tables, [port * stride + order]: one indirection fewer than a table per port, on
+  // every access of every block.
   const EvaluationPoint* point_ = nullptr;
-  std::vector<std::vector<const Signal*>> inputs_;  // [port][order]
-  std::vector<std::vector<char>> input_zero_;       // [port][order]
-  std::vector<std::vector<Signal*>> outputs_;       // [port][order]
+  std::vector<const Signal*> inputs_;
+  std::vector<char> input_zero_;
+  std::vector<Signal*> outputs_;
+  int input_stride_ = 1, output_stride_ = 1;  // orders wired per port, at most
+  std::vector<int> output_orders_;            // [port]
   std::vector<Slot> states_;
 };
 

@@ -4,6 +4,9 @@
 
 #include "core/block.hpp"
 
+#include <algorithm>
+#include <vector>
+
 namespace terminus {
 
 class ContextWiring {
@@ -11,29 +14,43 @@ class ContextWiring {
   explicit ContextWiring(Context& c) : c_(c) {}
   void point(const EvaluationPoint* p) { c_.point_ = p; }
   void inputs(int ports) {
-    c_.inputs_.resize(ports);
-    c_.input_zero_.resize(ports);
+    c_.inputs_.assign(static_cast<size_t>(ports) * c_.input_stride_, nullptr);
+    c_.input_zero_.assign(c_.inputs_.size(), 0);
   }
   void input(int port, int order, const Signal* s, bool zero) {
-    auto& v = c_.inputs_[port];
-    auto& z = c_.input_zero_[port];
-    if (static_cast<int>(v.size()) <= order) {
-      v.resize(order + 1, nullptr);
-      z.resize(order + 1, 0);
-    }
-    v[order] = s;
-    z[order] = zero;
+    if (order >= c_.input_stride_) widen(c_.inputs_, c_.input_stride_, order + 1, &c_.input_zero_);
+    c_.inputs_[port * c_.input_stride_ + order] = s;
+    c_.input_zero_[port * c_.input_stride_ + order] = zero;
   }
-  void outputs(int ports) { c_.outputs_.resize(ports); }
+  void outputs(int ports) {
+    c_.outputs_.assign(static_cast<size_t>(ports) * c_.output_stride_, nullptr);
+    c_.output_orders_.assign(ports, 0);
+  }
   void output(int port, int order, Signal* s) {
-    auto& v = c_.outputs_[port];
-    if (static_cast<int>(v.size()) <= order) v.resize(order + 1, nullptr);
-    v[order] = s;
+    if (order >= c_.output_stride_) widen(c_.outputs_, c_.output_stride_, order + 1, nullptr);
+    c_.outputs_[port * c_.output_stride_ + order] = s;
+    c_.output_orders_[port] = std::max(c_.output_orders_[port], order + 1);
   }
   void state(Index offset, Shape s) { c_.states_.push_back({offset, s.rows, s.cols}); }
   void states_like(const Context& other) { c_.states_ = other.states_; }
 
  private:
+  // Re-lays a [port * stride + order] table out with a larger stride.
+  template <class T>
+  static void widen(std::vector<T>& table, int& stride, int new_stride, std::vector<char>* flags) {
+    const int ports = static_cast<int>(table.size()) / stride;
+    std::vector<T> wider(static_cast<size_t>(ports) * new_stride, T{});
+    std::vector<char> wider_flags(flags ? wider.size() : 0, 0);
+    for (int p = 0; p < ports; ++p)
+      for (int k = 0; k < stride; ++k) {
+        wider[p * new_stride + k] = table[p * stride + k];
+        if (flags) wider_flags[p * new_stride + k] = (*flags)[p * stride + k];
+      }
+    table.swap(wider);
+    if (flags) flags->swap(wider_flags);
+    stride = new_stride;
+  }
+
   Context& c_;
 };
 
