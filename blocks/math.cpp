@@ -11,7 +11,8 @@
 namespace terminus {
 namespace {
 
-// sum — y = s1*u1 + s2*u2 + ..., signs from the string `signs`; 1x1 inputs broadcast.
+// sum — y = s1*w1*u1 + s2*w2*u2 + ..., signs from the string `signs`, weights (default 1)
+// from `weights`; 1x1 inputs broadcast.
 // All-sparse inputs give a sparse sum on the union of their patterns.
 class Sum final : public Block {
  public:
@@ -22,6 +23,12 @@ class Sum final : public Block {
       if (ch != '+' && ch != '-') throw ParameterError("signs", "parameter 'signs' = \"" + s + "\" may hold only + and -");
       signs_.push_back(ch == '+' ? 1.0 : -1.0);
       inputs_.push_back(declare_input("u" + std::to_string(inputs_.size() + 1)));
+    }
+    if (p.has("weights")) {  // a - k*b is one sum with weights [1, k] (the language folds the gain in)
+      const Matrix w = p.matrix("weights");
+      if (w.size() != static_cast<Index>(signs_.size()) || !w.allFinite())
+        throw ParameterError("weights", "parameter 'weights' must hold one finite number per input (" + std::to_string(signs_.size()) + ")");
+      for (size_t i = 0; i < signs_.size(); ++i) signs_[i] *= w(static_cast<Index>(i));
     }
     y_ = declare_output("y", [this](const ShapeQuery& q) {
       Shape out = Shape::scalar();
@@ -149,7 +156,7 @@ class Sum final : public Block {
     }
   }
 
-  std::vector<double> signs_;
+  std::vector<double> signs_;  // each input's coefficient: its sign times its weight
   std::vector<InputPort> inputs_;
   std::vector<std::vector<int>> maps_;  // sparse: input entry -> output entry
   // dense output, fixed in prepare(): a 1x1 input added to every element; a sparse input
@@ -159,12 +166,13 @@ class Sum final : public Block {
   OutputPort y_;
 };
 TERMINUS_REGISTER_BLOCK(Sum, {.name = "sum",
-                              .summary = "signed sum of its inputs; `a + b - c` in a diagram",
-                              .formula = "y = s1*u1 + s2*u2 + ... (1x1 inputs broadcast; sparse if every input is sparse)",
-                              .derivative_rule = "dy = s1*du1 + s2*du2 + ..., at every order",
+                              .summary = "signed, weighted sum of its inputs; `a + b - c`, `a - k*b` in a diagram",
+                              .formula = "y = s1*w1*u1 + s2*w2*u2 + ... (1x1 inputs broadcast; sparse if every input is sparse)",
+                              .derivative_rule = "dy = s1*w1*du1 + s2*w2*du2 + ..., at every order",
                               .inputs = {{"u1..un", "same shape, or 1x1; dense or sparse"}},
                               .outputs = {{"y", "the inputs' shape"}},
-                              .params = {{"signs", "\"++\"", "one + or - per input"}},
+                              .params = {{"signs", "\"++\"", "one + or - per input"},
+                                         {"weights", "all 1", "one number per input; a constant scalar factor of a term, k in a - k*b, lands here"}},
                               .family = "math"});
 
 // mtimes — y = a*b: the matrix product, or a scalar gain when either side is 1x1.

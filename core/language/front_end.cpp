@@ -93,6 +93,8 @@ struct Target {
   // Anonymous stateless blocks by (type, parameters, inputs): `sin(3*t)` written twice is
   // one block, so it is computed (and differentiated) once.
   std::map<std::string, int> shared;
+  // The 1x1 constant blocks (numbers, scalar params) and their values.
+  std::map<int, double> scalar_constants;
 };
 
 class Lowerer {
@@ -216,7 +218,29 @@ class Lowerer {
   }
 
   Value constant_block(Scope& s, const Matrix& m, const std::string& hint, const Expr& e) {
-    return operation_on(s, "constant", hint, Params{{"value", m}}, e, {}, {});
+    Value v = operation_on(s, "constant", hint, Params{{"value", m}}, e, {}, {});
+    if (m.size() == 1 && v.kind == Value::Kind::signal) target_->scalar_constants[v.signal.block] = m(0, 0);
+    return v;
+  }
+
+  // A term of a sum: k*u or u*k with k a constant scalar is u, with k returned in `weight`
+  // (the sum takes it as the term's weight, so `a - gain*S(E)` is one block, not two).
+  Value sum_term(const Expr& e, Scope& s, double& weight) {
+    weight = 1;
+    if (e.kind != Expr::Kind::binary || e.text != "*") return lower(e, s);
+    std::vector<Value> values;
+    std::vector<SourceLocation> where;
+    lower_operands(s, {e.args[0].get(), e.args[1].get()}, values, where);
+    for (int side = 0; side < 2; ++side) {
+      const Value& k = values[side];
+      if (k.kind != Value::Kind::signal || k.signal.order != 0) continue;
+      const auto it = target_->scalar_constants.find(k.signal.block);
+      const Value& other = values[1 - side];
+      if (it == target_->scalar_constants.end() || !std::isfinite(it->second) || other.kind != Value::Kind::signal) continue;
+      weight = it->second;
+      return other;
+    }
+    return operation_on(s, "mtimes", "", {}, e, values, where);
   }
 
   // A block with its operands connected in order.
@@ -526,7 +550,16 @@ class Lowerer {
         terms.push_back(it->first);
         signs += it->second;
       }
-      return operation(s, "sum", hint, Params{{"signs", signs}}, e, terms);
+      std::vector<Value> values;
+      std::vector<SourceLocation> where;
+      Matrix weights(1, static_cast<Index>(terms.size()));
+      for (size_t i = 0; i < terms.size(); ++i) {
+        values.push_back(sum_term(*terms[i], s, weights(0, static_cast<Index>(i))));
+        where.push_back(terms[i]->location);
+      }
+      Params params{{"signs", signs}};
+      if ((weights.array() != 1.0).any()) params.set("weights", weights);
+      return operation_on(s, "sum", hint, params, e, values, where);
     }
     const Expr* a = e.args[0].get();
     const Expr* b = e.args[1].get();

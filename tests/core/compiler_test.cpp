@@ -170,7 +170,7 @@ int count_type(const CompiledDiagram& c, const std::string& type) {
 TEST(Sharing, IdenticalStatelessSubexpressionsBecomeOneBlock) {
   auto c = compile_text("y = sin(3*t) + cos(3*t) - sin(3*t)*2 + der(sin(3*t))\nlog y\n");
   EXPECT_EQ(count_type(*c, "sin"), 1);
-  EXPECT_EQ(count_type(*c, "mtimes"), 2);  // 3*t once, and sin(3*t)*2
+  EXPECT_EQ(count_type(*c, "mtimes"), 1);  // 3*t once; the 2 of sin(3*t)*2 is a weight of the sum
   // and the value is still right: sin + cos - 2 sin + 3 cos
   const double t = 0.4;
   EXPECT_NEAR(evaluate_logged("y = sin(3*t) + cos(3*t) - sin(3*t)*2 + der(sin(3*t))\nlog y\n", "y", t)(0),

@@ -85,11 +85,12 @@ TEST(Der, CheckShowsWhatDerExpandedTo) {
 }
 
 TEST(Der, CheckCountsTheMinorStepAndTheTimeOnlyNodesOfFigure2) {
-  // 23 nodes: t, 3*t, sin, cos, -cos, A and their 6 derivatives, with_dM*der(M) (13 on t alone),
-  // then X, der(M)*X, M*X, E, S(E), gain*S(E), the sum and the solve; J and X_true only for the log.
+  // 22 nodes: t, 3*t, sin, cos, -cos, A and their 6 derivatives, with_dM*der(M) (13 on t alone),
+  // then X, der(M)*X, M*X, E, S(E), the sum (gain is its weight of S(E)) and the solve; J and
+  // X_true only for the log.
   auto r = run_cli("check " + source_path("diagrams/inverse_terminal.tdl"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("23 nodes (6 from der), 21 of them for dx/dt (13 on t alone)"));
+  EXPECT_THAT(r.out, HasSubstr("22 nodes (6 from der), 20 of them for dx/dt (13 on t alone)"));
 }
 
 TEST(Der, NoFiniteDifferencesTheDerivativeIsExactEvenWithHugeSteps) {

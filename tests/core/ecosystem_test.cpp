@@ -92,7 +92,7 @@ TEST(Graphviz, DotRendersTheGraphWithoutWarningsWithSubsystemClusters) {
 }
 
 TEST(Progress, ShownOnATerminalAndNotOtherwise) {
-  const std::string run = "\"" + std::string(TERMINUS_CLI) + "\" run " + source_path("diagrams/inverse_terminal.tdl") + " --stop 150 --log-step 1";
+  const std::string run = "\"" + std::string(TERMINUS_CLI) + "\" run " + source_path("diagrams/inverse_terminal.tdl") + " --stop 400 --log-step 1";  // over a second
   const std::string on_terminal = shell("script -qfec '" + run + "' /dev/null");  // a pseudo-terminal
   EXPECT_THAT(on_terminal, HasSubstr("steps/s"));
   EXPECT_THAT(on_terminal, HasSubstr("% "));

@@ -52,6 +52,32 @@ TEST(Language, ArithmeticOperators) {
   EXPECT_DOUBLE_EQ(value_at("p = 2*3 + 4/2\nlog p\n", "p")(0), 8);
 }
 
+// a - k*b with k a number or a scalar parameter is one sum block with weights: no product.
+TEST(Language, ConstantScalarFactorsOfSumTermsBecomeWeights) {
+  const std::string text = "param k = 3\nA = [sin(t), 1; t, 2]\ny = A - k*A' + 2.5*t - A*0.5 + t*A\nlog y, der(y)\n";
+  auto count = [](const CompiledDiagram& c, const std::string& type) {
+    int n = 0;
+    for (int b = 0; b < c.diagram().size(); ++b) n += c.diagram().block(b).type == type;
+    return n;
+  };
+  EXPECT_EQ(count(*compile_text(text), "mtimes"), 1);  // only t*A, whose factor is not a constant
+  auto expected = [](double t, double k) {
+    Matrix a(2, 2), da(2, 2);
+    a << std::sin(t), 1, t, 2;
+    da << std::cos(t), 0, 1, 0;
+    Matrix y = a - k * a.transpose() - 0.5 * a + t * a;
+    y.array() += 2.5 * t;
+    Matrix dy = da - k * da.transpose() - 0.5 * da + a + t * da;
+    dy.array() += 2.5;
+    return std::make_pair(y, dy);
+  };
+  EXPECT_LT((value_at(text, "y") - expected(t0, 3).first).norm(), 1e-14);
+  EXPECT_LT((value_at(text, "der(y)") - expected(t0, 3).second).norm(), 1e-14);
+  language::LoadOptions o;
+  o.overrides = {{"k", "-7"}};
+  EXPECT_LT((value_at(text, "y", t0, o) - expected(t0, -7).first).norm(), 1e-14);
+}
+
 TEST(Language, MatricesConcatenationAndSpaces) {
   Matrix a = value_at("A = [1 2; 3 4]\nlog A\n", "A");
   EXPECT_EQ(a, (Matrix(2, 2) << 1, 2, 3, 4).finished());
