@@ -36,9 +36,31 @@ struct HandWritten {
   }
 };
 
-void HandWrittenRk4(benchmark::State& state) {
+// The dynamic-size loop, but solving with the fixed-size LU the engine picks for n = 2
+// (blocks/dense_lu.hpp): what is left between it and the engine is the engine's own cost.
+struct HandWrittenSameLu : HandWritten {
+  Eigen::PartialPivLU<Eigen::Matrix2d> small_lu;
+  void derivative(double t, const Matrix& x, Matrix& dx) {
+    const double sn = std::sin(3 * t), cs = std::cos(3 * t);
+    a << sn, cs, -cs, sn;
+    da << 3 * cs, -3 * sn, 3 * sn, 3 * cs;
+    e.noalias() = a * x;
+    e.diagonal().array() -= 1.0;
+    for (Index i = 0; i < 4; ++i) {
+      const double m = std::abs(e(i));
+      s(i) = std::copysign(std::sqrt(m / (m + 1 / delta)), e(i));
+    }
+    rhs.noalias() = -da * x;
+    rhs -= kappa * s;
+    small_lu.compute(Eigen::Map<const Eigen::Matrix2d>(a.data()));
+    for (Index j = 0; j < 2; ++j) Eigen::Map<Eigen::Vector2d>(dx.col(j).data()) = small_lu.solve(Eigen::Map<const Eigen::Vector2d>(rhs.col(j).data()));
+  }
+};
+
+template <class F>
+void HandWrittenLoop(benchmark::State& state) {
   const long steps = state.range(0);
-  HandWritten f;
+  F f;
   Matrix x = Matrix::Zero(2, 2), k1(2, 2), k2(2, 2), k3(2, 2), k4(2, 2), tmp(2, 2);
   for (auto _ : state) {
     x.setZero();
@@ -60,6 +82,8 @@ void HandWrittenRk4(benchmark::State& state) {
   state.counters["final_error_norm"] = (x - Matrix((Matrix(2, 2) << std::sin(3 * steps * h), -std::cos(3 * steps * h),
                                                     std::cos(3 * steps * h), std::sin(3 * steps * h)).finished())).norm();
 }
+void HandWrittenRk4(benchmark::State& state) { HandWrittenLoop<HandWritten>(state); }
+void HandWrittenSameLuRk4(benchmark::State& state) { HandWrittenLoop<HandWrittenSameLu>(state); }
 
 // The same loop as an expert writes it knowing n = 2 at compile time: Matrix2d throughout
 // (unrolled by Eigen, no heap, no size checks). Not the issue's reference, which has the
@@ -135,5 +159,6 @@ void EngineRk4(benchmark::State& state) {
 
 // 10^6 steps (4 * 10^6 evaluations), as the issue asks; stop = 100 s.
 BENCHMARK(HandWrittenRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(HandWrittenSameLuRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 BENCHMARK(HandWrittenFixedSizeRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 BENCHMARK(EngineRk4)->Args({1000000, 0})->Args({1000000, 100})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
