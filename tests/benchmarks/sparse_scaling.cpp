@@ -80,7 +80,7 @@ void Network(benchmark::State& state, Case c, bool dense) {
   state.counters["peak_rss_MB"] = peak_rss_mb();
 }
 
-// One numeric factorisation and solve of the same M(t) by the same solver, as the block does.
+// One numeric refactorisation and solve of the same M(t) by the same solver, as the block does.
 void BareFactorisation(benchmark::State& state, Case c) {
   const long k = state.range(0);
   auto compiled = compile(language::load_diagram_text("matrix.tdl", matrix_text(k, c, false) + "log M\n").diagram);
@@ -91,6 +91,9 @@ void BareFactorisation(benchmark::State& state, Case c) {
   auto solver = c == spd ? make_cholmod_solver(1e-14) : make_klu_solver(1e-14);
   solver->analyse(m);
   Matrix b = Matrix::Ones(k * k, 1), x(k * k, 1);
+  // The first factorisation pivots afresh (klu_factor); the timed ones are refactorisations
+  // with that pivot order (klu_refactor), as on every later evaluation of the network.
+  solver->factor(m);
   for (auto _ : state) {
     solver->factor(m);
     solver->solve(b, x);
