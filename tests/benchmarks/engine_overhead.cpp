@@ -15,11 +15,19 @@ namespace {
 
 const double kappa = 5, delta = 0.5, h = 1e-4;
 
-// dX/dt of eq. (21) for A = [sin 3t, cos 3t; -cos 3t, sin 3t], by hand.
+// dX/dt of eq. (21) for A = [sin 3t, cos 3t; -cos 3t, sin 3t], by hand, with matrices of
+// type M and the LU factorisation Lu. Three versions are measured:
+// - MatrixXd with PartialPivLU<MatrixXd>: the loop with run-time sizes, as the engine has
+//   them; the reference;
+// - MatrixXd with PartialPivLU<Matrix2d>: the same, solving with the fixed-size LU the engine
+//   picks for n = 2 (blocks/dense_lu.hpp), so that what is left is the engine's own cost;
+// - Matrix2d throughout: sizes known at compile time, which bounds what any engine reaches.
+template <class M, class Lu>
 struct HandWritten {
-  Matrix a = Matrix(2, 2), da = Matrix(2, 2), e = Matrix(2, 2), s = Matrix(2, 2), rhs = Matrix(2, 2);
-  Eigen::PartialPivLU<Matrix> lu{2};
-  void derivative(double t, const Matrix& x, Matrix& dx) {
+  using MatrixType = M;
+  M a = M::Zero(2, 2), da = M::Zero(2, 2), e = M::Zero(2, 2), s = M::Zero(2, 2), rhs = M::Zero(2, 2);
+  Lu lu{2};
+  void derivative(double t, const M& x, M& dx) {
     const double sn = std::sin(3 * t), cs = std::cos(3 * t);
     a << sn, cs, -cs, sn;
     da << 3 * cs, -3 * sn, 3 * sn, 3 * cs;
@@ -32,36 +40,25 @@ struct HandWritten {
     rhs.noalias() = -da * x;
     rhs -= kappa * s;
     lu.compute(a);
-    dx.noalias() = lu.solve(rhs);
-  }
-};
-
-// The dynamic-size loop, but solving with the fixed-size LU the engine picks for n = 2
-// (blocks/dense_lu.hpp): what is left between it and the engine is the engine's own cost.
-struct HandWrittenSameLu : HandWritten {
-  Eigen::PartialPivLU<Eigen::Matrix2d> small_lu;
-  void derivative(double t, const Matrix& x, Matrix& dx) {
-    const double sn = std::sin(3 * t), cs = std::cos(3 * t);
-    a << sn, cs, -cs, sn;
-    da << 3 * cs, -3 * sn, 3 * sn, 3 * cs;
-    e.noalias() = a * x;
-    e.diagonal().array() -= 1.0;
-    for (Index i = 0; i < 4; ++i) {
-      const double m = std::abs(e(i));
-      s(i) = std::copysign(std::sqrt(m / (m + 1 / delta)), e(i));
+    if constexpr (M::RowsAtCompileTime == Eigen::Dynamic && Lu::MatrixType::RowsAtCompileTime == 2) {
+      // column by column, as the engine solves: Eigen unrolls fixed-size vector solves only
+      for (Index j = 0; j < 2; ++j)
+        Eigen::Map<Eigen::Vector2d>(dx.col(j).data()) = lu.solve(Eigen::Map<const Eigen::Vector2d>(rhs.col(j).data()));
+    } else {
+      dx.noalias() = lu.solve(rhs);
     }
-    rhs.noalias() = -da * x;
-    rhs -= kappa * s;
-    small_lu.compute(Eigen::Map<const Eigen::Matrix2d>(a.data()));
-    for (Index j = 0; j < 2; ++j) Eigen::Map<Eigen::Vector2d>(dx.col(j).data()) = small_lu.solve(Eigen::Map<const Eigen::Vector2d>(rhs.col(j).data()));
   }
 };
+using DynamicSize = HandWritten<Matrix, Eigen::PartialPivLU<Matrix>>;
+using DynamicSizeSameLu = HandWritten<Matrix, Eigen::PartialPivLU<Eigen::Matrix2d>>;
+using FixedSize = HandWritten<Eigen::Matrix2d, Eigen::PartialPivLU<Eigen::Matrix2d>>;
 
 template <class F>
 void HandWrittenLoop(benchmark::State& state) {
+  using M = typename F::MatrixType;
   const long steps = state.range(0);
   F f;
-  Matrix x = Matrix::Zero(2, 2), k1(2, 2), k2(2, 2), k3(2, 2), k4(2, 2), tmp(2, 2);
+  M x = M::Zero(2, 2), k1 = x, k2 = x, k3 = x, k4 = x, tmp = x;
   for (auto _ : state) {
     x.setZero();
     for (long i = 0; i < steps; ++i) {
@@ -79,60 +76,14 @@ void HandWrittenLoop(benchmark::State& state) {
   }
   state.counters["ns_per_evaluation"] =
       benchmark::Counter(static_cast<double>(4 * steps) * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["final_error_norm"] = (x - Matrix((Matrix(2, 2) << std::sin(3 * steps * h), -std::cos(3 * steps * h),
-                                                    std::cos(3 * steps * h), std::sin(3 * steps * h)).finished())).norm();
+  const double end = steps * h;
+  Matrix exact(2, 2);  // X* = A(t)'
+  exact << std::sin(3 * end), -std::cos(3 * end), std::cos(3 * end), std::sin(3 * end);
+  state.counters["final_error_norm"] = (Matrix(x) - exact).norm();
 }
-void HandWrittenRk4(benchmark::State& state) { HandWrittenLoop<HandWritten>(state); }
-void HandWrittenSameLuRk4(benchmark::State& state) { HandWrittenLoop<HandWrittenSameLu>(state); }
-
-// The same loop as an expert writes it knowing n = 2 at compile time: Matrix2d throughout
-// (unrolled by Eigen, no heap, no size checks). Not the reference, which has the
-// sizes at run time as the engine has; it bounds what any engine could reach.
-struct HandWrittenFixed {
-  using M2 = Eigen::Matrix2d;
-  M2 a, da, e, s, rhs;
-  Eigen::PartialPivLU<M2> lu;
-  void derivative(double t, const M2& x, M2& dx) {
-    const double sn = std::sin(3 * t), cs = std::cos(3 * t);
-    a << sn, cs, -cs, sn;
-    da << 3 * cs, -3 * sn, 3 * sn, 3 * cs;
-    e.noalias() = a * x;
-    e.diagonal().array() -= 1.0;
-    for (Index i = 0; i < 4; ++i) {
-      const double m = std::abs(e(i));
-      s(i) = std::copysign(std::sqrt(m / (m + 1 / delta)), e(i));
-    }
-    rhs.noalias() = -da * x;
-    rhs -= kappa * s;
-    lu.compute(a);
-    dx.noalias() = lu.solve(rhs);
-  }
-};
-
-void HandWrittenFixedSizeRk4(benchmark::State& state) {
-  const long steps = state.range(0);
-  HandWrittenFixed f;
-  Eigen::Matrix2d x, k1, k2, k3, k4, tmp;
-  for (auto _ : state) {
-    x.setZero();
-    for (long i = 0; i < steps; ++i) {
-      const double t = i * h;
-      f.derivative(t, x, k1);
-      tmp = x + (h / 2) * k1;
-      f.derivative(t + h / 2, tmp, k2);
-      tmp = x + (h / 2) * k2;
-      f.derivative(t + h / 2, tmp, k3);
-      tmp = x + h * k3;
-      f.derivative(t + h, tmp, k4);
-      x += (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4);
-    }
-    benchmark::DoNotOptimize(x.data());
-  }
-  state.counters["ns_per_evaluation"] =
-      benchmark::Counter(static_cast<double>(4 * steps) * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["final_error_norm"] = (x - Eigen::Matrix2d((Eigen::Matrix2d() << std::sin(3 * steps * h), -std::cos(3 * steps * h),
-                                                             std::cos(3 * steps * h), std::sin(3 * steps * h)).finished())).norm();
-}
+void HandWrittenRk4(benchmark::State& state) { HandWrittenLoop<DynamicSize>(state); }
+void HandWrittenSameLuRk4(benchmark::State& state) { HandWrittenLoop<DynamicSizeSameLu>(state); }
+void HandWrittenFixedSizeRk4(benchmark::State& state) { HandWrittenLoop<FixedSize>(state); }
 
 // The diagram, logging X, X_true, E and J_E every range(1) steps (0: only at the ends).
 void EngineRk4(benchmark::State& state) {
