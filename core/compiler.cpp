@@ -360,13 +360,14 @@ class Compiler {
       const auto [b, k] = r.order_[i];
       CompiledDiagram::Step step{&block(b), &r.contexts_[b], k, b, static_cast<bool>(time_only[i])};
       r.steps_.push_back(step);
-      (needed[i] ? r.derivative_steps_ : r.output_steps_).push_back(step);
+      if (!needed[i]) r.output_steps_.push_back(step);
     }
-    // The nodes on t alone first: they read nothing else (besides constants), so the order stays
-    // topological, and a repeated t skips a prefix of it.
-    auto& steps = r.derivative_steps_;
-    const auto state_part = std::stable_partition(steps.begin(), steps.end(), [](const CompiledDiagram::Step& s) { return s.time_only; });
-    r.time_only_steps_ = static_cast<int>(state_part - steps.begin());
+    // dx/dt's nodes on t alone first: they read nothing else (besides constants), so the order
+    // stays topological, and a repeated t skips a prefix of it.
+    for (int pass = 0; pass < 2; ++pass)
+      for (size_t i = 0; i < n; ++i)
+        if (needed[i] && static_cast<bool>(time_only[i]) == (pass == 0)) r.derivative_steps_.push_back(r.steps_[i]);
+    for (const auto& s : r.derivative_steps_) r.time_only_steps_ += s.time_only;
   }
 
   void prepare_blocks() {

@@ -389,8 +389,7 @@ double Radau5Solver::error_estimate(double h) {
 
 void Radau5Solver::step() {
   if (done()) return;
-  if (options_.max_steps > 0 && stats_.steps + stats_.rejected_steps >= options_.max_steps)
-    throw SimulationError(t_, "the maximum number of steps (" + std::to_string(options_.max_steps) + ") was reached before the stop time");
+  check_step_budget();
   double h = 0, t_new = 0;
   if (!adaptive_) {
     t_new = t_start_ + static_cast<double>(step_index_ + 1) * options_.step;
@@ -445,8 +444,7 @@ void Radau5Solver::step() {
       ++stats_.rejected_steps;
       h_ = first_step_ ? h / 10 : h / quot;
       rejected_last_ = true;
-      if (options_.max_steps > 0 && stats_.steps + stats_.rejected_steps >= options_.max_steps)
-        throw SimulationError(t_, "the maximum number of steps (" + std::to_string(options_.max_steps) + ") was reached before the stop time");
+      check_step_budget();
     }
   }
   // Accept: y1 = y0 + Z3 (stiffly accurate), then f at the new point for the signals.

@@ -37,9 +37,7 @@ void RungeKuttaSolver::combine(double h, const std::vector<double>& weights, int
 
 void RungeKuttaSolver::step() {
   if (done()) return;
-  if (options_.max_steps > 0 && stats_.steps + stats_.rejected_steps >= options_.max_steps)
-    throw SimulationError(t_, "the maximum number of steps (" + std::to_string(options_.max_steps) +
-                                  ") was reached before the stop time");
+  check_step_budget();
   adaptive_ ? adaptive_step() : fixed_step();
 }
 
@@ -141,9 +139,7 @@ void RungeKuttaSolver::adaptive_step() {
     ++stats_.rejected_steps;
     rejected_last_ = true;
     h_ = h * std::max(0.2, 0.9 * std::pow(err, -exponent));
-    if (options_.max_steps > 0 && stats_.steps + stats_.rejected_steps >= options_.max_steps)
-      throw SimulationError(t_, "the maximum number of steps (" + std::to_string(options_.max_steps) +
-                                    ") was reached before the stop time");
+    check_step_budget();
   }
 }
 

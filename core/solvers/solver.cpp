@@ -1,5 +1,6 @@
 #include "core/solvers/solver.hpp"
 
+#include "core/error.hpp"
 #include "core/solvers/radau5.hpp"
 #include "core/solvers/runge_kutta.hpp"
 
@@ -23,6 +24,11 @@ void Solver::start(OdeSystem& system, double t0, const Vector& x0, double t_end)
 void Solver::evaluate(double t, const Vector& x, Vector& xdot) {
   ++stats_.derivative_evaluations;
   system_->derivatives(t, x, xdot);
+}
+
+void Solver::check_step_budget() const {
+  if (options_.max_steps > 0 && stats_.steps + stats_.rejected_steps >= options_.max_steps)
+    throw SimulationError(t_, "the maximum number of steps (" + std::to_string(options_.max_steps) + ") was reached before the stop time");
 }
 
 // Cubic Hermite interpolation between the last two points, from x and f at both.

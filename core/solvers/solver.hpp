@@ -82,6 +82,8 @@ class Solver {
 
  protected:
   void evaluate(double t, const Vector& x, Vector& xdot);
+  // Throws SimulationError when the steps taken and rejected reach options_.max_steps (> 0).
+  void check_step_budget() const;
 
   OdeSystem* system_ = nullptr;
   SolverOptions options_;
