@@ -37,9 +37,13 @@ demo: build
 	$(BUILD)/reproduce_part2 diagrams results/part2
 	$(BUILD)/work_precision diagrams results/work_precision
 
-# The Google Benchmark suite (Release build), see BENCHMARKS.md.
+# The Google Benchmark suite (Release build), see BENCHMARKS.md: everything up to n = 10^5 in
+# one process (a few minutes), then each n = 10^6 case in a process of its own, so that the
+# peak memory it reports is its own (about a quarter of an hour more).
+BENCHMARK_LARGE = BareFactorisation/spd_cholmod Network/spd_cholmod BareFactorisation/nonsymmetric_klu Network/nonsymmetric_klu
 benchmark: build
-	$(BUILD)/tests/benchmarks/terminus_benchmarks
+	$(BUILD)/tests/benchmarks/terminus_benchmarks --benchmark_filter='-/1000/'
+	for f in $(BENCHMARK_LARGE); do $(BUILD)/tests/benchmarks/terminus_benchmarks --benchmark_filter="^$$f/1000/" || exit 1; done
 
 # The whole test suite again, built with AddressSanitizer and UBSan in build-asan/.
 test-sanitize: deps

@@ -108,8 +108,10 @@ void EngineRk4(benchmark::State& state) {
 
 }  // namespace
 
-// 10^6 steps (4 * 10^6 evaluations), as the issue asks; stop = 100 s.
-BENCHMARK(HandWrittenRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
-BENCHMARK(HandWrittenSameLuRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
-BENCHMARK(HandWrittenFixedSizeRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
-BENCHMARK(EngineRk4)->Args({1000000, 0})->Args({1000000, 100})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+// 10^6 steps (4 * 10^6 evaluations), as the issue asks; stop = 100 s. Five repetitions each,
+// reported as mean, median and spread: this machine's speed swings by up to 40% within
+// minutes, and the median of each is what BENCHMARKS.md compares.
+BENCHMARK(HandWrittenRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(HandWrittenSameLuRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(HandWrittenFixedSizeRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(EngineRk4)->Args({1000000, 0})->Args({1000000, 100})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2)->Repetitions(5)->ReportAggregatesOnly(true);

@@ -105,13 +105,14 @@ void BareFactorisation(benchmark::State& state, Case c) {
 
 }  // namespace
 
-// 10^4 and 10^5 by default; 10^6 with --benchmark_filter='.*/1000/' in a process of its own, for its peak memory
-// (it takes minutes, see BENCHMARKS.md).
+// n = 10^4 and 10^5 (k = 100, 316), and 10^6 (k = 1000): `make benchmark` runs each 10^6 case in
+// a process of its own, for its peak memory (they take minutes, see BENCHMARKS.md).
 BENCHMARK_CAPTURE(Network, spd_cholmod, spd, false)->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(Network, spd_cholmod, spd, false)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK_CAPTURE(BareFactorisation, spd_cholmod, spd)->Arg(100)->Arg(316)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(Network, nonsymmetric_klu, nonsymmetric, false)->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(Network, nonsymmetric_klu, nonsymmetric, false)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
-BENCHMARK_CAPTURE(BareFactorisation, nonsymmetric_klu, nonsymmetric)->Arg(100)->Arg(316)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK_CAPTURE(BareFactorisation, nonsymmetric_klu, nonsymmetric)->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(BareFactorisation, nonsymmetric_klu, nonsymmetric)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK_CAPTURE(Network, dense_lu, spd, true)->Arg(10)->Arg(20)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(Network, small_spd_cholmod, spd, false)->Arg(10)->Arg(20)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
