@@ -107,7 +107,7 @@ class Sum final : public Block {
       if (u.size() == 1 && y.size() != 1) y.array() += signs_[i] * u(0, 0);
     }
   }
-  // Every input dense: one pass over y for up to three terms, which is most sums.
+  // Every input dense: one pass over y for two or three full-size terms, which is most sums.
   void combine_dense(const Context& c, int order) {
     size_t m = 0;
     for (size_t i = 0; i < inputs_.size(); ++i) {
@@ -128,21 +128,10 @@ class Sum final : public Block {
       for (Index k = 0; k < n; ++k) y[k] = sa * a[k] + sb * b[k] + sd * d[k];
       return;
     }
-    switch (m) {
-      case 0: std::fill(y, y + n, 0.0); return;
-      case 1:
-        for (Index k = 0; k < n; ++k) y[k] = t[0].sign * t[0].values[k * t[0].stride];
-        return;
-      case 2:
-        for (Index k = 0; k < n; ++k) y[k] = t[0].sign * t[0].values[k * t[0].stride] + t[1].sign * t[1].values[k * t[1].stride];
-        return;
-      default:
-        for (Index k = 0; k < n; ++k)
-          y[k] = t[0].sign * t[0].values[k * t[0].stride] + t[1].sign * t[1].values[k * t[1].stride] +
-                 t[2].sign * t[2].values[k * t[2].stride];
-        for (size_t j = 3; j < m; ++j)
-          for (Index k = 0; k < n; ++k) y[k] += t[j].sign * t[j].values[k * t[j].stride];
-    }
+    if (m == 0) return std::fill(y, y + n, 0.0);
+    for (Index k = 0; k < n; ++k) y[k] = t[0].sign * t[0].values[k * t[0].stride];
+    for (size_t j = 1; j < m; ++j)
+      for (Index k = 0; k < n; ++k) y[k] += t[j].sign * t[j].values[k * t[j].stride];
   }
   void combine_sparse(const Context& c, int order) {
     SparseMatrix& y = order == 0 ? c.out_sparse(y_) : c.dout_sparse(y_, order);
@@ -209,10 +198,10 @@ class MatrixProduct final : public Block {
               : b.size() == 1 ? Kernel::scale_a
               : inner_ >= 1 && inner_ <= 8 && y.size() <= 64 ? Kernel::small
                                                               : Kernel::eigen;
-    small_ = small_product_for(inner_);
+    small_ = kernel_ == Kernel::small ? small_product_for(inner_) : nullptr;
   }
   void output(const Context& c) override {
-    if (kernel_ == Kernel::small) return small_(c.in(a_).data(), c.in(b_).data(), c.out(y_).data(), rows_, cols_, 1.0, false);
+    if (kernel_ == Kernel::small) return small_(c.in(a_).data(), c.in(b_).data(), c.out(y_).data(), rows_, cols_, 1.0, false);  // the hot case, one call deep
     if (kernel_ != Kernel::none) return dense_product(c.in(a_), c.in(b_), c.out(y_), 1.0, false);
     if (c.output_shape(y_).sparse) {
       SparseMatrix& y = c.out_sparse(y_);
