@@ -13,21 +13,11 @@ void CompiledDiagram::initial_state(Vector& x0) {
   point_.initial_state = nullptr;
 }
 
-void CompiledDiagram::run_steps(const std::vector<Step>& steps, bool skip_time_only) {
-  int current = -1;
-  try {
-    for (const Step& s : steps) {
-      if (skip_time_only && s.time_only) continue;
-      current = s.block_id;
-      if (s.order == 0)
-        s.block->output(*s.context);
-      else
-        s.block->output_derivative(*s.context, s.order);
-    }
-  } catch (const BlockFault& e) {
-    time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // some may not have been computed
-    throw SimulationError(point_.time, describe_block(current) + ": " + e.what());
-  }
+void CompiledDiagram::run(const Step& s) {
+  if (s.order == 0)
+    s.block->output(*s.context);
+  else
+    s.block->output_derivative(*s.context, s.order);
 }
 
 void CompiledDiagram::evaluate(double t, const double* x, double* xdot) {
@@ -52,10 +42,8 @@ void CompiledDiagram::compute_derivatives(const double* w) {
       current = step->block_id;
       if (w && step->regularised >= 0)
         regularised_output(step->regularised, w);
-      else if (step->order == 0)
-        step->block->output(*step->context);
       else
-        step->block->output_derivative(*step->context, step->order);
+        run(*step);
     }
     time_only_time_ = point_.time;
     for (int b : stateful_blocks_) {
@@ -68,7 +56,17 @@ void CompiledDiagram::compute_derivatives(const double* w) {
   }
 }
 
-void CompiledDiagram::complete_outputs() { run_steps(output_steps_, false); }
+void CompiledDiagram::complete_outputs() {
+  int current = -1;
+  try {
+    for (const Step& s : output_steps_) {
+      current = s.block_id;
+      run(s);
+    }
+  } catch (const BlockFault& e) {
+    throw SimulationError(point_.time, describe_block(current) + ": " + e.what());
+  }
+}
 
 void CompiledDiagram::major_step() {
   for (int b : observers_) diagram_.block(b).block->major_step(contexts_[b]);

@@ -95,7 +95,7 @@ class CompiledDiagram {
     bool time_only;  // depends on t alone: no state upstream, no block observing major steps
     int regularised = -1;  // implicit solvers: its square-root coordinates, see prepare_implicit()
   };
-  void run_steps(const std::vector<Step>& steps, bool skip_time_only);
+  static void run(const Step& s);  // output() or output_derivative() of one node
   // The nodes dx/dt needs, then dx/dt, at point_; with w, the activations solved for in
   // square-root coordinates take S(phi(w)).
   void compute_derivatives(const double* w);

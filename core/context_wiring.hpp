@@ -18,7 +18,11 @@ class ContextWiring {
     c_.input_zero_.assign(c_.inputs_.size(), 0);
   }
   void input(int port, int order, const Signal* s, bool zero) {
-    if (order >= c_.input_stride_) widen(c_.inputs_, c_.input_stride_, order + 1, &c_.input_zero_);
+    if (order >= c_.input_stride_) {
+      widen(c_.inputs_, c_.input_stride_, order + 1);
+      widen(c_.input_zero_, c_.input_stride_, order + 1);
+      c_.input_stride_ = order + 1;
+    }
     c_.inputs_[port * c_.input_stride_ + order] = s;
     c_.input_zero_[port * c_.input_stride_ + order] = zero;
   }
@@ -27,7 +31,10 @@ class ContextWiring {
     c_.output_orders_.assign(ports, 0);
   }
   void output(int port, int order, Signal* s) {
-    if (order >= c_.output_stride_) widen(c_.outputs_, c_.output_stride_, order + 1, nullptr);
+    if (order >= c_.output_stride_) {
+      widen(c_.outputs_, c_.output_stride_, order + 1);
+      c_.output_stride_ = order + 1;
+    }
     c_.outputs_[port * c_.output_stride_ + order] = s;
     c_.output_orders_[port] = std::max(c_.output_orders_[port], order + 1);
   }
@@ -37,18 +44,11 @@ class ContextWiring {
  private:
   // Re-lays a [port * stride + order] table out with a larger stride.
   template <class T>
-  static void widen(std::vector<T>& table, int& stride, int new_stride, std::vector<char>* flags) {
-    const int ports = static_cast<int>(table.size()) / stride;
-    std::vector<T> wider(static_cast<size_t>(ports) * new_stride, T{});
-    std::vector<char> wider_flags(flags ? wider.size() : 0, 0);
-    for (int p = 0; p < ports; ++p)
-      for (int k = 0; k < stride; ++k) {
-        wider[p * new_stride + k] = table[p * stride + k];
-        if (flags) wider_flags[p * new_stride + k] = (*flags)[p * stride + k];
-      }
+  static void widen(std::vector<T>& table, int stride, int new_stride) {
+    const size_t ports = table.size() / stride;
+    std::vector<T> wider(ports * new_stride, T{});
+    for (size_t p = 0; p < ports; ++p) std::copy_n(table.begin() + p * stride, stride, wider.begin() + p * new_stride);
     table.swap(wider);
-    if (flags) flags->swap(wider_flags);
-    stride = new_stride;
   }
 
   Context& c_;
