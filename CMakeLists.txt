@@ -54,6 +54,13 @@ target_link_libraries(terminus_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann
 target_include_directories(terminus_core SYSTEM PRIVATE ${MATIO_INCLUDE_DIR})
 target_compile_options(terminus_core PRIVATE ${TERMINUS_WARNINGS})
 
+# ---- the solvers -------------------------------------------------------------
+# Each method registers itself from its file, as blocks do (so WHOLE_ARCHIVE too).
+file(GLOB TERMINUS_SOLVER_SOURCES CONFIGURE_DEPENDS solvers/*.cpp)
+add_library(terminus_solvers STATIC ${TERMINUS_SOLVER_SOURCES})
+target_link_libraries(terminus_solvers PUBLIC terminus_core)
+target_compile_options(terminus_solvers PRIVATE ${TERMINUS_WARNINGS})
+
 # ---- the block library -------------------------------------------------------
 # Blocks register themselves from static initialisers, so every object file is
 # linked (WHOLE_ARCHIVE) even though nothing names a block directly.
@@ -65,7 +72,8 @@ target_compile_options(terminus_blocks PRIVATE ${TERMINUS_WARNINGS})
 
 add_library(terminus INTERFACE)
 add_library(terminus::terminus ALIAS terminus)
-target_link_libraries(terminus INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,terminus_blocks>" terminus_core)
+target_link_libraries(terminus INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,terminus_blocks>"
+                      "$<LINK_LIBRARY:WHOLE_ARCHIVE,terminus_solvers>" terminus_core)
 
 # ---- the command -------------------------------------------------------------
 file(GLOB TERMINUS_CLI_SOURCES CONFIGURE_DEPENDS core/cli/*.cpp)
@@ -100,11 +108,12 @@ endif()
 # ---- the CMake package: cmake --install, then find_package(terminus) -----------------
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS terminus_core terminus_blocks terminus terminus_suitesparse EXPORT terminusTargets
+install(TARGETS terminus_core terminus_solvers terminus_blocks terminus terminus_suitesparse EXPORT terminusTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS terminus_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY core/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/core FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY blocks/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/blocks FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY solvers/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/solvers FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT terminusTargets NAMESPACE terminus:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terminus)
 configure_package_config_file(cmake/terminusConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/terminusConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terminus)

@@ -80,6 +80,31 @@ static std::string format_time(double t) {
 SimulationError::SimulationError(double time, std::string message)
     : std::runtime_error("at t = " + format_time(time) + ": " + message), time_(time) {}
 
+int describe_exception(std::exception_ptr e, std::string& message) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const DiagramError& error) {
+    message = error.format();
+    return exit_bad_input;
+  } catch (const UsageError& error) {
+    message = std::string("error: ") + error.what() + "\n";
+    return exit_bad_input;
+  } catch (const std::invalid_argument& error) {
+    message = std::string("error: ") + error.what() + "\n";
+    return exit_bad_input;
+  } catch (const std::logic_error& error) {
+    message = std::string("internal error: ") + error.what() +
+              "\n  this is a bug in terminus, not in the diagram; please report it with the diagram and the command\n";
+    return exit_internal_error;
+  } catch (const std::exception& error) {
+    message = std::string("error: ") + error.what() + "\n";
+    return exit_simulation_failed;
+  } catch (...) {
+    message = "internal error: an unknown exception\n";
+    return exit_internal_error;
+  }
+}
+
 static size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<size_t> row(b.size() + 1);
   for (size_t j = 0; j <= b.size(); ++j) row[j] = j;

@@ -3,6 +3,7 @@
 
 #include "core/source_location.hpp"
 
+#include <exception>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@ enum ExitCode : int {
   exit_success = 0,
   exit_simulation_failed = 1,  // a numerical fault or an interrupt during a run
   exit_bad_input = 2,          // bad usage, a malformed diagram, a bad parameter
+  exit_internal_error = 3,     // a broken invariant in terminus itself (a bug: please report it)
 };
 
 struct Diagnostic {
@@ -63,6 +65,16 @@ class ParameterError : public std::runtime_error {
  private:
   std::string parameter_;
 };
+
+// Bad usage of the command line or of a setting. Exit code 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// What the terminus command prints for an exception that ended it, and its exit code:
+// a DiagramError its diagnostics (2), a UsageError or std::invalid_argument "error: ..." (2),
+// any other std::logic_error an internal error (3), anything else "error: ..." (1).
+int describe_exception(std::exception_ptr e, std::string& message);
 
 // Closest candidate by edit distance, for "did you mean" hints; "" when none is close.
 std::string closest_match(const std::string& word, const std::vector<std::string>& candidates);

@@ -94,13 +94,6 @@ const LogChannel* SimulationLog::find(const std::string& name) const {
   return nullptr;
 }
 
-void validate(const SimulationSettings& s) {
-  if (!std::isfinite(s.start) || !std::isfinite(s.stop)) throw std::invalid_argument("start and stop must be finite");
-  if (!(s.stop > s.start)) throw std::invalid_argument("stop time must be greater than the start time");
-  if (s.log_step < 0 || !std::isfinite(s.log_step)) throw std::invalid_argument("log step must be positive");
-  make_solver(s.solver, s.solver_options);  // validates the solver's own options
-}
-
 Simulation::Simulation(CompiledDiagram& diagram, SimulationSettings settings)
     : diagram_(diagram), settings_(std::move(settings)) {
   validate(settings_);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "core/compiled_diagram.hpp"
+#include "core/settings.hpp"
 #include "core/solvers/solver.hpp"
 
 #include <atomic>
@@ -11,14 +12,6 @@
 #include <vector>
 
 namespace terminus {
-
-struct SimulationSettings {
-  double start = 0.0;
-  double stop = 10.0;
-  std::string solver = "ode45";
-  SolverOptions solver_options;
-  double log_step = 0.0;  // 0: log every accepted step; otherwise a grid start + i*log_step (and stop)
-};
 
 // The values of one logged signal at every logged time, each sample column-major.
 struct LogChannel {
@@ -77,9 +70,5 @@ class Simulation {
   Vector x_grid_, xdot_scratch_, x_reset_;
   SolverStats restarted_;  // of the solver runs before the last restart
 };
-
-// Checks settings before a run: stop > start, positive steps and tolerances.
-// Throws std::invalid_argument with the setting's name.
-void validate(const SimulationSettings& s);
 
 }  // namespace terminus

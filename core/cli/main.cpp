@@ -36,7 +36,7 @@ struct DiagramOptions {
 };
 
 struct RunOptions {
-  std::optional<double> start, stop, step, rtol, atol, max_step, initial_step, log_step;
+  std::vector<std::optional<double>> settings = std::vector<std::optional<double>>(settings_table().size());  // [table row]
   std::optional<std::string> solver;
   std::string out, plot;
   bool json = false;
@@ -74,11 +74,6 @@ class ProgressLine {
   std::chrono::steady_clock::time_point begun_ = std::chrono::steady_clock::now(), last_ = begun_;
 };
 
-// A usage error: printed as "error: ..." with exit code 2.
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
 language::LoadOptions load_options(const DiagramOptions& o) {
   language::LoadOptions options;
   for (const auto& s : o.sets) {
@@ -100,15 +95,15 @@ std::unique_ptr<CompiledDiagram> load_and_compile(const DiagramOptions& o, langu
 }
 
 void print_summary(const std::string& file, const SimulationSettings& s, const RunSummary& r, const SimulationLog& log) {
-  const bool adaptive = make_solver(s.solver, s.solver_options)->adaptive();
-  char head[256];
-  if (adaptive)
-    std::snprintf(head, sizeof head, "%s: %s, t = %g to %g, %s (rtol %g, atol %g)", file.c_str(), to_string(r.status), s.start,
-                  r.end_time, s.solver.c_str(), s.solver_options.rtol, s.solver_options.atol);
-  else
-    std::snprintf(head, sizeof head, "%s: %s, t = %g to %g, %s (step %g)", file.c_str(), to_string(r.status), s.start, r.end_time,
-                  s.solver.c_str(), s.solver_options.step);
-  std::printf("%s\n", head);
+  // The solver's settings; a 0 (chosen automatically, or no limit) is left out.
+  std::string used;
+  for (const auto& [setting, value] : solver_settings(s)) {
+    if (value == 0) continue;
+    char item[64];
+    std::snprintf(item, sizeof item, "%s%s %g", used.empty() ? "" : ", ", setting->name, value);
+    used += item;
+  }
+  std::printf("%s: %s, t = %g to %g, %s (%s)\n", file.c_str(), to_string(r.status), s.start, r.end_time, s.solver.c_str(), used.c_str());
   std::printf("  %ld steps, %ld rejected, %ld derivative evaluations, %ld output evaluations, %.3f s\n", r.stats.steps,
               r.stats.rejected_steps, r.stats.derivative_evaluations, r.output_evaluations, r.wall_seconds);
   if (!r.jacobian.empty())
@@ -131,15 +126,14 @@ int run(const DiagramOptions& d, const RunOptions& o) {
   language::LoadedDiagram loaded;
   auto compiled = load_and_compile(d, &loaded);
   SimulationSettings s = loaded.settings;
-  if (o.start) s.start = *o.start;
-  if (o.stop) s.stop = *o.stop;
   if (o.solver) s.solver = *o.solver;
-  if (o.step) s.solver_options.step = *o.step;
-  if (o.rtol) s.solver_options.rtol = *o.rtol;
-  if (o.atol) s.solver_options.atol = *o.atol;
-  if (o.max_step) s.solver_options.max_step = *o.max_step;
-  if (o.initial_step) s.solver_options.initial_step = *o.initial_step;
-  if (o.log_step) s.log_step = *o.log_step;
+  for (size_t i = 0; i < settings_table().size(); ++i)
+    if (o.settings[i]) {
+      const Setting& setting = settings_table()[i];
+      const std::string why = setting_violation(setting, *o.settings[i]);
+      if (!why.empty()) throw UsageError(std::string(setting.name) + " " + why + " (" + option_name(setting) + " " + format_number(*o.settings[i]) + ")");
+      setting.set(s, *o.settings[i]);
+    }
   try {
     validate(s);
   } catch (const std::invalid_argument& e) {
@@ -385,17 +379,28 @@ int main(int argc, char** argv) {
 
   CLI::App* run_cmd = app.add_subcommand("run", "simulate a diagram and print a summary");
   add_diagram_options(run_cmd, diagram);
-  run_cmd->add_option("--start", run_options.start, "start time (default 0, or the file's simulate start)");
-  run_cmd->add_option("--stop", run_options.stop, "stop time");
-  std::string solver_list;
-  for (const auto& n : solver_names()) solver_list += (solver_list.empty() ? "" : ", ") + n;
-  run_cmd->add_option("--solver", run_options.solver, "solver: " + solver_list);
-  run_cmd->add_option("--step", run_options.step, "step of fixed-step solvers");
-  run_cmd->add_option("--rtol", run_options.rtol, "relative tolerance of adaptive solvers (default 1e-3)");
-  run_cmd->add_option("--atol", run_options.atol, "absolute tolerance of adaptive solvers (default 1e-6)");
-  run_cmd->add_option("--max-step", run_options.max_step, "largest step of adaptive solvers");
-  run_cmd->add_option("--initial-step", run_options.initial_step, "first step of adaptive solvers");
-  run_cmd->add_option("--log-step", run_options.log_step, "log on a grid of this spacing (default: every step)");
+  // One option per setting of the table; --NAME overrides the file's `simulate NAME = ...`.
+  for (size_t i = 0; i < settings_table().size(); ++i) {
+    const Setting& setting = settings_table()[i];
+    std::string help = setting.help;
+    if (setting.kind == SettingKind::solver) {
+      std::string list;
+      for (const auto& n : solver_names()) list += (list.empty() ? "" : ", ") + n;
+      run_cmd->add_option(option_name(setting), run_options.solver, help + ": " + list + " (default " + SimulationSettings{}.solver + ")");
+      continue;
+    }
+    if (setting.solver_option) {
+      std::string readers;
+      for (const SolverInfo* solver : SolverRegistry::instance().all())
+        if (std::find(solver->settings.begin(), solver->settings.end(), setting.name) != solver->settings.end())
+          readers += (readers.empty() ? "" : ", ") + solver->name;
+      help += "; read by " + readers;
+    }
+    // The default, unless it is the 0 that the help explains.
+    if (const double fallback = setting.get(SimulationSettings{}); fallback != 0 || help.find("(0:") == std::string::npos)
+      help += " (default " + format_number(fallback) + ")";
+    run_cmd->add_option(option_name(setting), run_options.settings[i], help);
+  }
   run_cmd->add_option("--out", run_options.out, "write the logged signals: FILE.csv, or FILE.mat for Octave/MATLAB");
   run_cmd->add_option("--plot", run_options.plot, "plot the logged signals through gnuplot: FILE.png or FILE.svg");
   run_cmd->add_flag("--logy", run_options.log_y, "with --plot: |values| on a log scale");
@@ -441,15 +446,11 @@ int main(int argc, char** argv) {
     if (*blocks_cmd) return blocks(block_name);
     if (*plot_cmd) return plot(plot_csv_path, plot_out, plot_logy);
     if (*sweep_cmd) return sweep(diagram, sweep_out, sweep_jobs, sweep_quiet);
-  } catch (const DiagramError& e) {
-    std::fputs(e.format().c_str(), stderr);
-    return exit_bad_input;
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return exit_bad_input;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return exit_simulation_failed;
+  } catch (...) {
+    std::string message;
+    const int code = describe_exception(std::current_exception(), message);
+    std::fputs(message.c_str(), stderr);
+    return code;
   }
   return exit_bad_input;
 }

@@ -15,12 +15,6 @@
 
 namespace terminus::language {
 
-const std::vector<std::string>& setting_names() {
-  static const std::vector<std::string> names{"start", "stop", "solver", "step", "rtol", "atol",
-                                              "initial_step", "max_step", "min_step", "max_steps", "log_step"};
-  return names;
-}
-
 namespace {
 
 struct Scope;
@@ -880,38 +874,27 @@ class Lowerer {
         const std::string& n = setting.name;
         if (out.settings_given.count(n)) fail(setting.location, "setting '" + n + "' is given twice");
         out.settings_given.insert(n);
-        if (n == "solver") {
+        const terminus::Setting* known = find_setting(n);
+        if (!known) {
+          std::string hint = closest_match(n, setting_names());
+          fail(setting.location, "unknown setting '" + n + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+        }
+        if (known->kind == SettingKind::solver) {
           const Expr& v = *setting.value;
           if (v.kind == Expr::Kind::name && !global.param_decls.count(v.text)) s.solver = v.text;  // solver = ode4
           else if (auto p = constant_value(v, global); std::holds_alternative<std::string>(p)) s.solver = std::get<std::string>(p);
           else fail(v.location, "solver must be a name such as ode4 or ode45");
-          const auto& names = solver_names();
-          if (std::find(names.begin(), names.end(), s.solver) == names.end()) {
-            std::string hint = closest_match(s.solver, names);
+          if (!SolverRegistry::instance().find(s.solver)) {
+            std::string hint = closest_match(s.solver, solver_names());
             fail(v.location, "unknown solver '" + s.solver + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
           }
           continue;
         }
-        auto known = setting_names();
-        if (std::find(known.begin(), known.end(), n) == known.end()) {
-          std::string hint = closest_match(n, known);
-          fail(setting.location, "unknown setting '" + n + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
-        }
         Matrix m = constant_matrix(*setting.value, global, ("setting '" + n + "'").c_str());
         if (m.size() != 1) fail(setting.value->location, "setting '" + n + "' must be a number");
-        const double x = m(0, 0);
-        if (n == "start") s.start = x;
-        else if (n == "stop") s.stop = x;
-        else if (n == "step") s.solver_options.step = x;
-        else if (n == "rtol") s.solver_options.rtol = x;
-        else if (n == "atol") s.solver_options.atol = x;
-        else if (n == "initial_step") s.solver_options.initial_step = x;
-        else if (n == "max_step") s.solver_options.max_step = x;
-        else if (n == "min_step") s.solver_options.min_step = x;
-        else if (n == "max_steps") s.solver_options.max_steps = static_cast<long>(x);
-        else if (n == "log_step") s.log_step = x;
-        bool positive_required = n != "start" && n != "stop";
-        if (positive_required && !(x > 0)) fail(setting.value->location, "setting '" + n + "' must be positive");
+        const std::string why = setting_violation(*known, m(0, 0));
+        if (!why.empty()) fail(setting.value->location, "setting '" + n + "' " + why);
+        known->set(s, m(0, 0));
       } catch (const Abort&) {
       }
     }

@@ -4,7 +4,7 @@
 
 #include "core/diagram.hpp"
 #include "core/language/parser.hpp"
-#include "core/simulation.hpp"
+#include "core/settings.hpp"
 
 #include <map>
 #include <set>
@@ -34,8 +34,5 @@ struct LoadedDiagram {
 // Throws DiagramError with every independent problem found, located in the files.
 LoadedDiagram load_diagram_file(const std::string& path, const LoadOptions& options = {});
 LoadedDiagram load_diagram_text(const std::string& name, std::string text, const LoadOptions& options = {});
-
-// The names `simulate` accepts.
-const std::vector<std::string>& setting_names();
 
 }  // namespace terminus::language

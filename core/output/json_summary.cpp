@@ -6,12 +6,9 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
                                 const RunSummary& summary, const SimulationLog& log, const CompiledDiagram* compiled) {
   using nlohmann::json;
   json solver = {{"name", settings.solver}};
-  const bool adaptive = settings.solver == "ode23" || settings.solver == "ode45";
-  if (adaptive) {
-    solver["rtol"] = settings.solver_options.rtol;
-    solver["atol"] = settings.solver_options.atol;
-  } else {
-    solver["step"] = settings.solver_options.step;
+  for (const auto& [setting, value] : solver_settings(settings)) {
+    if (setting->kind == SettingKind::count) solver[setting->name] = static_cast<long>(value);
+    else solver[setting->name] = value;
   }
   json signals = json::object();
   for (const auto& c : log.channels) {

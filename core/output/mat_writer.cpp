@@ -72,17 +72,19 @@ void write_mat_file(const std::string& path, const SimulationLog& log, const Sim
       const std::string name = matlab_identifier(c.name);
       write(mat.file, Mat_VarCreate(name.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, n == 1 ? 2 : 3, dims, data.data(), 0), name);
     }
-    const char* fields[] = {"solver", "start", "stop", "step", "rtol", "atol", "status", "message", "end_time", "steps",
-                            "rejected_steps", "derivative_evaluations", "wall_time_s"};
+    // The run struct: the solver, the run's times, the solver's own settings, then the outcome.
+    const auto used = solver_settings(settings);
+    std::vector<const char*> fields{"solver", "start", "stop"};
+    for (const auto& [setting, value] : used) fields.push_back(setting->name);
+    for (const char* f : {"status", "message", "end_time", "steps", "rejected_steps", "derivative_evaluations", "wall_time_s"})
+      fields.push_back(f);
     size_t dims[2] = {1, 1};
-    matvar_t* run = Mat_VarCreateStruct("run", 2, dims, fields, sizeof fields / sizeof *fields);
+    matvar_t* run = Mat_VarCreateStruct("run", 2, dims, fields.data(), static_cast<unsigned>(fields.size()));
     if (!run) throw std::runtime_error("cannot create MAT struct 'run'");
     Mat_VarSetStructFieldByName(run, "solver", 0, text("solver", settings.solver));
     Mat_VarSetStructFieldByName(run, "start", 0, scalar("start", settings.start));
     Mat_VarSetStructFieldByName(run, "stop", 0, scalar("stop", settings.stop));
-    Mat_VarSetStructFieldByName(run, "step", 0, scalar("step", settings.solver_options.step));
-    Mat_VarSetStructFieldByName(run, "rtol", 0, scalar("rtol", settings.solver_options.rtol));
-    Mat_VarSetStructFieldByName(run, "atol", 0, scalar("atol", settings.solver_options.atol));
+    for (const auto& [setting, value] : used) Mat_VarSetStructFieldByName(run, setting->name, 0, scalar(setting->name, value));
     Mat_VarSetStructFieldByName(run, "status", 0, text("status", to_string(summary.status)));
     Mat_VarSetStructFieldByName(run, "message", 0, text("message", summary.message));
     Mat_VarSetStructFieldByName(run, "end_time", 0, scalar("end_time", summary.end_time));

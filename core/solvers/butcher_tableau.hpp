@@ -1,4 +1,5 @@
-// Butcher tableaux of the explicit Runge–Kutta methods behind Simulink's solver names.
+// A Butcher tableau: an explicit Runge–Kutta method as data. Each method's file (solvers/)
+// holds its tableau and registers it; core/solvers/runge_kutta.cpp runs any of them.
 #pragma once
 
 #include <vector>
@@ -13,13 +14,10 @@ struct ButcherTableau {
   std::vector<double> b_error;         // b - b_embedded; empty for fixed-step methods
   int error_order = 0;                 // order of the embedded solution: h ~ err^(1/(error_order+1))
   bool first_same_as_last = false;     // the last stage is f(t + h, x_new)
+  // A continuous extension: x(t0 + s h) = x0 + h sum_i b_i(s) k_i, b_i(s) = sum_j dense[i][j] s^(j+1).
+  // Empty: cubic Hermite interpolation between the step's ends.
+  std::vector<std::vector<double>> dense;
   int stages() const { return static_cast<int>(c.size()); }
 };
-
-const ButcherTableau& euler_tableau();             // ode1
-const ButcherTableau& heun_tableau();              // ode2
-const ButcherTableau& bogacki_shampine_tableau();  // ode3, ode23: 3(2), FSAL
-const ButcherTableau& classic_rk4_tableau();       // ode4
-const ButcherTableau& dormand_prince_tableau();    // ode5, ode45: 5(4), FSAL
 
 }  // namespace terminus

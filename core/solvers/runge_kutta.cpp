@@ -9,10 +9,8 @@
 
 namespace terminus {
 
-RungeKuttaSolver::RungeKuttaSolver(std::string name, const ButcherTableau& tableau, bool adaptive,
-                                   const SolverOptions& options)
-    : name_(std::move(name)), tableau_(tableau), adaptive_(adaptive) {
-  options_ = options;
+RungeKuttaSolver::RungeKuttaSolver(const SolverInfo& info, const ButcherTableau& tableau, const SolverOptions& options)
+    : Solver(info, options), tableau_(tableau) {
   real_stages_ = tableau.first_same_as_last ? tableau.stages() - 1 : tableau.stages();
 }
 
@@ -24,7 +22,6 @@ void RungeKuttaSolver::start(OdeSystem& system, double t0, const Vector& x0, dou
   x_stage_.resize(n);
   x_new_.resize(n);
   error_.resize(n);
-  step_index_ = 0;
   h_ = 0;
   rejected_last_ = false;
 }
@@ -38,13 +35,11 @@ void RungeKuttaSolver::combine(double h, const std::vector<double>& weights, int
 void RungeKuttaSolver::step() {
   if (done()) return;
   check_step_budget();
-  adaptive_ ? adaptive_step() : fixed_step();
+  adaptive() ? adaptive_step() : fixed_step();
 }
 
 void RungeKuttaSolver::fixed_step() {
-  // Steps land on t0 + i*h exactly (no accumulated drift); the last one on t_end.
-  double t_next = t_start_ + static_cast<double>(step_index_ + 1) * options_.step;
-  if (t_next >= t_end_ - 1e-9 * options_.step) t_next = t_end_;
+  const double t_next = next_grid_time();
   const double h = t_next - t_;
   k_[0] = f_;
   for (int i = 1; i < real_stages_; ++i) {
@@ -58,8 +53,7 @@ void RungeKuttaSolver::fixed_step() {
   t_previous_ = t_;
   t_ = t_next;
   evaluate(t_, x_, f_);
-  ++step_index_;
-  ++stats_.steps;
+  accepted();
 }
 
 double RungeKuttaSolver::initial_step() {
@@ -99,19 +93,10 @@ double RungeKuttaSolver::error_norm(double h) {
 }
 
 void RungeKuttaSolver::adaptive_step() {
-  const double max_step = options_.max_step > 0 ? options_.max_step : (t_end_ - t_start_) / 10;
-  if (h_ <= 0) h_ = std::min(initial_step(), max_step);
+  if (h_ <= 0) h_ = std::min(initial_step(), largest_step());
   const double exponent = 1.0 / (tableau_.error_order + 1);
   for (;;) {
-    double h = std::min(h_, max_step);
-    bool last = t_ + 1.1 * h >= t_end_;  // stretch the last step to land on t_end (as MATLAB does)
-    if (last) h = t_end_ - t_;
-    const double min_step = std::max(options_.min_step, 16 * std::numeric_limits<double>::epsilon() * std::abs(t_));
-    if (h < min_step && !last) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "step size %.3g fell below the minimum %.3g: the solution may be singular here, or the tolerances too tight", h, min_step);
-      throw SimulationError(t_, buf);
-    }
+    const auto [h, last] = trial_step(h_);
     k_[0] = f_;
     for (int i = 1; i < real_stages_; ++i) {
       combine(h, tableau_.a[i], i, x_stage_);
@@ -133,7 +118,7 @@ void RungeKuttaSolver::adaptive_step() {
       t_previous_ = t_;
       t_ = t_new;
       h_ = h * factor;
-      ++stats_.steps;
+      accepted();
       return;
     }
     ++stats_.rejected_steps;
@@ -144,28 +129,33 @@ void RungeKuttaSolver::adaptive_step() {
 }
 
 void RungeKuttaSolver::interpolate(double t, Vector& x) const {
-  if (!(adaptive_ && tableau_.order == 5)) return Solver::interpolate(t, x);
-  // The fourth-order continuous extension of Dormand–Prince used by MATLAB's ode45.
-  static const double bi[7][4] = {{1.0, -183.0 / 64, 37.0 / 12, -145.0 / 128},
-                                  {0.0, 0.0, 0.0, 0.0},
-                                  {0.0, 1500.0 / 371, -1000.0 / 159, 1000.0 / 371},
-                                  {0.0, -125.0 / 32, 125.0 / 12, -375.0 / 64},
-                                  {0.0, 9477.0 / 3392, -729.0 / 106, 25515.0 / 6784},
-                                  {0.0, -11.0 / 7, 11.0 / 3, -55.0 / 28},
-                                  {0.0, 3.0 / 2, -4.0, 5.0 / 2}};
+  if (!adaptive() || tableau_.dense.empty()) return Solver::interpolate(t, x);
   const double h = t_ - t_previous_;
   if (h <= 0) {
     x = x_;
     return;
   }
   const double s = (t - t_previous_) / h;
-  const double powers[4] = {s, s * s, s * s * s, s * s * s * s};
   x = x_previous_;
-  for (int i = 0; i < 7; ++i) {
-    double w = 0;
-    for (int j = 0; j < 4; ++j) w += bi[i][j] * powers[j];
+  for (size_t i = 0; i < tableau_.dense.size(); ++i) {
+    double w = 0, power = 1;
+    for (double coefficient : tableau_.dense[i]) w += coefficient * (power *= s);
     if (w != 0.0) x.noalias() += (h * w) * k_accepted_[i];
   }
+}
+
+SolverInfo runge_kutta_solver(std::string name, std::string summary, const ButcherTableau& tableau, bool adaptive) {
+  SolverInfo info;
+  info.name = std::move(name);
+  info.summary = std::move(summary);
+  info.adaptive = adaptive;
+  info.order = tableau.order;
+  info.settings = adaptive ? std::vector<std::string>{"rtol", "atol", "initial_step", "max_step", "min_step", "max_steps"}
+                           : std::vector<std::string>{"step", "max_steps"};
+  info.create = [&tableau](const SolverInfo& i, const SolverOptions& o) -> std::unique_ptr<Solver> {
+    return std::make_unique<RungeKuttaSolver>(i, tableau, o);
+  };
+  return info;
 }
 
 }  // namespace terminus

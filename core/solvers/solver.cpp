@@ -1,10 +1,15 @@
+// The solver base (start, evaluation, Hermite dense output, the step control every method
+// shares) and the solver registry. No method is named here: each registers itself.
 #include "core/solvers/solver.hpp"
 
 #include "core/error.hpp"
-#include "core/solvers/radau5.hpp"
-#include "core/solvers/runge_kutta.hpp"
+#include "core/settings.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 namespace terminus {
@@ -12,6 +17,7 @@ namespace terminus {
 void Solver::start(OdeSystem& system, double t0, const Vector& x0, double t_end) {
   system_ = &system;
   stats_ = {};
+  step_index_ = 0;
   t_ = t_previous_ = t_start_ = t0;
   t_end_ = t_end;
   x_ = x0;
@@ -31,6 +37,26 @@ void Solver::check_step_budget() const {
     throw SimulationError(t_, "the maximum number of steps (" + std::to_string(options_.max_steps) + ") was reached before the stop time");
 }
 
+double Solver::next_grid_time() const {
+  const double t_next = t_start_ + static_cast<double>(step_index_ + 1) * options_.step;
+  return t_next >= t_end_ - 1e-9 * options_.step ? t_end_ : t_next;
+}
+
+double Solver::largest_step() const { return options_.max_step > 0 ? options_.max_step : (t_end_ - t_start_) / 10; }
+
+Solver::Trial Solver::trial_step(double h, const std::string& why) const {
+  Trial trial{std::min(h, largest_step()), false};
+  if (t_ + 1.1 * trial.h >= t_end_) trial = {t_end_ - t_, true};
+  const double min_step = std::max(options_.min_step, 16 * std::numeric_limits<double>::epsilon() * std::abs(t_));
+  if (trial.h < min_step && !trial.last) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "step size %.3g fell below the minimum %.3g: the solution may be singular here, or the tolerances too tight",
+                  trial.h, min_step);
+    throw SimulationError(t_, buf + why);
+  }
+  return trial;
+}
+
 // Cubic Hermite interpolation between the last two points, from x and f at both.
 void Solver::interpolate(double t, Vector& x) const {
   const double h = t_ - t_previous_;
@@ -44,40 +70,84 @@ void Solver::interpolate(double t, Vector& x) const {
   x = h00 * x_previous_ + (h10 * h) * f_previous_ + h01 * x_ + (h11 * h) * f_;
 }
 
-const std::vector<std::string>& solver_names() {
-  static const std::vector<std::string> names{"ode1", "ode2", "ode3", "ode4", "ode5", "ode23", "ode45", "radau5", "radau5_fixed"};
+// ---- the registry -----------------------------------------------------------------------
+
+SolverRegistry& SolverRegistry::instance() {
+  static SolverRegistry registry;
+  return registry;
+}
+
+void SolverRegistry::add(SolverInfo info) {
+  if (find(info.name)) throw std::logic_error("solver '" + info.name + "' registered twice");
+  for (const auto& s : info.settings) {
+    const Setting* setting = find_setting(s);
+    if (!setting || !setting->solver_option)
+      throw std::logic_error("solver '" + info.name + "' lists '" + s + "', which is not a solver setting");
+  }
+  entries_.push_back(std::make_unique<SolverInfo>(std::move(info)));
+}
+
+const SolverInfo* SolverRegistry::find(const std::string& name) const {
+  for (const auto& e : entries_)
+    if (e->name == name) return e.get();
+  return nullptr;
+}
+
+namespace {
+// Digits compare as numbers: ode8 before ode23.
+bool natural_less(const std::string& a, const std::string& b) {
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (std::isdigit(static_cast<unsigned char>(a[i])) && std::isdigit(static_cast<unsigned char>(b[j]))) {
+      size_t i_end = i, j_end = j;
+      while (i_end < a.size() && std::isdigit(static_cast<unsigned char>(a[i_end]))) ++i_end;
+      while (j_end < b.size() && std::isdigit(static_cast<unsigned char>(b[j_end]))) ++j_end;
+      const std::string x = a.substr(i, i_end - i), y = b.substr(j, j_end - j);
+      if (x.size() != y.size()) return x.size() < y.size();
+      if (x != y) return x < y;
+      i = i_end;
+      j = j_end;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i;
+      ++j;
+    }
+  }
+  return a.size() - i < b.size() - j;
+}
+}  // namespace
+
+std::vector<const SolverInfo*> SolverRegistry::all() const {
+  std::vector<const SolverInfo*> out;
+  for (const auto& e : entries_) out.push_back(e.get());
+  std::sort(out.begin(), out.end(), [](const SolverInfo* a, const SolverInfo* b) { return natural_less(a->name, b->name); });
+  return out;
+}
+
+std::vector<std::string> solver_names() {
+  std::vector<std::string> names;
+  for (const SolverInfo* s : SolverRegistry::instance().all()) names.push_back(s->name);
   return names;
 }
 
-std::unique_ptr<Solver> make_solver(const std::string& name, const SolverOptions& options) {
-  auto positive = [](double v, const char* what) {
-    if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument(std::string(what) + " must be positive and finite");
-  };
-  const bool adaptive = name == "ode23" || name == "ode45" || name == "radau5";
-  if (adaptive) {
-    positive(options.rtol, "rtol");
-    positive(options.atol, "atol");
-    if (options.initial_step < 0 || options.max_step < 0 || options.min_step < 0)
-      throw std::invalid_argument("step limits must not be negative");
-  } else {
-    positive(options.step, "step");
-  }
-  if (name == "ode1") return std::make_unique<RungeKuttaSolver>(name, euler_tableau(), false, options);
-  if (name == "ode2") return std::make_unique<RungeKuttaSolver>(name, heun_tableau(), false, options);
-  if (name == "ode3") return std::make_unique<RungeKuttaSolver>(name, bogacki_shampine_tableau(), false, options);
-  if (name == "ode4") return std::make_unique<RungeKuttaSolver>(name, classic_rk4_tableau(), false, options);
-  if (name == "ode5") return std::make_unique<RungeKuttaSolver>(name, dormand_prince_tableau(), false, options);
-  if (name == "ode23") return std::make_unique<RungeKuttaSolver>(name, bogacki_shampine_tableau(), true, options);
-  if (name == "ode45") return std::make_unique<RungeKuttaSolver>(name, dormand_prince_tableau(), true, options);
-  if (name == "radau5") return std::make_unique<Radau5Solver>(true, options);
-  if (name == "radau5_fixed") {
-    positive(options.rtol, "rtol");
-    positive(options.atol, "atol");
-    return std::make_unique<Radau5Solver>(false, options);
-  }
+const SolverInfo& solver_info(const std::string& name) {
+  if (const SolverInfo* s = SolverRegistry::instance().find(name)) return *s;
   std::string list;
   for (const auto& n : solver_names()) list += (list.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown solver '" + name + "'; known solvers: " + list);
+}
+
+std::unique_ptr<Solver> make_solver(const std::string& name, const SolverOptions& options) {
+  const SolverInfo& info = solver_info(name);
+  SimulationSettings settings;
+  settings.solver = name;
+  settings.solver_options = options;
+  for (const auto& s : info.settings) {
+    const Setting& setting = *find_setting(s);
+    const std::string why = setting_violation(setting, setting.get(settings));
+    if (!why.empty()) throw std::invalid_argument(std::string(setting.name) + " " + why);
+  }
+  return info.create(info, options);
 }
 
 }  // namespace terminus

@@ -1,8 +1,10 @@
-// ODE solvers with Simulink's names: fixed-step ode1..ode5, adaptive ode23 and ode45.
+// The solver interface and its registry. Each method registers itself from its own file
+// (solvers/), with its name, kind, order, the settings it reads and a one-line summary.
 #pragma once
 
 #include "core/value.hpp"
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -56,12 +58,27 @@ struct SolverStats {
   long factorisations = 0;         // of the Newton matrices
 };
 
+class Solver;
+
+// A solver's registry entry: the one place its facts are written.
+struct SolverInfo {
+  std::string name;        // Simulink's name: "ode45"
+  std::string summary;     // one line: the method, when to use it, its reference
+  bool adaptive = false;   // controls its step by an error estimate
+  bool implicit = false;
+  int order = 0;
+  std::vector<std::string> settings;  // the solver options it reads, by their names in the settings table
+  std::function<std::unique_ptr<Solver>(const SolverInfo&, const SolverOptions&)> create;
+};
+
 class Solver {
  public:
+  Solver(const SolverInfo& info, const SolverOptions& options) : info_(&info), options_(options) {}
   virtual ~Solver() = default;
-  virtual std::string name() const = 0;
-  virtual bool adaptive() const = 0;
-  virtual int order() const = 0;
+  const SolverInfo& info() const { return *info_; }
+  const std::string& name() const { return info_->name; }
+  bool adaptive() const { return info_->adaptive; }
+  int order() const { return info_->order; }
   // Implicit solvers: how the Jacobian is obtained ("exact", or why it is differenced).
   virtual std::string jacobian_method() const { return ""; }
 
@@ -82,20 +99,69 @@ class Solver {
 
  protected:
   void evaluate(double t, const Vector& x, Vector& xdot);
+
+  // ---- step control shared by every method ------------------------------------------
   // Throws SimulationError when the steps taken and rejected reach options_.max_steps (> 0).
   void check_step_budget() const;
+  // Fixed-step methods: the grid t_start + i*step, without accumulated drift; the last
+  // point is t_end.
+  double next_grid_time() const;
+  // Adaptive methods: the largest step, options_.max_step or a tenth of the interval (MATLAB).
+  double largest_step() const;
+  // The step to try when h is wanted: at most largest_step(), stretched to land on t_end
+  // when within 10% of it (as MATLAB does). Throws SimulationError when it falls below the
+  // minimum step (options_.min_step, at least 16 eps |t|), with `why` appended.
+  struct Trial {
+    double h;
+    bool last;  // the step ends at t_end
+  };
+  Trial trial_step(double h, const std::string& why = "") const;
+  // Counts an accepted step.
+  void accepted() {
+    ++step_index_;
+    ++stats_.steps;
+  }
 
+  const SolverInfo* info_;
   OdeSystem* system_ = nullptr;
   SolverOptions options_;
   SolverStats stats_;
   double t_ = 0, t_previous_ = 0, t_end_ = 0, t_start_ = 0;
+  long step_index_ = 0;  // steps accepted since start()
   Vector x_, x_previous_;
   Vector f_, f_previous_;  // f at the current and the previous point, for Hermite interpolation
 };
 
-// Names accepted by make_solver, in the order `terminus run --help` lists them.
-const std::vector<std::string>& solver_names();
-// Throws std::invalid_argument for an unknown name or options out of range.
+class SolverRegistry {
+ public:
+  static SolverRegistry& instance();
+  void add(SolverInfo info);
+  // nullptr for an unknown name.
+  const SolverInfo* find(const std::string& name) const;
+  // Every solver, in natural order of their names (ode1, ode2, ..., ode8, ode23, ode45, radau5).
+  std::vector<const SolverInfo*> all() const;
+
+ private:
+  std::vector<std::unique_ptr<SolverInfo>> entries_;
+};
+
+// The registered names, in the registry's order.
+std::vector<std::string> solver_names();
+// The registry's entry; throws std::invalid_argument for an unknown name, with the known ones.
+const SolverInfo& solver_info(const std::string& name);
+// Throws std::invalid_argument for an unknown name or one of the solver's settings out of range.
 std::unique_ptr<Solver> make_solver(const std::string& name, const SolverOptions& options);
+
+namespace detail {
+struct SolverRegistrar {
+  explicit SolverRegistrar(SolverInfo info) { SolverRegistry::instance().add(std::move(info)); }
+};
+}  // namespace detail
+
+#define TERMINUS_SOLVER_CONCAT_INNER(a, b) a##b
+#define TERMINUS_SOLVER_CONCAT(a, b) TERMINUS_SOLVER_CONCAT_INNER(a, b)
+// Registers a solver: TERMINUS_REGISTER_SOLVER(SolverInfo{...}), or a function returning one.
+#define TERMINUS_REGISTER_SOLVER(...) \
+  static const ::terminus::detail::SolverRegistrar TERMINUS_SOLVER_CONCAT(solver_registrar_, __LINE__)(__VA_ARGS__)
 
 }  // namespace terminus

@@ -1,7 +1,7 @@
 // radau5 against independent references: the closed-form eigenvalues of the Radau IIA
 // matrix, a nonlinear problem with a known solution (order 5), and two stiff problems
 // with known asymptotics (Van der Pol, mu = 10^6) and conservation (Robertson).
-#include "core/solvers/radau5.hpp"
+#include "solvers/radau5.hpp"
 
 #include <gtest/gtest.h>
 

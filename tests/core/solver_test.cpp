@@ -66,7 +66,7 @@ INSTANTIATE_TEST_SUITE_P(Solvers, FixedStepOrder,
 
 TEST(FixedStep, EvaluationsPerStepAreTheStageCount) {
   Rotation f(1.0);
-  const std::pair<const char*, int> stages[] = {{"ode1", 1}, {"ode2", 2}, {"ode3", 3}, {"ode4", 4}, {"ode5", 6}};
+  const std::pair<const char*, int> stages[] = {{"ode1", 1}, {"ode2", 2}, {"ode3", 3}, {"ode4", 4}, {"ode5", 6}, {"ode8", 13}};
   for (auto [name, per_step] : stages) {
     SolverOptions o;
     o.step = 0.1;

@@ -19,11 +19,8 @@ namespace terminus {
 // estimate; `radau5_fixed` keeps options.step and iterates Newton to convergence.
 class Radau5Solver : public Solver {
  public:
-  Radau5Solver(bool adaptive, const SolverOptions& options);
+  Radau5Solver(const SolverInfo& info, const SolverOptions& options);
 
-  std::string name() const override { return adaptive_ ? "radau5" : "radau5_fixed"; }
-  bool adaptive() const override { return adaptive_; }
-  int order() const override { return 5; }
   std::string jacobian_method() const override;
   void start(OdeSystem& system, double t0, const Vector& x0, double t_end) override;
   void step() override;
@@ -55,7 +52,6 @@ class Radau5Solver : public Solver {
   void residual(double t, const Vector& y, Vector& f);
   bool stage_residual(double t, const Vector& y, Vector& f);
 
-  bool adaptive_;
   Index n_ = 0, m_ = 0, size_ = 0;  // state, algebraic unknowns, and both
   Vector y_, y_new_, y_stage_, f0_, scale_, error_, work_;
   Vector algebraic_;  // m: starting values and slopes of the square-root coordinates
@@ -73,7 +69,6 @@ class Radau5Solver : public Solver {
   std::string jacobian_note_, last_fault_, plain_note_;
   double h_ = 0, h_accepted_ = 0, error_accepted_ = 1e-2, contraction_ = 0, newton_tolerance_ = 0;
   double rtol_ = 0, atol_ = 0;
-  long step_index_ = 0;
   int max_newton_ = 7, newton_used_ = 0;
 };
 

@@ -1,4 +1,4 @@
-#include "core/solvers/radau5.hpp"
+#include "solvers/radau5.hpp"
 
 #include "core/error.hpp"
 
@@ -77,7 +77,7 @@ const Radau5Solver::Coefficients& Radau5Solver::coefficients() {
   return k;
 }
 
-Radau5Solver::Radau5Solver(bool adaptive, const SolverOptions& options) : adaptive_(adaptive) { options_ = options; }
+Radau5Solver::Radau5Solver(const SolverInfo& info, const SolverOptions& options) : Solver(info, options) {}
 
 std::string Radau5Solver::jacobian_method() const {
   std::string method = exact_jacobian_ ? "exact" : "finite differences: " + jacobian_note_;
@@ -140,10 +140,9 @@ void Radau5Solver::set_up(const Vector& x0) {
   h_ = h_accepted_ = 0;
   error_accepted_ = 1e-2;
   contraction_ = 1;  // RADAU5's FACCON: no convergence on a first iterate until a rate is known
-  step_index_ = 0;
   last_fault_.clear();
   // RADAU5's tolerances: the estimate is of third order, so rtol is mapped to 0.1 rtol^(2/3).
-  if (adaptive_) {
+  if (adaptive()) {
     rtol_ = 0.1 * std::pow(options_.rtol, 2.0 / 3.0);
     atol_ = rtol_ * (options_.atol / options_.rtol);
   } else {
@@ -151,7 +150,7 @@ void Radau5Solver::set_up(const Vector& x0) {
     atol_ = options_.atol;
   }
   newton_tolerance_ = std::max(10 * eps / rtol_, std::min(0.03, std::sqrt(rtol_)));
-  max_newton_ = adaptive_ ? 10 : 50;
+  max_newton_ = adaptive() ? 10 : 50;
 }
 
 void Radau5Solver::residual(double t, const Vector& y, Vector& f) {
@@ -166,7 +165,7 @@ bool Radau5Solver::stage_residual(double t, const Vector& y, Vector& f) {
     residual(t, y, f);
     return true;
   } catch (const SimulationError& e) {
-    if (!adaptive_) throw;
+    if (!adaptive()) throw;
     last_fault_ = e.what();
     return false;
   }
@@ -287,7 +286,7 @@ Radau5Solver::Outcome Radau5Solver::simplified_stages(double h, int iterations) 
     if (!f_stage_[0].allFinite() || !f_stage_[1].allFinite() || !f_stage_[2].allFinite()) return Outcome::failed;
     const double n1 = scaled_norm(f_stage_[0], size_), n2 = scaled_norm(f_stage_[1], size_), n3 = scaled_norm(f_stage_[2], size_);
     const double norm = std::sqrt((n1 * n1 + n2 * n2 + n3 * n3) / 3);
-    if (!rate.update(norm, newton_used_, iterations, adaptive_, newton_tolerance_, contraction_)) return Outcome::failed;
+    if (!rate.update(norm, newton_used_, iterations, adaptive(), newton_tolerance_, contraction_)) return Outcome::failed;
     for (int i = 0; i < 3; ++i) w_[i] += f_stage_[i];
     for (int i = 0; i < 3; ++i) z_[i] = k.t(i, 0) * w_[0] + k.t(i, 1) * w_[1] + k.t(i, 2) * w_[2];
     double largest_update = 0, largest = 1;
@@ -358,7 +357,7 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
       largest = std::max(largest, z_[i].lpNorm<Eigen::Infinity>() + y_.lpNorm<Eigen::Infinity>());
     }
     const double norm = std::sqrt(sum / static_cast<double>(3 * std::max<Index>(s, 1)));
-    if (!rate.update(norm, newton_used_, max_newton_, adaptive_, newton_tolerance_, contraction_)) return Outcome::failed;
+    if (!rate.update(norm, newton_used_, max_newton_, adaptive(), newton_tolerance_, contraction_)) return Outcome::failed;
     // Converged: to the tolerance, or to rounding (the updates no longer above it). The
     // constraints must hold at every accepted point, so the first update never suffices.
     if ((newton_used_ >= 1 && contraction_ * norm <= newton_tolerance_) || largest_update <= 100 * eps * largest) {
@@ -391,9 +390,8 @@ void Radau5Solver::step() {
   if (done()) return;
   check_step_budget();
   double h = 0, t_new = 0;
-  if (!adaptive_) {
-    t_new = t_start_ + static_cast<double>(step_index_ + 1) * options_.step;
-    if (t_new >= t_end_ - 1e-9 * options_.step) t_new = t_end_;
+  if (!adaptive()) {
+    t_new = next_grid_time();
     h = t_new - t_;
     if (!jacobian_current_) form_jacobian();
     factor(h);
@@ -405,18 +403,11 @@ void Radau5Solver::step() {
     }
     y_new_ = y_ + z_[2];
   } else {
-    const double max_step = options_.max_step > 0 ? options_.max_step : (t_end_ - t_start_) / 10;
-    if (h_ <= 0) h_ = options_.initial_step > 0 ? options_.initial_step : std::min(1e-6 * std::max(1.0, t_end_ - t_start_), max_step);
+    if (h_ <= 0) h_ = options_.initial_step > 0 ? options_.initial_step : std::min(1e-6 * std::max(1.0, t_end_ - t_start_), largest_step());
     for (;;) {
-      h = std::min(h_, max_step);
-      const bool last = t_ + 1.1 * h >= t_end_;
-      if (last) h = t_end_ - t_;
-      const double min_step = std::max(options_.min_step, 16 * eps * std::abs(t_));
-      if (h < min_step && !last) {
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "step size %.3g fell below the minimum %.3g: the solution may be singular here, or the tolerances too tight", h, min_step);
-        throw SimulationError(t_, buf + (last_fault_.empty() ? std::string() : "; the last failed iteration: " + last_fault_));
-      }
+      const Trial trial = trial_step(h_, last_fault_.empty() ? std::string() : "; the last failed iteration: " + last_fault_);
+      h = trial.h;
+      const bool last = trial.last;
       if (!jacobian_current_) form_jacobian();
       factor(h);
       if (solve_stages(h) != Outcome::converged) {
@@ -467,8 +458,7 @@ void Radau5Solver::step() {
     y_.tail(m_) = algebraic_;
   }
   jacobian_current_ = false;
-  ++step_index_;
-  ++stats_.steps;
+  accepted();
 }
 
 void Radau5Solver::interpolate(double t, Vector& x) const {
@@ -488,4 +478,31 @@ void Radau5Solver::interpolate(double t, Vector& x) const {
   }
 }
 
+}  // namespace terminus
+
+namespace terminus {
+namespace {
+
+std::unique_ptr<Solver> make_radau5(const SolverInfo& info, const SolverOptions& options) {
+  return std::make_unique<Radau5Solver>(info, options);
+}
+
+TERMINUS_REGISTER_SOLVER(SolverInfo{
+    .name = "radau5",
+    .summary = "Radau IIA order 5, implicit, adaptive: stiff problems and the terminal networks (Hairer & Wanner's RADAU5)",
+    .adaptive = true,
+    .implicit = true,
+    .order = 5,
+    .settings = {"rtol", "atol", "initial_step", "max_step", "min_step", "max_steps"},
+    .create = make_radau5});
+TERMINUS_REGISTER_SOLVER(SolverInfo{
+    .name = "radau5_fixed",
+    .summary = "Radau IIA order 5, implicit, fixed step, Newton iterated to rtol and atol",
+    .adaptive = false,
+    .implicit = true,
+    .order = 5,
+    .settings = {"step", "rtol", "atol", "max_steps"},
+    .create = make_radau5});
+
+}  // namespace
 }  // namespace terminus

@@ -1,0 +1,103 @@
+// The settings table and the checks it drives.
+#include "core/settings.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace terminus {
+
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// The getter and setter of one member of SimulationSettings.
+#define TERMINUS_SETTING_FIELD(member)                                          \
+  [](const SimulationSettings& s) { return static_cast<double>(s.member); }, \
+      [](SimulationSettings& s, double v) { s.member = static_cast<decltype(s.member)>(v); }
+
+const Range finite{-inf, inf, true, true};
+
+}  // namespace
+
+const std::vector<Setting>& settings_table() {
+  static const std::vector<Setting> table{
+      {"start", "start time", SettingKind::number, finite, false, TERMINUS_SETTING_FIELD(start)},
+      {"stop", "stop time", SettingKind::number, finite, false, TERMINUS_SETTING_FIELD(stop)},
+      {"solver", "the solver, by its Simulink name", SettingKind::solver, finite, false, nullptr, nullptr},
+      {"step", "the step of fixed-step solvers", SettingKind::number, Range::positive(), true, TERMINUS_SETTING_FIELD(solver_options.step)},
+      {"rtol", "relative tolerance", SettingKind::number, Range::positive(), true, TERMINUS_SETTING_FIELD(solver_options.rtol)},
+      {"atol", "absolute tolerance", SettingKind::number, Range::positive(), true, TERMINUS_SETTING_FIELD(solver_options.atol)},
+      {"initial_step", "the first step of adaptive solvers (0: chosen from the problem)", SettingKind::number,
+       Range::non_negative(), true, TERMINUS_SETTING_FIELD(solver_options.initial_step)},
+      {"max_step", "the largest step of adaptive solvers (0: a tenth of the interval)", SettingKind::number,
+       Range::non_negative(), true, TERMINUS_SETTING_FIELD(solver_options.max_step)},
+      {"min_step", "the smallest step of adaptive solvers; a step below it stops the run (0: 16 eps |t|)",
+       SettingKind::number, Range::non_negative(), true, TERMINUS_SETTING_FIELD(solver_options.min_step)},
+      {"max_steps", "steps taken and rejected after which the run stops (0: no limit)", SettingKind::count,
+       Range{0, 1e18, false, false}, true, TERMINUS_SETTING_FIELD(solver_options.max_steps)},
+      {"log_step", "log on the grid start + i*log_step and at stop (0: every accepted step)", SettingKind::number,
+       Range::non_negative(), false, TERMINUS_SETTING_FIELD(log_step)},
+  };
+  return table;
+}
+
+#undef TERMINUS_SETTING_FIELD
+
+const Setting* find_setting(const std::string& name) {
+  for (const Setting& s : settings_table())
+    if (name == s.name) return &s;
+  return nullptr;
+}
+
+std::vector<std::string> setting_names() {
+  std::vector<std::string> names;
+  for (const Setting& s : settings_table()) names.push_back(s.name);
+  return names;
+}
+
+std::string option_name(const Setting& setting) {
+  std::string o = std::string("--") + setting.name;
+  std::replace(o.begin(), o.end(), '_', '-');
+  return o;
+}
+
+std::string setting_violation(const Setting& setting, double value) {
+  if (setting.kind == SettingKind::solver) return "";
+  if (!std::isfinite(value)) return "must be finite";
+  if (!setting.range.contains(value)) {
+    if (setting.range.low == 0 && setting.range.low_open) return "must be positive";
+    if (setting.range.low == 0) return "must not be negative";
+    return "must be in " + setting.range.str();
+  }
+  if (setting.kind == SettingKind::count && value != std::floor(value)) return "must be a whole number";
+  return "";
+}
+
+std::vector<const Setting*> settings_used(const SimulationSettings& s) {
+  const SolverInfo& solver = solver_info(s.solver);
+  std::vector<const Setting*> used;
+  for (const Setting& setting : settings_table())
+    if (!setting.solver_option ||
+        std::find(solver.settings.begin(), solver.settings.end(), setting.name) != solver.settings.end())
+      used.push_back(&setting);
+  return used;
+}
+
+std::vector<std::pair<const Setting*, double>> solver_settings(const SimulationSettings& s) {
+  std::vector<std::pair<const Setting*, double>> out;
+  for (const Setting* setting : settings_used(s))
+    if (setting->solver_option) out.emplace_back(setting, setting->get(s));
+  return out;
+}
+
+void validate(const SimulationSettings& s) {
+  for (const Setting* setting : settings_used(s)) {
+    if (setting->kind == SettingKind::solver) continue;
+    const std::string why = setting_violation(*setting, setting->get(s));
+    if (!why.empty()) throw std::invalid_argument(std::string(setting->name) + " " + why);
+  }
+  if (!(s.stop > s.start)) throw std::invalid_argument("stop time must be greater than the start time");
+}
+
+}  // namespace terminus
