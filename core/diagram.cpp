@@ -21,8 +21,9 @@ int Diagram::add(const std::string& type, const std::string& name, const Params&
 }
 
 int Diagram::add(std::unique_ptr<Block> block, const std::string& type, const std::string& name, BlockInfo info) {
-  std::string unique = name.empty() ? type + "#" + std::to_string(blocks_.size() + 1) : name;
+  std::string unique = name.empty() ? fresh_name(type) : name;
   if (find(unique) >= 0) throw DiagramError(info.location, "a block named '" + unique + "' already exists");
+  index_.emplace(unique, size());
   if (info.label.empty()) info.label = unique;
   DiagramBlock entry;
   entry.name = unique;
@@ -68,15 +69,20 @@ void Diagram::connect(SignalRef from, InputRef to, SourceLocation where) {
 }
 
 void Diagram::log(const std::string& name, SignalRef signal, SourceLocation where) {
-  for (const auto& l : logs_)
-    if (l.name == name) throw DiagramError(where, "signal '" + name + "' is logged twice");
+  if (!logged_names_.insert(name).second) throw DiagramError(where, "signal '" + name + "' is logged twice");
   logs_.push_back({name, signal, std::move(where)});
 }
 
 int Diagram::find(const std::string& name) const {
-  for (int i = 0; i < size(); ++i)
-    if (blocks_[i].name == name) return i;
-  return -1;
+  const auto it = index_.find(name);
+  return it == index_.end() ? -1 : it->second;
+}
+
+std::string Diagram::fresh_name(const std::string& stem) {
+  std::string name;
+  do name = stem + "#" + std::to_string(++invented_);
+  while (index_.count(name));
+  return name;
 }
 
 std::string Diagram::signal_name(SignalRef s) const {

@@ -9,6 +9,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 namespace terminus {
@@ -57,7 +59,7 @@ struct LoggedSignal {
 class Diagram {
  public:
   // A block from the registry. Throws DiagramError (located by info) for unknown
-  // types and bad parameters. Names must be unique; "" picks "type#N".
+  // types and bad parameters. Names must be unique; "" picks fresh_name(type).
   int add(const std::string& type, const std::string& name = "", const Params& params = {}, BlockInfo info = {});
   // A block built in C++ (a user's own block type, not in the registry).
   int add(std::unique_ptr<Block> block, const std::string& type, const std::string& name = "", BlockInfo info = {});
@@ -70,12 +72,13 @@ class Diagram {
   void connect(SignalRef from, InputRef to, SourceLocation where = {});
   void log(const std::string& name, SignalRef signal, SourceLocation where = {});
 
-  int find(const std::string& name) const;  // -1 when absent
+  int find(const std::string& name) const;  // -1 when absent; a hash look-up
+  // A name no block has: "stem#N". The diagram is the one owner of invented names.
+  std::string fresh_name(const std::string& stem);
   int size() const { return static_cast<int>(blocks_.size()); }
   const DiagramBlock& block(int id) const { return blocks_.at(id); }
   DiagramBlock& block(int id) { return blocks_.at(id); }
   const std::vector<LoggedSignal>& logs() const { return logs_; }
-  std::vector<DiagramBlock>& blocks() { return blocks_; }
 
   // "E", "A.dy", "der(X)": a readable name for a signal reference.
   std::string signal_name(SignalRef s) const;
@@ -83,6 +86,9 @@ class Diagram {
  private:
   std::vector<DiagramBlock> blocks_;
   std::vector<LoggedSignal> logs_;
+  std::unordered_map<std::string, int> index_;   // block name -> id
+  std::unordered_set<std::string> logged_names_;
+  long invented_ = 0;                            // the N of the last fresh_name
 };
 
 }  // namespace terminus

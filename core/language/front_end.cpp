@@ -176,8 +176,7 @@ class Lowerer {
     info.label = hint.empty() ? text_of(e) : hint;
     info.scope = s.path;
     std::string name = hint.empty() ? "" : s.prefix + hint;
-    if (hint.empty() || target_->diagram->find(name) >= 0)
-      name = s.prefix + type + "#" + std::to_string(++counter_);
+    if (hint.empty() || target_->diagram->find(name) >= 0) name = target_->diagram->fresh_name(s.prefix + type);
     try {
       return target_->diagram->add(type, name, params, info);
     } catch (const DiagramError& err) {
@@ -787,7 +786,7 @@ class Lowerer {
     for (const std::string& active : instantiating_)
       if (active == sub.name) fail(e.location, "subsystem '" + sub.name + "' instantiates itself");
     Scope& inner = new_scope();
-    const std::string instance = hint.empty() ? sub.name + "#" + std::to_string(++counter_) : hint;
+    const std::string instance = hint.empty() ? target_->diagram->fresh_name(sub.name) : hint;
     inner.prefix = caller.prefix + instance + "/";
     inner.path = caller.path;
     inner.path.push_back(instance);
@@ -906,7 +905,6 @@ class Lowerer {
   std::map<std::string, SubsystemEntry> subsystems_;
   std::vector<std::string> instantiating_;
   Target* target_ = nullptr;
-  int counter_ = 0;
   int depth_ = 0;
 };
 
