@@ -5,18 +5,13 @@
 namespace terminus {
 namespace {
 
-const ButcherTableau bogacki_shampine = [] {
-  ButcherTableau bs;
-  bs.order = 3;
-  bs.c = {0.0, 0.5, 0.75, 1.0};
-  bs.a = {{}, {0.5}, {0.0, 0.75}, {2.0 / 9, 1.0 / 3, 4.0 / 9}};
-  bs.b = {2.0 / 9, 1.0 / 3, 4.0 / 9, 0.0};
-  const double embedded[] = {7.0 / 24, 1.0 / 4, 1.0 / 3, 1.0 / 8};
-  for (int i = 0; i < 4; ++i) bs.b_error.push_back(bs.b[i] - embedded[i]);
-  bs.error_order = 2;
-  bs.first_same_as_last = true;
-  return bs;
-}();
+const ButcherTableau bogacki_shampine{.order = 3,
+                                      .c = {0.0, 0.5, 0.75, 1.0},
+                                      .a = {{}, {0.5}, {0.0, 0.75}, {2.0 / 9, 1.0 / 3, 4.0 / 9}},
+                                      .b = {2.0 / 9, 1.0 / 3, 4.0 / 9, 0.0},
+                                      .b_embedded = {7.0 / 24, 1.0 / 4, 1.0 / 3, 1.0 / 8},
+                                      .error_order = 2,
+                                      .first_same_as_last = true};
 
 TERMINUS_REGISTER_SOLVER(runge_kutta_solver("ode3", "Bogacki-Shampine, order 3, fixed step", bogacki_shampine, false));
 TERMINUS_REGISTER_SOLVER(runge_kutta_solver("ode23", "Bogacki-Shampine 3(2), adaptive; cubic Hermite dense output",

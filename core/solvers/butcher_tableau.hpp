@@ -11,7 +11,7 @@ struct ButcherTableau {
   std::vector<double> c;               // nodes
   std::vector<std::vector<double>> a;  // a[i][j], j < i
   std::vector<double> b;               // weights of the propagated solution
-  std::vector<double> b_error;         // b - b_embedded; empty for fixed-step methods
+  std::vector<double> b_embedded;      // weights of the embedded solution; empty for fixed-step methods
   int error_order = 0;                 // order of the embedded solution: h ~ err^(1/(error_order+1))
   bool first_same_as_last = false;     // the last stage is f(t + h, x_new)
   // A continuous extension: x(t0 + s h) = x0 + h sum_i b_i(s) k_i, b_i(s) = sum_j dense[i][j] s^(j+1).

@@ -6,11 +6,13 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 namespace terminus {
 
 RungeKuttaSolver::RungeKuttaSolver(const SolverInfo& info, const ButcherTableau& tableau, const SolverOptions& options)
     : Solver(info, options), tableau_(tableau) {
+  for (size_t j = 0; j < tableau.b_embedded.size(); ++j) error_weights_.push_back(tableau.b[j] - tableau.b_embedded[j]);
   real_stages_ = tableau.first_same_as_last ? tableau.stages() - 1 : tableau.stages();
 }
 
@@ -82,8 +84,8 @@ double RungeKuttaSolver::initial_step() {
 
 double RungeKuttaSolver::error_norm(double h) {
   error_.setZero();
-  for (int j = 0; j < tableau_.stages(); ++j)
-    if (tableau_.b_error[j] != 0.0) error_.noalias() += (h * tableau_.b_error[j]) * k_[j];
+  for (size_t j = 0; j < error_weights_.size(); ++j)
+    if (error_weights_[j] != 0.0) error_.noalias() += (h * error_weights_[j]) * k_[j];
   double worst = 0;
   for (Index i = 0; i < x_.size(); ++i) {
     double scale = options_.atol + options_.rtol * std::max(std::abs(x_[i]), std::abs(x_new_[i]));
@@ -145,6 +147,8 @@ void RungeKuttaSolver::interpolate(double t, Vector& x) const {
 }
 
 SolverInfo runge_kutta_solver(std::string name, std::string summary, const ButcherTableau& tableau, bool adaptive) {
+  if (adaptive && tableau.b_embedded.size() != tableau.b.size())
+    throw std::logic_error("solver '" + name + "': an adaptive method needs the tableau's embedded weights");
   SolverInfo info;
   info.name = std::move(name);
   info.summary = std::move(summary);

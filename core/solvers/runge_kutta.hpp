@@ -24,6 +24,7 @@ class RungeKuttaSolver : public Solver {
   double error_norm(double h);
 
   const ButcherTableau& tableau_;
+  std::vector<double> error_weights_;  // b - b_embedded: the local error estimate
   int real_stages_;  // stages evaluated per step; FSAL's last stage is the next step's first
   std::vector<Vector> k_;
   std::vector<Vector> k_accepted_;  // stages of the last accepted step, for dense output

@@ -39,3 +39,15 @@ TEST(LanguageReference, EveryExampleCompiles) {
 }
 
 }  // namespace
+
+namespace {
+
+// The reference names every setting and every solver that the tables declare, so a new
+// one cannot go undocumented.
+TEST(LanguageReference, NamesEverySettingAndEverySolver) {
+  const std::string doc = terminus::testing::slurp(std::string(TERMINUS_SOURCE_DIR) + "/docs/LANGUAGE.md");
+  for (const auto& name : setting_names()) EXPECT_NE(doc.find("`" + name + "`"), std::string::npos) << name;
+  for (const auto& name : solver_names()) EXPECT_NE(doc.find("`" + name + "`"), std::string::npos) << name;
+}
+
+}  // namespace
