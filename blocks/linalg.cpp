@@ -96,7 +96,7 @@ class Norm final : public Block {
   }
   void prepare(const Context& c) override {
     const Shape& s = c.input_shape(u_);
-    matrix_two_norm_ = kind_ == "2" && s.rows != 1 && s.cols != 1;
+    matrix_two_norm_ = kind_ == "2" && s.rows > 1 && s.cols > 1;  // an empty or vector input: the 2-norm is the Frobenius norm
     if (matrix_two_norm_) svd_ = Eigen::JacobiSVD<Matrix>(s.rows, s.cols, Eigen::ComputeThinU | Eigen::ComputeThinV);
   }
   void output(const Context& c) override {

@@ -17,6 +17,12 @@ double power_settling_time(double gain, double p, double e0) {
   return std::pow(std::abs(e0), 1.0 - p) / (gain * (1.0 - p));
 }
 
+double tunable_settling_time(double gain, double r, double k1, double k2, double e0) {
+  const double u0 = std::pow(std::abs(e0), 1.0 - r);
+  if (k2 == 0) return u0 / (gain * k1 * (1.0 - r));
+  return std::log1p(k2 * u0 / k1) / (gain * k2 * (1.0 - r));
+}
+
 double sign_bi_power_settling_bound(double gain, double r, double e0) {
   return 2.0 * std::pow(std::abs(e0), 1.0 - r) / (gain * (1.0 - r));
 }

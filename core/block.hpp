@@ -37,6 +37,8 @@ class ShapeQuery {
   // True when inference has stalled on a feedback loop: a rule that can fall back on a
   // default (an integrator's 1x1 initial value taken as its shape) should do so now.
   virtual bool stalled() const = 0;
+  // The block whose output drives u, and the derivative order taken of that output.
+  virtual const class Block& source(InputPort u, int* order = nullptr) const = 0;
 };
 
 using ShapeRule = std::function<Shape(const ShapeQuery&)>;
@@ -169,6 +171,10 @@ class Block {
   virtual void prepare(const Context&) {}
   // Validate input shapes once all are known; throw ShapeError naming the ports.
   virtual void check_shapes(const ShapeQuery&) const {}
+  // Called once after check_shapes, for a block that reads a property of the block driving
+  // an input (q.source(u)): the error monitor asks its activation for the settling-time law.
+  // Throw ShapeError naming the port when that source will not do.
+  virtual void bind_sources(const ShapeQuery&) {}
 
   // The highest order output_derivative() handles; 0 means the block has no rule.
   virtual int derivative_order() const { return 0; }

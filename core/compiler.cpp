@@ -91,6 +91,12 @@ class Compiler {
       if (!shape) throw Pending{};
       return *shape;
     }
+    const Block& source(InputPort u, int* order) const override {
+      if (u.index < 0 || u.index >= input_count()) throw std::logic_error("a block asked for the source of a port that does not exist");
+      SignalRef s = *c_.entry(b_).inputs[u.index];
+      if (order) *order = s.order;
+      return c_.block(s.block);
+    }
 
    private:
     Compiler& c_;
@@ -160,6 +166,7 @@ class Compiler {
       }
       try {
         block(b).check_shapes(Query(*this, b));
+        block(b).bind_sources(Query(*this, b));
       } catch (const ShapeError& e) {
         error(entry(b).info.location, shape_error_text(b, e));
       } catch (const Pending&) {

@@ -79,6 +79,27 @@ long Params::integer(const std::string& name, long fallback, long low, long high
   return static_cast<long>(v);
 }
 
+Params Params::document(std::vector<ParamDoc>& into) {
+  Params p;
+  p.declarations_ = &into;
+  return p;
+}
+
+void Params::declare(const std::string& name, std::string fallback, std::string description) const {
+  if (declarations_) declarations_->push_back({name, std::move(fallback), std::move(description)});
+}
+
+double Params::scalar(const std::string& name, double fallback, const Range& allowed, const std::string& help) const {
+  const bool bounded = std::isfinite(allowed.low) || std::isfinite(allowed.high);
+  declare(name, number(fallback), bounded ? help + ", in " + allowed.str() : help);
+  return scalar(name, fallback, allowed);
+}
+
+long Params::integer(const std::string& name, long fallback, long low, long high, const std::string& help) const {
+  declare(name, std::to_string(fallback), help + ", a whole number in [" + std::to_string(low) + ", " + std::to_string(high) + "]");
+  return integer(name, fallback, low, high);
+}
+
 std::string Params::text(const std::string& name) const {
   const ParamValue* v = find(name);
   if (!v) throw ParameterError(name, "missing parameter '" + name + "'");

@@ -30,6 +30,14 @@ struct Range {
   std::string str() const;
 };
 
+// One parameter in a block's documentation (`terminus blocks NAME`).
+struct ParamDoc {
+  std::string name;
+  std::string default_value;  // "" when the parameter is required
+  std::string description;
+  bool is_path = false;       // a file name: the language resolves it relative to the diagram
+};
+
 // The parameters given to one block. Every read marks the name as used, so the
 // compiler can report names the block does not know.
 class Params {
@@ -51,13 +59,23 @@ class Params {
   std::string choice(const std::string& name, const std::string& fallback,
                      const std::vector<std::string>& allowed) const;
 
+  // Declaring reads: as above, and each also records the parameter's name, default, range and
+  // help into the list given to document(), so that a block's documentation is read off the
+  // constructor that uses it and cannot drift from it.
+  double scalar(const std::string& name, double fallback, const Range& allowed, const std::string& help) const;
+  long integer(const std::string& name, long fallback, long low, long high, const std::string& help) const;
+  // Params with no values, whose declaring reads append to `into` (each returns its default).
+  static Params document(std::vector<ParamDoc>& into);
+
   const std::map<std::string, ParamValue>& values() const { return values_; }
   // Names given but never read by the block.
   std::vector<std::string> unused() const;
 
  private:
   const ParamValue* find(const std::string& name) const;
+  void declare(const std::string& name, std::string fallback, std::string description) const;
   std::map<std::string, ParamValue> values_;
+  std::vector<ParamDoc>* declarations_ = nullptr;
   mutable std::set<std::string> used_;
 };
 

@@ -21,13 +21,6 @@ struct PortDoc {
   std::string description;
 };
 
-struct ParamDoc {
-  std::string name;
-  std::string default_value;  // "" when the parameter is required
-  std::string description;
-  bool is_path = false;       // a file name: the language resolves it relative to the diagram
-};
-
 struct BlockDoc {
   std::string name;            // the type name used in diagrams: "gain"
   std::string summary;         // one line

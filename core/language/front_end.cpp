@@ -484,6 +484,12 @@ class Lowerer {
     return std::get<Matrix>(v);
   }
 
+  double constant_scalar(const Expr& e, Scope& s, const char* what) {
+    Matrix m = constant_matrix(e, s, what);
+    if (m.size() != 1) fail(e.location, std::string(what) + " must be a scalar, not " + std::to_string(m.rows()) + "x" + std::to_string(m.cols()));
+    return m(0, 0);
+  }
+
   long constant_integer(const Expr& e, Scope& s, const char* what, long low, long high) {
     Matrix m = constant_matrix(e, s, what);
     if (m.size() != 1 || m(0, 0) != std::floor(m(0, 0)) || m(0, 0) < low || m(0, 0) > high)
@@ -589,9 +595,9 @@ class Lowerer {
   }
 
   Matrix range(const Expr& e, Scope& s) {
-    double first = constant_matrix(*e.args[0], s, "a range's start")(0, 0);
-    double step = e.args.size() == 3 ? constant_matrix(*e.args[1], s, "a range's step")(0, 0) : 1.0;
-    double last = constant_matrix(*e.args.back(), s, "a range's end")(0, 0);
+    double first = constant_scalar(*e.args[0], s, "a range's start");
+    double step = e.args.size() == 3 ? constant_scalar(*e.args[1], s, "a range's step") : 1.0;
+    double last = constant_scalar(*e.args.back(), s, "a range's end");
     if (step == 0 || !std::isfinite(first) || !std::isfinite(step) || !std::isfinite(last))
       fail(e.location, "a range needs finite bounds and a non-zero step");
     double count = std::floor((last - first) / step + 1e-10) + 1;

@@ -122,9 +122,13 @@ TEST(SettlingTime, Eq18MatchesTheScalarOdeAndThePapersNumber) {
   }
 }
 
-TEST(SettlingTime, PowerTypeIsExactAndSignBiPowerIsABound) {
+TEST(SettlingTime, PowerTypeAndTunableAreExactAndSignBiPowerIsABound) {
   auto power = [](double e) { return std::pow(e, 0.5); };
   EXPECT_NEAR(power_settling_time(2, 0.5, 1.5), integrate_settling(power, 2, 1.5), 1e-4);
+  auto tunable = [](double e) { return 2 * std::pow(e, 0.3) + 3 * e; };
+  EXPECT_NEAR(tunable_settling_time(1.5, 0.3, 2, 3, 1.2), integrate_settling(tunable, 1.5, 1.2), 1e-4);
+  auto tunable_without_linear = [](double e) { return 2 * std::pow(e, 0.3); };
+  EXPECT_NEAR(tunable_settling_time(1.5, 0.3, 2, 0, 1.2), integrate_settling(tunable_without_linear, 1.5, 1.2), 1e-4);
   auto sbp = [](double e) { return 0.5 * (std::pow(e, 0.4) + std::pow(e, 2.5)); };
   const double actual = integrate_settling(sbp, 3, 2.0);
   EXPECT_GT(sign_bi_power_settling_bound(3, 0.4, 2.0), actual);

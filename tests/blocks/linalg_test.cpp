@@ -233,4 +233,12 @@ TEST(Norm, FrobeniusInfinityAndTwo) {
   EXPECT_DOUBLE_EQ(evaluate_logged("y = norm(2*laplacian1d(2))\nlog y\n", "y")(0), std::sqrt(40.0));
 }
 
+// MATLAB: the norm of an empty matrix is 0 for every kind (a fuzzer found norm(eye(0), 2) crashing)
+TEST(Norm, OfAnEmptyMatrixIsZero) {
+  for (const char* kind : {"", ", 2", ", inf"})
+    for (const char* empty : {"eye(0)", "zeros(0, 3)", "zeros(3, 0)"})
+      EXPECT_EQ(evaluate_logged(std::string("y = norm(sin(t) * ") + empty + kind + ")\nlog y\n", "y", 0.5)(0), 0.0)
+          << empty << kind;
+}
+
 }  // namespace
