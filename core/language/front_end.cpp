@@ -3,7 +3,8 @@
 // definition is finished (feedback) is connected once everything is lowered.
 #include "core/language/front_end.hpp"
 
-#include "core/compiled_diagram.hpp"
+#include "core/evaluate_constant.hpp"
+#include "core/language/operators.hpp"
 #include "core/registry.hpp"
 
 #include <algorithm>
@@ -211,7 +212,7 @@ class Lowerer {
   }
 
   Value constant_block(Scope& s, const Matrix& m, const std::string& hint, const Expr& e) {
-    Value v = operation_on(s, "constant", hint, Params{{"value", m}}, e, {}, {});
+    Value v = operation_on(s, operators::constant.type, hint, Params{{operators::constant.value, m}}, e, {}, {});
     if (m.size() == 1 && v.kind == Value::Kind::signal) target_->scalar_constants[v.signal.block] = m(0, 0);
     return v;
   }
@@ -233,7 +234,7 @@ class Lowerer {
       weight = it->second;
       return other;
     }
-    return operation_on(s, "mtimes", "", {}, e, values, where);
+    return operation_on(s, operators::mtimes.type, "", {}, e, values, where);
   }
 
   // A block with its operands connected in order.
@@ -390,7 +391,7 @@ class Lowerer {
       if (target_->clock < 0) {
         BlockInfo info;
         info.label = "t";
-        target_->clock = target_->diagram->add("clock", "t", {}, info);
+        target_->clock = target_->diagram->add(operators::clock.type, "t", {}, info);
       }
       return Value::of({target_->clock, 0, 0});
     }
@@ -448,7 +449,7 @@ class Lowerer {
     return v;
   }
 
-  // The value of a constant expression: lowered into a scratch diagram, compiled, evaluated.
+  // The value of a constant expression: lowered into a scratch diagram and evaluated by its blocks.
   ParamValue constant_value(const Expr& e, Scope& s) {
     if (e.kind == Expr::Kind::number) return Matrix::Constant(1, 1, e.number);
     if (e.kind == Expr::Kind::string) return e.text;
@@ -468,10 +469,8 @@ class Lowerer {
     target_ = saved;
     if (v.kind == Value::Kind::text) return v.text;
     if (v.kind != Value::Kind::signal) fail(e.location, "expected a constant value");
-    scratch.log("value", v.signal);
     try {
-      auto compiled = compile(std::move(scratch));
-      return compiled->signal(compiled->diagram().logs()[0].signal).to_dense();
+      return evaluate_constant(std::move(scratch), v.signal);
     } catch (const DiagramError& err) {
       for (const auto& d : err.diagnostics()) errors_.push_back(d);
       throw Abort{};
@@ -518,9 +517,9 @@ class Lowerer {
       case Expr::Kind::name: return resolve_name(s, e);
       case Expr::Kind::unary:
         if (e.text == "+") return lower(*e.args[0], s, hint);
-        return operation(s, "sum", hint, Params{{"signs", std::string("-")}}, e, {e.args[0].get()});
+        return operation(s, operators::sum.type, hint, Params{{operators::sum.signs, std::string("-")}}, e, {e.args[0].get()});
       case Expr::Kind::binary: return binary(e, s, hint);
-      case Expr::Kind::transpose: return operation(s, "transpose", hint, {}, e, {e.args[0].get()});
+      case Expr::Kind::transpose: return operation(s, operators::transpose.type, hint, {}, e, {e.args[0].get()});
       case Expr::Kind::call: return call(e, s, hint);
       case Expr::Kind::field: return field(e, s);
       case Expr::Kind::matrix: return matrix(e, s, hint);
@@ -556,21 +555,21 @@ class Lowerer {
         values.push_back(sum_term(*terms[i], s, weights(0, static_cast<Index>(i))));
         where.push_back(terms[i]->location);
       }
-      Params params{{"signs", signs}};
-      if ((weights.array() != 1.0).any()) params.set("weights", weights);
-      return operation_on(s, "sum", hint, params, e, values, where);
+      Params params{{operators::sum.signs, signs}};
+      if ((weights.array() != 1.0).any()) params.set(operators::sum.weights, weights);
+      return operation_on(s, operators::sum.type, hint, params, e, values, where);
     }
     const Expr* a = e.args[0].get();
     const Expr* b = e.args[1].get();
-    if (op == "*") return operation(s, "mtimes", hint, {}, e, {a, b});
-    if (op == ".*") return operation(s, "hadamard", hint, {}, e, {a, b});
-    if (op == "./") return operation(s, "rdivide", hint, {}, e, {a, b});
-    if (op == "\\") return operation(s, "solve", hint, {}, e, {a, b});
-    if (op == "/") return operation(s, "mrdivide", hint, {}, e, {a, b});
+    if (op == "*") return operation(s, operators::mtimes.type, hint, {}, e, {a, b});
+    if (op == ".*") return operation(s, operators::hadamard.type, hint, {}, e, {a, b});
+    if (op == "./") return operation(s, operators::rdivide.type, hint, {}, e, {a, b});
+    if (op == "\\") return operation(s, operators::solve.type, hint, {}, e, {a, b});
+    if (op == "/") return operation(s, operators::mrdivide.type, hint, {}, e, {a, b});
     if (op == ".^") {
       Matrix p = constant_matrix(*b, s, "the exponent of .^");
       if (p.size() != 1) fail(b->location, "the exponent of .^ must be a scalar constant");
-      return operation(s, "power", hint, Params{{"p", p}}, e, {a});
+      return operation(s, operators::power.type, hint, Params{{operators::power.exponent, p}}, e, {a});
     }
     if (op == "^") {
       // A whole exponent multiplies (square matrices or scalars); any other exponent needs a scalar base.
@@ -578,13 +577,13 @@ class Lowerer {
       if (p.size() != 1) fail(b->location, "the exponent of ^ must be a scalar constant");
       const double q = p(0, 0);
       if (!(q >= 1 && q <= 64 && q == std::floor(q)))
-        return operation(s, "power", hint, Params{{"p", p}, {"scalar", Matrix::Constant(1, 1, 1.0)}}, e, {a});
+        return operation(s, operators::power.type, hint, Params{{operators::power.exponent, p}, {operators::power.scalar_only, Matrix::Constant(1, 1, 1.0)}}, e, {a});
       const long n = static_cast<long>(q);
       if (n == 1) return lower(*a, s, hint);
       Value base = lower(*a, s);
       Value product = base;
       for (long i = 1; i < n; ++i) {
-        int id = add_block(s, "mtimes", i == n - 1 ? hint : "", {}, e);
+        int id = add_block(s, operators::mtimes.type, i == n - 1 ? hint : "", {}, e);
         connect(product, {id, 0}, a->location);
         connect(base, {id, 1}, a->location);
         product = Value::of({id, 0, 0});
@@ -616,7 +615,7 @@ class Lowerer {
     for (size_t i = 0; i < e.row_sizes.size(); ++i) layout(0, static_cast<Index>(i)) = e.row_sizes[i];
     std::vector<const Expr*> elements;
     for (const auto& a : e.args) elements.push_back(a.get());
-    return operation(s, "concat", hint, Params{{"layout", layout}}, e, elements);
+    return operation(s, operators::concat.type, hint, Params{{operators::concat.layout, layout}}, e, elements);
   }
 
   Value field(const Expr& e, Scope& s) {
@@ -699,17 +698,17 @@ class Lowerer {
       Matrix m = f == "eye" ? Matrix(Matrix::Identity(rows, cols)) : f == "zeros" ? Matrix(Matrix::Zero(rows, cols)) : Matrix(Matrix::Ones(rows, cols));
       return constant_block(s, m, hint, e);
     }
-    if (f == "norm" && positional.size() == 2) {
+    if (f == operators::norm.type && positional.size() == 2) {
       // norm(x, 2), norm(x, inf) and norm(x, "fro") as in MATLAB
       no_named();
       ParamValue kind = positional[1]->kind == Expr::Kind::name && positional[1]->text == "inf"
-                            ? ParamValue(std::string("inf"))
+                            ? ParamValue(std::string(operators::norm.infinity))
                             : constant_value(*positional[1], s);
       std::string type;
       if (auto* text = std::get_if<std::string>(&kind)) type = *text;
-      else if (std::get<Matrix>(kind).size() == 1 && std::get<Matrix>(kind)(0, 0) == 2) type = "2";
+      else if (std::get<Matrix>(kind).size() == 1 && std::get<Matrix>(kind)(0, 0) == 2) type = operators::norm.two;
       else fail(positional[1]->location, "norm type must be 2, inf or \"fro\"");
-      return operation(s, "norm", hint, Params{{"type", type}}, e, {positional[0]});
+      return operation(s, operators::norm.type, hint, Params{{operators::norm.kind, type}}, e, {positional[0]});
     }
     if (auto it = subsystems_.find(f); it != subsystems_.end()) return instantiate(*it->second.subsystem, e, s, hint, positional, named, named_at);
     if (BlockRegistry::instance().has(f)) {
@@ -767,14 +766,14 @@ class Lowerer {
       return m.reshaped(1, m.size());
     };
     if (subscripts.size() == 1) {
-      if (auto m = indices(subscripts[0], "an index")) params.set("elements", *m);
-      else params.set("elements", std::string(":"));
+      if (auto m = indices(subscripts[0], "an index")) params.set(operators::index.elements, *m);
+      else params.set(operators::index.elements, std::string(":"));
     } else {
-      if (auto m = indices(subscripts[0], "a row index")) params.set("rows", *m);
-      if (auto m = indices(subscripts[1], "a column index")) params.set("cols", *m);
+      if (auto m = indices(subscripts[0], "a row index")) params.set(operators::index.rows, *m);
+      if (auto m = indices(subscripts[1], "a column index")) params.set(operators::index.cols, *m);
     }
     Value base = resolve_name(s, *e.args[0]);
-    int id = add_block(s, "index", hint, params, e);
+    int id = add_block(s, operators::index.type, hint, params, e);
     connect(base, {id, 0}, e.args[0]->location);
     return block_value(id);
   }
