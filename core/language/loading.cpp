@@ -1,0 +1,103 @@
+// Reading a diagram file and, recursively, the files it uses; then the lowering.
+#include "core/language/lowerer.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+
+namespace terminus::language {
+
+namespace {
+
+std::string read_file(const std::string& path, size_t limit, bool& ok, std::string& why) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    ok = false;
+    why = "is a directory";
+    return {};
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    ok = false;
+    why = "cannot be opened";
+    return {};
+  }
+  std::string text;
+  char buf[65536];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    text.append(buf, static_cast<size_t>(in.gcount()));
+    if (text.size() > limit) break;  // the parser reports the size
+  }
+  ok = true;
+  return text;
+}
+
+// Parses a file and, recursively, the files it uses; programs are kept alive in `programs`.
+void load_program(const std::shared_ptr<const SourceFile>& file, const LoadOptions& options,
+                  std::vector<Diagnostic>& errors, std::deque<Program>& programs,
+                  std::vector<std::string>& use_stack, std::set<std::string>& loaded) {
+  programs.push_back(parse(file, errors, options.limits));
+  const Program& p = programs.back();
+  std::filesystem::path dir = std::filesystem::path(file->name).parent_path();
+  for (const auto& u : p.uses) {
+    std::filesystem::path target = dir / u.path;
+    std::error_code ec;
+    std::string canonical = std::filesystem::weakly_canonical(target, ec).string();
+    if (ec) canonical = target.lexically_normal().string();
+    if (std::find(use_stack.begin(), use_stack.end(), canonical) != use_stack.end()) {
+      std::vector<std::string> chain;
+      for (const auto& f : use_stack) chain.push_back("uses " + f);
+      errors.push_back({u.location, "use \"" + u.path + "\" makes a cycle of files", chain});
+      continue;
+    }
+    if (loaded.count(canonical)) continue;
+    if (static_cast<int>(use_stack.size()) >= options.max_use_depth) {
+      errors.push_back({u.location, "files nested by 'use' more than " + std::to_string(options.max_use_depth) + " deep", {}});
+      continue;
+    }
+    bool ok = false;
+    std::string why;
+    std::string text = read_file(target.string(), options.limits.max_file_bytes + 1, ok, why);
+    if (!ok) {
+      errors.push_back({u.location, "use \"" + u.path + "\": " + target.string() + " " + why, {}});
+      continue;
+    }
+    loaded.insert(canonical);
+    use_stack.push_back(canonical);
+    load_program(std::make_shared<SourceFile>(SourceFile{target.lexically_normal().string(), std::move(text)}), options,
+                 errors, programs, use_stack, loaded);
+    use_stack.pop_back();
+  }
+}
+
+LoadedDiagram load(const std::shared_ptr<const SourceFile>& file, const LoadOptions& options) {
+  std::vector<Diagnostic> errors;
+  std::deque<Program> programs;
+  std::error_code ec;
+  std::string canonical = std::filesystem::weakly_canonical(file->name, ec).string();
+  std::vector<std::string> use_stack{ec ? file->name : canonical};
+  std::set<std::string> loaded{use_stack[0]};
+  load_program(file, options, errors, programs, use_stack, loaded);
+  if (!errors.empty()) throw DiagramError(std::move(errors));
+  detail::Lowerer lowerer(options, errors);
+  for (const auto& p : programs) lowerer.add_subsystems(p);
+  LoadedDiagram out = lowerer.lower(programs.front());
+  if (!errors.empty()) throw DiagramError(std::move(errors));
+  return out;
+}
+
+}  // namespace
+
+LoadedDiagram load_diagram_text(const std::string& name, std::string text, const LoadOptions& options) {
+  return load(std::make_shared<SourceFile>(SourceFile{name, std::move(text)}), options);
+}
+
+LoadedDiagram load_diagram_file(const std::string& path, const LoadOptions& options) {
+  bool ok = false;
+  std::string why;
+  std::string text = read_file(path, options.limits.max_file_bytes + 1, ok, why);
+  if (!ok) throw DiagramError(SourceLocation{}, path + " " + why);
+  return load_diagram_text(path, std::move(text), options);
+}
+
+}  // namespace terminus::language
