@@ -2,6 +2,8 @@
 // oddness, and the settling times of dE/dt = -gain S(E) against an independent
 // numerical integration of the scalar ODE.
 #include "blocks/settling_time.hpp"
+#include "tests/support/block_harness.hpp"
+#include "tests/support/derivative_samples.hpp"
 #include "tests/support/diagram_helpers.hpp"
 
 #include <gmock/gmock.h>
@@ -15,6 +17,20 @@ using namespace terminus::testing;
 using ::testing::HasSubstr;
 
 namespace {
+
+// Samples for the derivative-rule check (tests/support/derivative_samples.hpp).
+TERMINUS_DERIVATIVE_SAMPLES(
+    {"linear", "y = linear(V)"},
+    {"power_activation", "y = power_activation(V, p = 3) + power_activation(V, p = 0.6)"},
+    {"bipolar_sigmoid", "y = bipolar_sigmoid(V, xi = 4)"},
+    {"power_sigmoid", "y = power_sigmoid([2*V(1, :); 0.4*V(2, :)], xi = 4, p = 3)"},
+    {"hyperbolic_sine", "y = hyperbolic_sine(V, xi = 2)"},
+    {"power_sum", "y = power_sum(V, n = 3)"},
+    {"sign_bi_power", "y = sign_bi_power(V, r = 0.4)"},
+    {"weighted_sign_bi_power", "y = weighted_sign_bi_power(V, r = 0.4, k1 = 1, k2 = 2, k3 = 0.5)"},
+    {"tunable", "y = tunable(V, r = 0.3, k1 = 2, k2 = 1)"},
+    {"saturation", "y = saturation(0.2*V, limit = 1)"},
+    {"terminal", "y = terminal(V, delta = 0.5)"});
 
 const std::vector<double> points{-2.5, -1.2, -0.7, -0.05, 0.03, 0.4, 0.9, 1.7};
 
@@ -85,6 +101,22 @@ INSTANTIATE_TEST_SUITE_P(Activations, ActivationFormula, ::testing::ValuesIn(for
 TEST(Terminal, DeltaOutsideTheOpenUnitIntervalIsRejected) {
   for (const char* delta : {"0", "1", "1.5", "-0.2"})
     EXPECT_THAT(compile_error(std::string("y = terminal([1; 2], delta = ") + delta + ")\n"), HasSubstr("is out of range; allowed: (0, 1)"));
+}
+
+// terminal alone: eq. (13) and dS = S'(E) dE with S'(e) = (1/delta) / (2 sqrt|e| (|e| + 1/delta)^1.5),
+// capped at |e| = epsilon and counted.
+TEST(Terminal, AloneValueSlopeAndCap) {
+  BlockHarness h("terminal", {{"delta", Matrix::Constant(1, 1, 0.25)}, {"epsilon", Matrix::Constant(1, 1, 1e-6)}});
+  const Matrix e = (Matrix(3, 1) << -0.5, 2, 1e-9).finished(), de = (Matrix(3, 1) << 1, -2, 3).finished();
+  h.input("e", e, {de});
+  const Matrix y = h.output(), dy = h.output("y", 1);
+  auto slope = [](double a) { return 4 / (2 * std::sqrt(a) * std::pow(a + 4, 1.5)); };
+  EXPECT_DOUBLE_EQ(y(0), -std::sqrt(0.5 / 4.5));
+  EXPECT_DOUBLE_EQ(y(1), std::sqrt(2 / 6.0));
+  EXPECT_NEAR(dy(0), slope(0.5) * 1, 1e-15);
+  EXPECT_NEAR(dy(1), slope(2.0) * -2, 1e-15);
+  EXPECT_NEAR(dy(2), slope(1e-6) * 3, 1e-9 * slope(1e-6));
+  EXPECT_EQ(h.block().statistics().at(0).value, 1.0);
 }
 
 TEST(Terminal, SlopeIsCappedAtEpsilonAndCounted) {

@@ -1,5 +1,7 @@
 // Continuous blocks against closed-form solutions: integrator (with limits), state
 // space and transfer function step responses.
+#include "tests/support/block_harness.hpp"
+#include "tests/support/derivative_samples.hpp"
 #include "tests/support/diagram_helpers.hpp"
 
 #include <gmock/gmock.h>
@@ -13,9 +15,39 @@ using ::testing::HasSubstr;
 
 namespace {
 
+// Samples for the derivative-rule check (tests/support/derivative_samples.hpp).
+TERMINUS_DERIVATIVE_SAMPLES(
+    {"integrator", "x = integrator([cos(t); x(1)*x(2)], initial = [1; 0.5])\ny = x", true},
+    {"state_space", "y = state_space(w, A = [0, 1; -2, -0.3], B = [1, 0; 0, 1], C = [1, 1], D = [0.5, 0], initial = [1; 0])", true},
+    {"transfer_fcn", "y = transfer_fcn(sin(2*t), num = [1, 3], den = [1, 2, 5])", true});
+
+Matrix m2(double a, double b, double c, double d) { return (Matrix(2, 2) << a, b, c, d).finished(); }
+
 double final_value(const RunResult& r, const std::string& name, int element = 0) {
   const LogChannel* c = r.log.find(name);
   return c->values[(c->samples() - 1) * c->shape.size() + element];
+}
+
+// state_space alone at a given state: dx/dt = A x + B u, y = C x + D u, der(y) = C dx/dt + D du.
+TEST(StateSpace, AloneAtAGivenState) {
+  const Matrix a = (Matrix(2, 2) << 0, 1, -2, -0.3).finished(), b = (Matrix(2, 1) << 0, 1).finished();
+  const Matrix c = (Matrix(1, 2) << 1, 0.5).finished(), d = Matrix::Constant(1, 1, 0.25);
+  BlockHarness h("state_space", {{"A", a}, {"B", b}, {"C", c}, {"D", d}});
+  const Vector x = (Vector(2) << 0.4, -1).finished();
+  const Matrix u = Matrix::Constant(1, 1, 2.0), du = Matrix::Constant(1, 1, -3.0);
+  h.state(x).input("u", u, {du});
+  const Vector xdot = a * x + b * u;
+  EXPECT_LT((h.state_derivative() - xdot).norm(), 1e-15);
+  EXPECT_NEAR(h.output()(0), (c * x + d * u)(0), 1e-15);
+  EXPECT_NEAR(h.output("y", 1)(0), (c * xdot + d * du)(0), 1e-15);
+}
+
+// integrator alone: y = x, dx/dt = u; its initial state fills the input's shape.
+TEST(Integrator, AloneIsItsStateAndItsInputIsTheRate) {
+  BlockHarness h("integrator", {{"initial", Matrix::Constant(1, 1, 1.5)}});
+  h.input("u", m2(1, 2, 3, 4));
+  EXPECT_EQ(h.output(), Matrix::Constant(2, 2, 1.5));
+  EXPECT_EQ(h.state_derivative(), (Vector(4) << 1, 3, 2, 4).finished());  // column-major, as the engine stacks it
 }
 
 TEST(Integrator, IntegratesMatrices) {

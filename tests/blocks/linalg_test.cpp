@@ -1,6 +1,8 @@
 // Linear algebra blocks: solve (dense LU, KLU, CHOLMOD) against Eigen's reference
 // solvers, singular matrices, reuse of the symbolic analysis; right solve, inverse,
 // trace, Kronecker product and norms against hand-computed values.
+#include "tests/support/block_harness.hpp"
+#include "tests/support/derivative_samples.hpp"
 #include "tests/support/diagram_helpers.hpp"
 
 #include <Eigen/SparseCholesky>
@@ -18,6 +20,14 @@ using ::testing::HasSubstr;
 
 namespace {
 
+// Samples for the derivative-rule check (tests/support/derivative_samples.hpp).
+TERMINUS_DERIVATIVE_SAMPLES(
+    {"solve", "y = M \\ B"},
+    {"mrdivide", "y = B' / M"},
+    {"inv", "y = inv(M)"},
+    {"trace", "y = trace(U*V)"},
+    {"kron", "y = kron(U, w)"},
+    {"norm", "y = [norm(V), norm(U, inf), norm(V, 2), norm(w, 2)]"});
 
 // The 2-D Laplacian built independently of the block: kron(I, L) + kron(L, I).
 SparseMatrix reference_laplacian2d(int nx, int ny) {
@@ -38,6 +48,31 @@ SparseMatrix reference_laplacian2d(int nx, int ny) {
   SparseMatrix a = Eigen::kroneckerProduct(iy, tridiag(nx));
   SparseMatrix b = Eigen::kroneckerProduct(tridiag(ny), ix);
   return a + b;
+}
+
+// solve alone: differentiating M X = B gives M dX = dB - dM X and M d2X = d2B - 2 dM dX - d2M X.
+TEST(Solve, AloneValueAndTwoDerivativesMatchFullPivotLu) {
+  const Matrix m = (Matrix(3, 3) << 0.1, 2, 0.3, 1.5, 0.2, 0.1, 0.4, 0.6, 3).finished();  // needs pivoting
+  const Matrix dm = (Matrix(3, 3) << 0.3, -0.1, 0, 0.2, 0.5, 0.1, 0, 0.2, -0.4).finished();
+  const Matrix d2m = (Matrix(3, 3) << -0.2, 0, 0.1, 0.3, 0, 0, 0.1, -0.5, 0.2).finished();
+  const Matrix b = (Matrix(3, 2) << 1, 2, 3, 4, 5, 6).finished();
+  const Matrix db = (Matrix(3, 2) << 0.5, 0, -1, 0.2, 0.1, 0.3).finished();
+  const Matrix d2b = (Matrix(3, 2) << 0, 0.4, 0.2, -0.3, 1, 0).finished();
+  BlockHarness h("solve");
+  h.input("M", m, {dm, d2m}).input("B", b, {db, d2b});
+  const Eigen::FullPivLU<Matrix> lu(m);
+  const Matrix x = lu.solve(b), dx = lu.solve(db - dm * x), d2x = lu.solve(d2b - 2 * dm * dx - d2m * x);
+  EXPECT_LT((h.output("X") - x).norm(), 1e-13 * x.norm());
+  EXPECT_LT((h.output("X", 1) - dx).norm(), 1e-13 * dx.norm());
+  EXPECT_LT((h.output("X", 2) - d2x).norm(), 1e-13 * d2x.norm());
+}
+
+// A constant M (its derivatives known to be zero) leaves M dX = dB.
+TEST(Solve, AloneWithAConstantMatrix) {
+  const Matrix m = (Matrix(2, 2) << 2, 1, 1, 3).finished(), b = (Matrix(2, 1) << 1, 2).finished(), db = (Matrix(2, 1) << 0.5, -1).finished();
+  BlockHarness h("solve");
+  h.input("M", m).input("B", b, {db});
+  EXPECT_LT((h.output("X", 1) - m.fullPivLu().solve(db)).norm(), 1e-15);
 }
 
 TEST(Solve, DenseMatchesEigenFullPivotLu) {

@@ -1,5 +1,7 @@
 // Matrix algebra blocks: values against hand-computed results, and the sparse and
 // dense variants of each operation agreeing to rounding.
+#include "tests/support/block_harness.hpp"
+#include "tests/support/derivative_samples.hpp"
 #include "tests/support/diagram_helpers.hpp"
 
 #include <gmock/gmock.h>
@@ -11,7 +13,52 @@ using ::testing::HasSubstr;
 
 namespace {
 
+// Samples for the derivative-rule check (tests/support/derivative_samples.hpp).
+TERMINUS_DERIVATIVE_SAMPLES(
+    {"sin", "y = sin(U)"},
+    {"cos", "y = cos(U)"},
+    {"tan", "y = tan(0.5*U)"},
+    {"exp", "y = exp(U)"},
+    {"log", "y = log(U)"},
+    {"sqrt", "y = sqrt(U)"},
+    {"abs", "y = abs(V)"},
+    {"sign", "y = sign(V) .* U"},
+    {"tanh", "y = tanh(U)"},
+    {"sinh", "y = sinh(U)"},
+    {"cosh", "y = cosh(U)"},
+    {"atan", "y = atan(V)"},
+    {"sum", "y = U - 2*V + 1"},
+    {"mtimes", "y = U*V + s*U"},
+    {"gain", "y = gain(U, k = [1, 2; 3, 4])"},
+    {"hadamard", "y = U .* V"},
+    {"rdivide", "y = V ./ U"},
+    {"power", "y = U .^ 2.5"},
+    {"transpose", "y = V'"},
+    {"concat", "y = [U, w; w', s]"},
+    {"index", "y = V(2, :) + V(:, 1)'"},
+    {"reshape", "y = reshape(V, rows = 1, cols = 4)"},
+    {"vec", "y = vec(V)"});
+
 Matrix m2(double a, double b, double c, double d) { return (Matrix(2, 2) << a, b, c, d).finished(); }
+
+// mtimes alone: Leibniz, d2(ab) = d2a b + 2 da db + a d2b.
+TEST(MatrixProduct, AloneFollowsTheProductRule) {
+  const Matrix a = m2(1, 2, 3, 4), da = m2(0, 1, -1, 0.5), d2a = m2(2, 0, 0, -1);
+  const Matrix b = (Matrix(2, 3) << 1, 0, 2, -1, 3, 1).finished(), db = (Matrix(2, 3) << 0, 1, 0, 1, 0, -2).finished();
+  BlockHarness h("mtimes");
+  h.input("a", a, {da, d2a}).input("b", b, {db});  // d2b not given: zero
+  EXPECT_EQ(h.output(), a * b);
+  EXPECT_EQ(h.output("y", 1), da * b + a * db);
+  EXPECT_EQ(h.output("y", 2), d2a * b + 2 * da * db);
+}
+
+// sum alone: y = sum_i sign_i weight_i u_i, a 1x1 term broadcast to every element.
+TEST(Sum, AloneWithSignsAndWeights) {
+  BlockHarness h("sum", {{"signs", std::string("+-+")}, {"weights", (Matrix(1, 3) << 1, 2, 0.5).finished()}});
+  h.input(0, m2(1, 2, 3, 4), {m2(1, 0, 0, 1)}).input(1, m2(1, 1, 1, 1)).input(2, Matrix::Constant(1, 1, 4.0), {Matrix::Constant(1, 1, 2.0)});
+  EXPECT_EQ(h.output(), m2(1, 2, 3, 4) - 2 * m2(1, 1, 1, 1) + Matrix::Constant(2, 2, 2.0));
+  EXPECT_EQ(h.output("y", 1), m2(2, 1, 1, 2));
+}
 
 TEST(Sum, SignsAndScalarBroadcast) {
   EXPECT_EQ(evaluate_logged("y = [1, 2; 3, 4] - [1, 1; 1, 1] + 10\nlog y\n", "y"), m2(10, 11, 12, 13));

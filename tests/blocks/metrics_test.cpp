@@ -1,6 +1,8 @@
 // The error monitor: measured settling time against a known crossing, and the
 // prediction of eq. (18) from the actual initial error.
 #include "blocks/settling_time.hpp"
+#include "tests/support/block_harness.hpp"
+#include "tests/support/derivative_samples.hpp"
 #include "tests/support/diagram_helpers.hpp"
 
 #include <gmock/gmock.h>
@@ -14,8 +16,21 @@ using ::testing::HasSubstr;
 
 namespace {
 
+// Samples for the derivative-rule check (tests/support/derivative_samples.hpp).
+TERMINUS_DERIVATIVE_SAMPLES(
+    {"error_monitor", "y = error_monitor(V - U)"});
+
 std::map<std::string, double> monitor_statistics(const RunResult& r, const std::string& name) {
   return block_statistics(*r.compiled, name);
+}
+
+// error_monitor alone: y = |E|_F, der(y) = <E, dE> / |E|.
+TEST(ErrorMonitor, AloneIsTheNormAndItsDerivative) {
+  BlockHarness h("error_monitor");
+  const Matrix e = (Matrix(2, 2) << 3, 0, 0, -4).finished(), de = (Matrix(2, 2) << 1, 7, -2, 0.5).finished();
+  h.input("E", e, {de});
+  EXPECT_DOUBLE_EQ(h.output()(0), 5.0);
+  EXPECT_DOUBLE_EQ(h.output("y", 1)(0), (3 * 1 + -4 * 0.5) / 5.0);
 }
 
 TEST(ErrorMonitor, MeasuresTheFirstTimeAfterWhichTheNormStaysBelowTheTolerance) {

@@ -1,5 +1,7 @@
 // Robotics blocks: the PUMA560 kinematics (KDL) against a closed-form DH product written
 // here, its Jacobian and Jacobian derivative against central differences, and the path.
+#include "tests/support/block_harness.hpp"
+#include "tests/support/derivative_samples.hpp"
 #include "tests/support/diagram_helpers.hpp"
 #include "tests/support/puma560_reference.hpp"
 
@@ -13,18 +15,21 @@ using namespace terminus::testing;
 
 namespace {
 
+// Samples for the derivative-rule check (tests/support/derivative_samples.hpp).
+TERMINUS_DERIVATIVE_SAMPLES(
+    {"puma560", "q = [0.3*sin(t); -0.7 + 0.2*t; 0.1; 1.5 - 0.3*cos(2*t); -0.6; t]\nK = puma560(q, d3 = 0.15)\ny = [K.f, K.J]"},
+    {"serial_chain", "q = [sin(t); cos(t); t]\nK = serial_chain(q, a = [0.5, 0.3, 0.2], alpha = [pi/2, 0, 0], d = [0.1, 0, 0.05])\ny = [K.f, K.J]"},
+    {"polygon_path", "y = polygon_path(vertices = [0, 1, 1; 0, 0, 2], period = 3)"});
+
+// The puma560 block alone at q with joint rates dq: der(J) is Jdot(q, dq), der(f) = J dq.
 Matrix kinematics_at(const Vector& q, const Vector& dq, const char* what) {
-  std::string qs = "[", dqs = "[";
-  for (int i = 0; i < 6; ++i) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%s%.17g", i ? "; " : "", q(i));
-    qs += buf;
-    std::snprintf(buf, sizeof buf, "%s%.17g", i ? "; " : "", dq(i));
-    dqs += buf;
-  }
-  // q(t) = q + t dq, so der(J) at t = 0 is Jdot(q, dq)
-  const std::string text = "q = " + qs + "] + t*" + dqs + "]\nK = puma560(q, d3 = 0.15)\nf = K.f\nJ = K.J\nJdot = der(K.J)\nv = der(K.f)\nlog f, J, Jdot, v\n";
-  return evaluate_logged(text, what, 0.0);
+  BlockHarness h("puma560", {{"d3", Matrix::Constant(1, 1, 0.15)}});
+  h.input("q", q, {dq});
+  const std::string name = what;
+  if (name == "f") return h.output("f");
+  if (name == "J") return h.output("J");
+  if (name == "Jdot") return h.output("J", 1);
+  return h.output("f", 1);
 }
 
 const std::vector<Vector> poses = {

@@ -1,6 +1,8 @@
 // Sources: clock, constants, step, ramp, noise, and the sparse generators and Matrix
 // Market reader against independently built matrices.
 #include "tests/support/cli.hpp"
+#include "tests/support/block_harness.hpp"
+#include "tests/support/derivative_samples.hpp"
 #include "tests/support/diagram_helpers.hpp"
 
 #include <gmock/gmock.h>
@@ -13,6 +15,26 @@ using namespace terminus::testing;
 using ::testing::HasSubstr;
 
 namespace {
+
+// Samples for the derivative-rule check (tests/support/derivative_samples.hpp).
+TERMINUS_DERIVATIVE_SAMPLES(
+    {"clock", "y = clock()"},
+    {"constant", "y = constant(value = [1, 2; 3, 4]) + 0*t"},
+    {"speye", "y = (2 + sin(t))*speye(3) + t*laplacian1d(3)"},
+    {"laplacian1d", "y = t^2*laplacian1d(4) + speye(4)"},
+    {"laplacian2d", "y = sin(t)*laplacian2d(2, 3) + (t*speye(6))'"},
+    {"tridiag", "y = [cos(t)*tridiag(3, 1, 4, 2), speye(3); speye(3), t*speye(3)]"},
+    {"mmread", "y = t*mmread(file = \"" + std::string(TERMINUS_SOURCE_DIR) + "/tests/blocks/data/small.mtx\")"},
+    {"step", "y = step(time = 5, before = 1, after = 2) * U"},
+    {"ramp", "y = ramp(slope = 2, start = 0.1) * U"},
+    {"noise", "y = noise(rows = 2, cols = 1, sigma = 1, bandwidth = 5, seed = 7)"});
+
+TEST(Ramp, AloneIsItsLawInTime) {
+  BlockHarness h("ramp", {{"slope", Matrix::Constant(1, 1, 2.0)}, {"start", Matrix::Constant(1, 1, 1.0)}, {"initial", Matrix::Constant(1, 1, 0.5)}});
+  EXPECT_EQ(h.time(0.5).output()(0), 0.5);
+  EXPECT_EQ(h.time(3.0).output()(0), 0.5 + 2 * 2.0);
+  EXPECT_EQ(h.output("y", 1)(0), 2.0);
+}
 
 TEST(Clock, IsTheTime) { EXPECT_EQ(evaluate_logged("y = t\nlog y\n", "y", 3.25)(0), 3.25); }
 
