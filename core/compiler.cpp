@@ -184,16 +184,18 @@ class Compiler {
   // The k-th derivative (k >= 1) of block b's outputs is identically zero.
   bool is_zero(int b, int k) {
     if (k == 0) return false;
-    auto key = std::make_pair(b, k);
-    if (auto it = zero_.find(key); it != zero_.end()) return it->second;
-    zero_[key] = false;  // in progress: a cycle through here is not provably zero
+    // Memoised for orders up to max + 1, the highest an input is ever read at; a higher order
+    // (only met on the way to reporting the overflow) reads only those.
+    signed char* memo = k < node_orders ? &zero_[static_cast<size_t>(b) * node_orders + k] : nullptr;
+    if (memo && *memo >= 0) return *memo;
+    if (memo) *memo = 0;  // in progress: a cycle through here is not provably zero
     bool zero = !time_varying_source(b);
     for (int u = 0; zero && u < block(b).input_count(); ++u) {
       SignalRef s = *entry(b).inputs[u];
       for (int j = 1; zero && j <= input_order_limit(b, u, k); ++j)
         if (s.order + j <= max_derivative_order + 1) zero = is_zero(s.block, s.order + j);
     }
-    zero_[key] = zero;
+    if (memo) *memo = zero;
     return zero;
   }
   bool is_zero(SignalRef s) { return is_zero(s.block, s.order); }
@@ -201,6 +203,7 @@ class Compiler {
   void analyse_constants() {
     const int n = d().size();
     constant_.assign(n, -1);
+    zero_.assign(static_cast<size_t>(n) * node_orders, -1);
     for (int b = 0; b < n; ++b) is_constant(b);
   }
   bool is_constant(int b) {
@@ -219,6 +222,8 @@ class Compiler {
   enum class Mark : char { unvisited, active, done };
 
   void schedule() {
+    marks_.assign(static_cast<size_t>(d().size()) * node_orders, Mark::unvisited);
+    highest_order_.assign(d().size(), 0);
     for (int b = 0; b < d().size(); ++b) visit(b, 0);
     for (int b = 0; b < d().size(); ++b)
       if (block(b).state_count() > 0)
@@ -229,25 +234,24 @@ class Compiler {
 
   void visit(int b, int k) {
     if (loop_found_ || is_zero(b, k)) return;
-    auto key = std::make_pair(b, k);
-    Mark& mark = marks_[key];
+    if (k > max_derivative_order) return report_order_overflow(b);
+    Mark& mark = marks_[static_cast<size_t>(b) * node_orders + k];
     if (mark == Mark::done) return;
     if (mark == Mark::active) return report_loop(b, k);
-    if (k > max_derivative_order) return report_order_overflow(b);
     if (k > 0 && k > block(b).derivative_order()) {
       error(entry(b).info.location, "der() needs the derivative" + (k > 1 ? " of order " + std::to_string(k) : std::string()) +
                                         " of " + describe(b) + ", which has no derivative rule" +
                                         (block(b).derivative_order() > 0 ? " of that order" : ""));
-      marks_[key] = Mark::done;
+      mark = Mark::done;
       return;
     }
     mark = Mark::active;
     stack_.push_back({b, k});
     for_each_dependency(b, k, [this](int db, int dk) { visit(db, dk); });
     stack_.pop_back();
-    marks_[key] = Mark::done;
+    marks_[static_cast<size_t>(b) * node_orders + k] = Mark::done;  // (the table is not resized while visiting)
     if (loop_found_) return;
-    highest_order_[b] = std::max(highest_order_.count(b) ? highest_order_[b] : 0, k);
+    highest_order_[b] = std::max(highest_order_[b], k);
     (k == 0 && constant_[b] ? result_->constants_ : result_->order_).push_back({b, k});
   }
 
@@ -299,7 +303,7 @@ class Compiler {
     for (int b = 0; b < n; ++b) {
       ContextWiring w(r.contexts_[b]);
       w.point(&r.point_);
-      int top = highest_order_.count(b) ? highest_order_[b] : 0;
+      int top = highest_order_[b];
       w.outputs(block(b).output_count());
       for (int p = 0; p < block(b).output_count(); ++p)
         for (int k = 0; k <= top; ++k) w.output(p, k, signal_for(b, p, k));
@@ -336,22 +340,23 @@ class Compiler {
   // nodes that depend on t alone (their values can be reused at a repeated t).
   void classify_nodes() {
     CompiledDiagram& r = *result_;
-    std::map<std::pair<int, int>, int> index;
-    for (size_t i = 0; i < r.order_.size(); ++i) index[{r.order_[i].block, r.order_[i].order}] = static_cast<int>(i);
+    std::vector<int> index(static_cast<size_t>(d().size()) * node_orders, -1);  // node -> its place in the order
+    for (size_t i = 0; i < r.order_.size(); ++i) index[static_cast<size_t>(r.order_[i].block) * node_orders + r.order_[i].order] = static_cast<int>(i);
+    auto place = [&](int b, int k) { return k < node_orders ? index[static_cast<size_t>(b) * node_orders + k] : -1; };
     const size_t n = r.order_.size();
     std::vector<char> time_only(n, 1), needed(n, 0);
     for (size_t i = 0; i < n; ++i) {  // the order is topological: dependencies come first
       const auto [b, k] = r.order_[i];
       if (block(b).state_count() > 0 || block(b).observes_major_steps()) time_only[i] = 0;
       for_each_dependency(b, k, [&](int db, int dk) {
-        if (auto it = index.find({db, dk}); it != index.end() && !time_only[it->second]) time_only[i] = 0;
+        if (const int at = place(db, dk); at >= 0 && !time_only[at]) time_only[i] = 0;
       });
     }
     std::vector<int> stack;
     auto need = [&](int b, int k) {
-      if (auto it = index.find({b, k}); it != index.end() && !needed[it->second]) {
-        needed[it->second] = 1;
-        stack.push_back(it->second);
+      if (const int at = place(b, k); at >= 0 && !needed[at]) {
+        needed[at] = 1;
+        stack.push_back(at);
       }
     };
     for (int b : r.stateful_blocks_) {  // state_derivative() reads the inputs and the block's own outputs
@@ -410,10 +415,12 @@ class Compiler {
   std::unique_ptr<CompiledDiagram> result_;
   std::vector<Diagnostic> diagnostics_;
   std::vector<std::vector<std::optional<Shape>>> output_shapes_, state_shapes_;
-  std::map<std::pair<int, int>, bool> zero_;
+  // Per node (block b, derivative order k < node_orders), at b * node_orders + k.
+  static constexpr int node_orders = max_derivative_order + 2;
+  std::vector<signed char> zero_;  // -1 not yet known
   std::vector<signed char> constant_;
-  std::map<std::pair<int, int>, Mark> marks_;
-  std::map<int, int> highest_order_;
+  std::vector<Mark> marks_;
+  std::vector<int> highest_order_;  // per block, among the scheduled nodes
   std::vector<CompiledDiagram::Node> stack_;
   bool loop_found_ = false;
 };

@@ -19,6 +19,8 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 namespace terminus::language::detail {
@@ -53,9 +55,10 @@ struct NamedOutput {
 struct Scope {
   std::string prefix;              // block-name prefix: "", "znn#1/"
   std::vector<std::string> path;   // subsystem instances, outermost first
-  std::map<std::string, const Definition*> definitions;
-  std::map<std::string, Value> values;
-  std::set<std::string> in_progress;
+  // hashed: a file may define 10^5 names (known_names() sorts them for suggestions)
+  std::unordered_map<std::string, const Definition*> definitions;
+  std::unordered_map<std::string, Value> values;
+  std::unordered_set<std::string> in_progress;
   std::map<std::string, Value> inputs;
   std::map<std::string, const ParamDecl*> param_decls;
   std::map<std::string, ParamValue> params;
@@ -84,7 +87,7 @@ struct Target {
   bool constant_only = false;
   // Anonymous stateless blocks by (type, parameters, inputs): `sin(3*t)` written twice is
   // one block, so it is computed (and differentiated) once.
-  std::map<std::string, int> shared;
+  std::unordered_map<std::string, int> shared;
   // The 1x1 constant blocks (numbers, scalar params) and their values.
   std::map<int, double> scalar_constants;
 };

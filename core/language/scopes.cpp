@@ -3,6 +3,7 @@
 #include "core/language/lowerer.hpp"
 #include "core/language/operators.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -76,7 +77,9 @@ Value Lowerer::lower_name(Scope& s, const std::string& name) {
 
 std::vector<std::string> Lowerer::known_names(const Scope& s) {
   std::vector<std::string> names{"t", "pi", "inf"};
+  const size_t first_definition = names.size();
   for (const auto& [n, d] : s.definitions) names.push_back(n);
+  std::sort(names.begin() + static_cast<std::ptrdiff_t>(first_definition), names.end());
   for (const auto& [n, v] : s.inputs) names.push_back(n);
   for (const auto& [n, d] : s.param_decls) names.push_back(n);
   for (const auto& [n, v] : s.params) names.push_back(n);
