@@ -1,8 +1,9 @@
 cmake_minimum_required(VERSION 3.25)
 project(terminus VERSION 0.1.0 LANGUAGES CXX)
 
-# The build: terminus_core (the engine), terminus_blocks (the block library),
-# the terminus command, tests, benchmarks and examples.
+# The build: terminus_core (the engine), terminus_linear (the linear solvers),
+# terminus_solvers (the integrators), terminus_blocks (the block library), the terminus
+# command, tests, benchmarks and examples.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -54,11 +55,19 @@ target_link_libraries(terminus_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann
 target_include_directories(terminus_core SYSTEM PRIVATE ${MATIO_INCLUDE_DIR})
 target_compile_options(terminus_core PRIVATE ${TERMINUS_WARNINGS})
 
+# ---- the linear solvers -------------------------------------------------------
+# Dense LU, KLU and CHOLMOD behind one interface: a floor that the blocks (solve, inv, B / M)
+# and the integrators (Newton matrices) both stand on.
+file(GLOB TERMINUS_LINEAR_SOURCES CONFIGURE_DEPENDS linear/*.cpp)
+add_library(terminus_linear STATIC ${TERMINUS_LINEAR_SOURCES})
+target_link_libraries(terminus_linear PUBLIC terminus_core PRIVATE terminus_suitesparse)
+target_compile_options(terminus_linear PRIVATE ${TERMINUS_WARNINGS})
+
 # ---- the solvers -------------------------------------------------------------
 # Each method registers itself from its file, as blocks do (so WHOLE_ARCHIVE too).
 file(GLOB TERMINUS_SOLVER_SOURCES CONFIGURE_DEPENDS solvers/*.cpp)
 add_library(terminus_solvers STATIC ${TERMINUS_SOLVER_SOURCES})
-target_link_libraries(terminus_solvers PUBLIC terminus_core)
+target_link_libraries(terminus_solvers PUBLIC terminus_core terminus_linear)
 target_compile_options(terminus_solvers PRIVATE ${TERMINUS_WARNINGS})
 
 # ---- the block library -------------------------------------------------------
@@ -66,14 +75,14 @@ target_compile_options(terminus_solvers PRIVATE ${TERMINUS_WARNINGS})
 # linked (WHOLE_ARCHIVE) even though nothing names a block directly.
 file(GLOB TERMINUS_BLOCK_SOURCES CONFIGURE_DEPENDS blocks/*.cpp blocks/*/*.cpp)
 add_library(terminus_blocks STATIC ${TERMINUS_BLOCK_SOURCES})
-target_link_libraries(terminus_blocks PUBLIC terminus_core PRIVATE terminus_suitesparse ${orocos_kdl_LIBRARIES})
+target_link_libraries(terminus_blocks PUBLIC terminus_core terminus_linear PRIVATE ${orocos_kdl_LIBRARIES})
 target_include_directories(terminus_blocks SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_compile_options(terminus_blocks PRIVATE ${TERMINUS_WARNINGS})
 
 add_library(terminus INTERFACE)
 add_library(terminus::terminus ALIAS terminus)
 target_link_libraries(terminus INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,terminus_blocks>"
-                      "$<LINK_LIBRARY:WHOLE_ARCHIVE,terminus_solvers>" terminus_core)
+                      "$<LINK_LIBRARY:WHOLE_ARCHIVE,terminus_solvers>" terminus_linear terminus_core)
 
 # ---- the command -------------------------------------------------------------
 file(GLOB TERMINUS_CLI_SOURCES CONFIGURE_DEPENDS core/cli/*.cpp)
@@ -108,12 +117,13 @@ endif()
 # ---- the CMake package: cmake --install, then find_package(terminus) -----------------
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS terminus_core terminus_solvers terminus_blocks terminus terminus_suitesparse EXPORT terminusTargets
+install(TARGETS terminus_core terminus_linear terminus_solvers terminus_blocks terminus terminus_suitesparse EXPORT terminusTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS terminus_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY core/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/core FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY blocks/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/blocks FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY solvers/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/solvers FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY linear/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/linear FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT terminusTargets NAMESPACE terminus:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terminus)
 configure_package_config_file(cmake/terminusConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/terminusConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terminus)

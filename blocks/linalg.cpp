@@ -1,6 +1,6 @@
 // Linear algebra: solve(M, B) = M \ B, and norms.
 #include "blocks/leibniz.hpp"
-#include "blocks/linear_solvers.hpp"
+#include "linear/linear_solvers.hpp"
 #include "core/error.hpp"
 #include "core/registry.hpp"
 

@@ -1,6 +1,6 @@
 // solve(M, B) = M \ B: the linear solve at the heart of every Zhang network.
 #include "blocks/leibniz.hpp"
-#include "blocks/linear_solvers.hpp"
+#include "linear/linear_solvers.hpp"
 #include "core/registry.hpp"
 
 namespace terminus {

@@ -94,6 +94,18 @@ std::unique_ptr<CompiledDiagram> load_and_compile(const DiagramOptions& o, langu
   return compile(std::move(loaded.diagram));
 }
 
+// The process exits right after a command: the operating system takes a large diagram back
+// at once, where its destructors would visit every block and signal (a quarter of `terminus
+// check` on 10^5 blocks). As clang does with -disable-free. The pointer stays reachable from a
+// global, so LeakSanitizer does not count it as a leak.
+CompiledDiagram* kept_until_exit = nullptr;
+struct KeepUntilExit {
+  std::unique_ptr<CompiledDiagram>& compiled;
+  ~KeepUntilExit() {
+    if (!kept_until_exit) kept_until_exit = compiled.release();
+  }
+};
+
 void print_summary(const std::string& file, const SimulationSettings& s, const RunSummary& r, const SimulationLog& log) {
   // The solver's settings; a 0 (chosen automatically, or no limit) is left out.
   std::string used;
@@ -125,6 +137,7 @@ void print_summary(const std::string& file, const SimulationSettings& s, const R
 int run(const DiagramOptions& d, const RunOptions& o) {
   language::LoadedDiagram loaded;
   auto compiled = load_and_compile(d, &loaded);
+  KeepUntilExit keep{compiled};
   SimulationSettings s = loaded.settings;
   if (o.solver) s.solver = *o.solver;
   for (size_t i = 0; i < settings_table().size(); ++i)
@@ -192,6 +205,7 @@ int run(const DiagramOptions& d, const RunOptions& o) {
 
 int check(const DiagramOptions& d) {
   auto compiled = load_and_compile(d);
+  KeepUntilExit keep{compiled};
   std::printf("%s: ", d.file.c_str());
   std::fputs(describe_evaluation(*compiled).c_str(), stdout);
   return exit_success;

@@ -20,7 +20,7 @@ const double kappa = 5, delta = 0.5, h = 1e-4;
 // - MatrixXd with PartialPivLU<MatrixXd>: the loop with run-time sizes, as the engine has
 //   them; the reference;
 // - MatrixXd with PartialPivLU<Matrix2d>: the same, solving with the fixed-size LU the engine
-//   picks for n = 2 (blocks/dense_lu.hpp), so that what is left is the engine's own cost;
+//   picks for n = 2 (linear/dense_lu.hpp), so that what is left is the engine's own cost;
 // - Matrix2d throughout: sizes known at compile time, which bounds what any engine reaches.
 template <class M, class Lu>
 struct HandWritten {

@@ -3,7 +3,7 @@
 // the same plus (1 + cos t) times a first-difference matrix, solved by KLU. Each is set
 // against one bare numeric factorisation plus solve of the same matrix by the same solver
 // code, measured here; and the same network with a dense M (LU) for small n.
-#include "blocks/linear_solvers.hpp"
+#include "linear/linear_solvers.hpp"
 #include "core/compiled_diagram.hpp"
 #include "core/language/front_end.hpp"
 #include "core/simulation.hpp"

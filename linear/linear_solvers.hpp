@@ -3,7 +3,7 @@
 // once and factors numerically on every evaluation.
 #pragma once
 
-#include "blocks/dense_lu.hpp"
+#include "linear/dense_lu.hpp"
 #include "core/block.hpp"
 #include "core/value.hpp"
 

@@ -1,4 +1,4 @@
-#include "blocks/dense_lu.hpp"
+#include "linear/dense_lu.hpp"
 
 #include "core/error.hpp"
 

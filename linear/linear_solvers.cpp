@@ -1,4 +1,4 @@
-#include "blocks/linear_solvers.hpp"
+#include "linear/linear_solvers.hpp"
 
 #include "core/error.hpp"
 
