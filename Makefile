@@ -60,11 +60,11 @@ fuzz-build: deps
 	cmake --build build-fuzz -j$(JOBS) --target diagram_fuzz
 
 fuzz: fuzz-build
-	tests/fuzz/run $(FUZZ_SECONDS)
+	tests/fuzz/run $(FUZZ_SECONDS) $(FUZZ_SEED)
 
-# A short fuzz run, as CI does after the tests.
+# A short fuzz run, as CI does after the tests, from a fixed seed: the same inputs each time.
 fuzz-smoke:
-	$(MAKE) fuzz FUZZ_SECONDS=30
+	$(MAKE) fuzz FUZZ_SECONDS=30 FUZZ_SEED=1
 
 clean:
 	rm -rf $(BUILD) build-fuzz build-asan

@@ -70,11 +70,12 @@ class ErrorMonitor final : public Block {
     previous_norm_ = norm;
   }
   std::vector<BlockStatistic> statistics() const override {
-    std::vector<BlockStatistic> s{{"tolerance", tolerance_},
+    namespace names = settling_statistics;
+    std::vector<BlockStatistic> s{{names::tolerance, tolerance_},
                                   {"initial_norm", initial_norm_},
-                                  {"initial_max_abs", initial_max_},
-                                  {"measured_settling_time", settled_at_}};
-    if (auto predicted = predicted_settling_time(); !std::isnan(predicted)) s.push_back({"predicted_settling_time", predicted});
+                                  {names::initial_max_abs, initial_max_},
+                                  {names::measured, settled_at_}};
+    if (auto predicted = predicted_settling_time(); !std::isnan(predicted)) s.push_back({names::predicted, predicted});
     return s;
   }
 

@@ -141,6 +141,16 @@ struct BlockStatistic {
   double value = 0;
 };
 
+// The statistics that the run summaries gather across blocks: a block that measures how an
+// error settles (the error monitor) reports them under these names, and the JSON summary and
+// the sweep's table collect them.
+namespace settling_statistics {
+inline constexpr const char* measured = "measured_settling_time";
+inline constexpr const char* predicted = "predicted_settling_time";
+inline constexpr const char* tolerance = "tolerance";
+inline constexpr const char* initial_max_abs = "initial_max_abs";
+}  // namespace settling_statistics
+
 class Block {
  public:
   // Blocks whose derivative rule holds at every order (linear blocks, polynomials in t).

@@ -56,8 +56,8 @@ Network run(const fs::path& diagrams, const fs::path& results, const std::string
   for (int b = 0; b < d.size(); ++b)
     if (d.block(b).type == "error_monitor")
       for (const auto& s : d.block(b).block->statistics()) {
-        if (s.name == "measured_settling_time") n.measured = s.value;
-        if (s.name == "predicted_settling_time" && !rho) n.predicted = s.value;
+        if (s.name == settling_statistics::measured) n.measured = s.value;
+        if (s.name == settling_statistics::predicted && !rho) n.predicted = s.value;
       }
   const SimulationLog& log = sim.log();
   const LogChannel& j = *log.find("J_E");

@@ -325,7 +325,7 @@ int sweep(const DiagramOptions& d, const std::string& out_prefix, int jobs, bool
       const Diagram& diagram = compiled->diagram();
       for (int b = 0; b < diagram.size(); ++b)
         for (const auto& stat : diagram.block(b).block->statistics())
-          if (stat.name == "measured_settling_time") c.settling_times.push_back({diagram.block(b).name, stat.value});
+          if (stat.name == settling_statistics::measured) c.settling_times.push_back({diagram.block(b).name, stat.value});
     }
   };
   std::signal(SIGINT, on_signal);

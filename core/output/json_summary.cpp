@@ -35,11 +35,12 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
       if (stats.empty()) continue;
       json entry = {{"type", d.block(b).type}};
       for (const auto& s : stats) entry[s.name] = s.value;
-      if (entry.contains("measured_settling_time")) {
-        json s = {{"block", d.block(b).name}, {"measured", entry["measured_settling_time"]}};
-        if (entry.contains("predicted_settling_time")) s["predicted"] = entry["predicted_settling_time"];
-        if (entry.contains("tolerance")) s["tolerance"] = entry["tolerance"];
-        if (entry.contains("initial_max_abs")) s["initial_max_abs"] = entry["initial_max_abs"];
+      namespace names = settling_statistics;
+      if (entry.contains(names::measured)) {
+        json s = {{"block", d.block(b).name}, {"measured", entry[names::measured]}};
+        if (entry.contains(names::predicted)) s["predicted"] = entry[names::predicted];
+        if (entry.contains(names::tolerance)) s["tolerance"] = entry[names::tolerance];
+        if (entry.contains(names::initial_max_abs)) s["initial_max_abs"] = entry[names::initial_max_abs];
         settling.push_back(s);
       }
       blocks[d.block(b).name] = entry;
