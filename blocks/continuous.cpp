@@ -15,8 +15,8 @@ class Integrator final : public Block {
  public:
   explicit Integrator(const Params& p)
       : initial_(p.matrix("initial", Matrix::Zero(1, 1))),
-        lower_(p.scalar("lower", -std::numeric_limits<double>::infinity())),
-        upper_(p.scalar("upper", std::numeric_limits<double>::infinity())),
+        lower_(p.limit("lower", -std::numeric_limits<double>::infinity())),
+        upper_(p.limit("upper", std::numeric_limits<double>::infinity())),
         reset_mode_(p.choice("reset", "none", {"none", "rising", "falling", "either"})) {
     if (!(lower_ < upper_)) throw ParameterError("upper", "parameter 'upper' must be greater than 'lower'");
     if (initial_.size() > 0 && (initial_.minCoeff() < lower_ || initial_.maxCoeff() > upper_))

@@ -31,7 +31,7 @@ TERMINUS_REGISTER_BLOCK(Clock, {.name = "clock",
 // constant — a fixed matrix; computed once, and its derivatives are zero.
 class Constant final : public Block {
  public:
-  explicit Constant(const Params& p) : value_(p.matrix("value")) {
+  explicit Constant(const Params& p) : value_(p.matrix_with_infinities("value")) {
     y_ = declare_output("y", shape_rules::fixed(Shape::dense(value_.rows(), value_.cols())));
   }
   void output(const Context& c) override { c.out(y_) = value_; }

@@ -39,14 +39,27 @@ const ParamValue* Params::find(const std::string& name) const {
   return &it->second;
 }
 
-Matrix Params::matrix(const std::string& name) const {
+Matrix Params::matrix_with_infinities(const std::string& name) const {
   const ParamValue* v = find(name);
   if (!v) throw ParameterError(name, "missing parameter '" + name + "'");
   if (!std::holds_alternative<Matrix>(*v))
     throw ParameterError(name, "parameter '" + name + "' must be a number or a matrix, not " + describe(*v));
   const Matrix& m = std::get<Matrix>(*v);
+  if (m.array().isNaN().any()) throw ParameterError(name, "parameter '" + name + "' is NaN");
+  return m;
+}
+
+Matrix Params::matrix(const std::string& name) const {
+  Matrix m = matrix_with_infinities(name);
   if (!m.allFinite()) throw ParameterError(name, "parameter '" + name + "' must be finite");
   return m;
+}
+
+double Params::limit(const std::string& name, double fallback) const {
+  if (!has(name)) return fallback;
+  Matrix m = matrix_with_infinities(name);
+  if (m.size() != 1) throw ParameterError(name, "parameter '" + name + "' must be a scalar, not " + describe(m));
+  return m(0, 0);
 }
 
 Matrix Params::matrix(const std::string& name, const Matrix& fallback) const {

@@ -48,7 +48,12 @@ class Params {
   void set(const std::string& name, ParamValue v) { values_[name] = std::move(v); }
   bool has(const std::string& name) const { return values_.count(name) > 0; }
 
-  Matrix matrix(const std::string& name) const;
+  Matrix matrix(const std::string& name) const;  // finite
+  // A matrix that may hold +-inf (never NaN): the constant block, which carries the language's
+  // `inf` into parameters such as limits.
+  Matrix matrix_with_infinities(const std::string& name) const;
+  // A bound: a number, +inf or -inf (never NaN); the fallback when not given.
+  double limit(const std::string& name, double fallback) const;
   Matrix matrix(const std::string& name, const Matrix& fallback) const;
   double scalar(const std::string& name) const;
   double scalar(const std::string& name, double fallback) const;

@@ -71,6 +71,15 @@ TEST(Integrator, LimitsHoldTheStateAndRelease) {
   EXPECT_THAT(compile_error("x = integrator(1, initial = 2, upper = 1)\n"), HasSubstr("initial value lies outside"));
 }
 
+// A limit may be written as -inf or inf (LANGUAGE.md: "inf ... for parameters such as limits").
+TEST(Integrator, ALimitOfInfinityIsNoLimit) {
+  auto r = run_text("x = integrator(1, initial = 0, lower = -inf, upper = 2)\ny = integrator(-1, initial = 0, lower = -inf, upper = inf)\n"
+                    "log x, y\nsimulate stop = 3, solver = ode4, step = 0.1\n");
+  EXPECT_DOUBLE_EQ(r.log.find("x")->values.back(), 2.0);  // rose at rate 1, held at 2 from t = 2
+  EXPECT_NEAR(r.log.find("y")->values.back(), -3.0, 1e-12);
+  EXPECT_THAT(compile_error("x = integrator(1, lower = inf - inf)\n"), HasSubstr("NaN"));
+}
+
 TEST(StateSpace, FirstOrderLagStepResponse) {
   // x' = -2x + u, y = 3x + u, u = 1: y = 3/2 (1 - e^{-2t}) + 1
   auto r = run_text("y = state_space(1 + 0*t, A = -2, B = 1, C = 3, D = 1)\nlog y\nsimulate stop = 1.5, solver = ode5, step = 1e-3\n");
