@@ -51,9 +51,7 @@ class ErrorMonitor final : public Block {
     const double norm = c.out(y_)(0, 0);
     if (!started_) {
       started_ = true;
-      initial_norm_ = norm;
       initial_error_ = c.in(e_);
-      initial_max_ = initial_error_.size() ? initial_error_.cwiseAbs().maxCoeff() : 0.0;
       settled_at_ = norm < tolerance_ ? t : std::numeric_limits<double>::quiet_NaN();
     } else if (norm >= tolerance_ || !std::isfinite(norm)) {
       settled_at_ = std::numeric_limits<double>::quiet_NaN();
@@ -72,8 +70,8 @@ class ErrorMonitor final : public Block {
   std::vector<BlockStatistic> statistics() const override {
     namespace names = settling_statistics;
     std::vector<BlockStatistic> s{{names::tolerance, tolerance_},
-                                  {"initial_norm", initial_norm_},
-                                  {names::initial_max_abs, initial_max_},
+                                  {"initial_norm", initial_error_.norm()},
+                                  {names::initial_max_abs, initial_error_.size() ? initial_error_.cwiseAbs().maxCoeff() : 0.0},
                                   {names::measured, settled_at_}};
     if (auto predicted = predicted_settling_time(); !std::isnan(predicted)) s.push_back({names::predicted, predicted});
     return s;
@@ -90,7 +88,6 @@ class ErrorMonitor final : public Block {
   const Activation* activation_ = nullptr;
   Matrix initial_error_;
   bool started_ = false;
-  double initial_norm_ = 0, initial_max_ = 0;
   double settled_at_ = std::numeric_limits<double>::quiet_NaN();
   double previous_time_ = 0, previous_norm_ = 0;
   InputPort e_, s_;

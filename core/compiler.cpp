@@ -186,7 +186,7 @@ class Compiler {
     if (k == 0) return false;
     // Memoised for orders up to max + 1, the highest an input is ever read at; a higher order
     // (only met on the way to reporting the overflow) reads only those.
-    signed char* memo = k < node_orders ? &zero_[static_cast<size_t>(b) * node_orders + k] : nullptr;
+    signed char* memo = k < node_orders ? &zero_[node(b, k)] : nullptr;
     if (memo && *memo >= 0) return *memo;
     if (memo) *memo = 0;  // in progress: a cycle through here is not provably zero
     bool zero = !time_varying_source(b);
@@ -235,7 +235,7 @@ class Compiler {
   void visit(int b, int k) {
     if (loop_found_ || is_zero(b, k)) return;
     if (k > max_derivative_order) return report_order_overflow(b);
-    Mark& mark = marks_[static_cast<size_t>(b) * node_orders + k];
+    Mark& mark = marks_[node(b, k)];
     if (mark == Mark::done) return;
     if (mark == Mark::active) return report_loop(b, k);
     if (k > 0 && k > block(b).derivative_order()) {
@@ -249,7 +249,7 @@ class Compiler {
     stack_.push_back({b, k});
     for_each_dependency(b, k, [this](int db, int dk) { visit(db, dk); });
     stack_.pop_back();
-    marks_[static_cast<size_t>(b) * node_orders + k] = Mark::done;  // (the table is not resized while visiting)
+    marks_[node(b, k)] = Mark::done;  // (the table is not resized while visiting)
     if (loop_found_) return;
     highest_order_[b] = std::max(highest_order_[b], k);
     (k == 0 && constant_[b] ? result_->constants_ : result_->order_).push_back({b, k});
@@ -341,8 +341,8 @@ class Compiler {
   void classify_nodes() {
     CompiledDiagram& r = *result_;
     std::vector<int> index(static_cast<size_t>(d().size()) * node_orders, -1);  // node -> its place in the order
-    for (size_t i = 0; i < r.order_.size(); ++i) index[static_cast<size_t>(r.order_[i].block) * node_orders + r.order_[i].order] = static_cast<int>(i);
-    auto place = [&](int b, int k) { return k < node_orders ? index[static_cast<size_t>(b) * node_orders + k] : -1; };
+    for (size_t i = 0; i < r.order_.size(); ++i) index[node(r.order_[i].block, r.order_[i].order)] = static_cast<int>(i);
+    auto place = [&](int b, int k) { return k < node_orders ? index[node(b, k)] : -1; };
     const size_t n = r.order_.size();
     std::vector<char> time_only(n, 1), needed(n, 0);
     for (size_t i = 0; i < n; ++i) {  // the order is topological: dependencies come first
@@ -417,6 +417,7 @@ class Compiler {
   std::vector<std::vector<std::optional<Shape>>> output_shapes_, state_shapes_;
   // Per node (block b, derivative order k < node_orders), at b * node_orders + k.
   static constexpr int node_orders = max_derivative_order + 2;
+  static size_t node(int b, int k) { return static_cast<size_t>(b) * node_orders + k; }
   std::vector<signed char> zero_;  // -1 not yet known
   std::vector<signed char> constant_;
   std::vector<Mark> marks_;

@@ -22,7 +22,6 @@ LoadedDiagram Lowerer::lower(const Program& program) {
   apply_overrides(global);
   define_all(global, program.definitions);
   for (const auto& [name, decl] : global.param_decls) {
-    (void)decl;
     if (auto v = param_value(global, name, decl->location)) out.params[name] = *v;
   }
   lower_definitions(global, program.definitions);
