@@ -58,7 +58,7 @@ class SlopeCap {
 
 // Square-root coordinates for |e|^r-type activations (0 < r < 1): e = phi(w) = |w|^(1/r) sgn(w),
 // so |e|^r = |w|, and S(phi(w)) = a w + b |w|^q sgn(w) with q >= 1, smooth enough for Newton.
-class PowerCoordinates final : public RegularisingMap {
+class PowerCoordinates final : public SquareRootCoordinates {
  public:
   PowerCoordinates(double r, double a, double b, double q) : r_(r), a_(a), b_(b), q_(q) {}
   double phi(double w) const override { return std::pow(std::abs(w), 1 / r_) * sgn(w); }
@@ -101,7 +101,7 @@ class ActivationBlock final : public Activation {
     }
   }
   int derivative_order() const override { return is_linear ? any_order : 1; }
-  const RegularisingMap* regularising_map() const override {
+  const SquareRootCoordinates* square_root_coordinates() const override {
     if constexpr (requires { law_.coordinates(); }) return law_.coordinates();
     return nullptr;
   }
@@ -169,7 +169,7 @@ struct Power {
   double value(double e) const { return sgn(e) * std::pow(std::abs(e), p); }
   double slope(double e) const { return p * std::pow(p < 1 ? cap(e) : std::abs(e), p - 1); }
   // For 0 < p < 1, e = |w|^(1/p) sgn(w) and S(phi(w)) = w.
-  const RegularisingMap* coordinates() const { return p < 1 ? &square_root : nullptr; }
+  const SquareRootCoordinates* coordinates() const { return p < 1 ? &square_root : nullptr; }
   double settling_time(double gain, const Matrix& e0, double tolerance) const {
     if (p < 1) return power_settling_time(gain, p, largest(e0));
     return p == 1 ? exponential_settling(gain, e0, tolerance) : no_closed_form;
@@ -262,7 +262,7 @@ struct SignBiPower {
     return 0.5 * (r * std::pow(a, r - 1) + (1 / r) * std::pow(a, 1 / r - 1));
   }
   // e = |w|^(1/r) sgn(w): S(phi(w)) = (w + |w|^(1/r^2) sgn(w)) / 2.
-  const RegularisingMap* coordinates() const { return &square_root; }
+  const SquareRootCoordinates* coordinates() const { return &square_root; }
   double settling_time(double gain, const Matrix& e0, double) const { return sign_bi_power_settling_bound(gain, r, largest(e0)); }
 
   double r;
@@ -344,11 +344,11 @@ struct Terminal {
     const double b = a + inverse_delta;
     return inverse_delta / (2.0 * std::sqrt(a) * b * std::sqrt(b));
   }
-  const RegularisingMap* coordinates() const { return &square_root; }
+  const SquareRootCoordinates* coordinates() const { return &square_root; }
   double settling_time(double gain, const Matrix& e0, double) const { return terminal_settling_time(gain, delta, largest(e0)); }
 
   // e = phi(w) = w|w|, so S(phi(w)) = w / sqrt(w^2 + 1/delta): smooth, with slope 1/sqrt(1/delta) at 0.
-  class SquareRoot final : public RegularisingMap {
+  class SquareRoot final : public SquareRootCoordinates {
    public:
     explicit SquareRoot(double inverse_delta) : inverse_delta_(inverse_delta) {}
     double phi(double w) const override { return w * std::abs(w); }

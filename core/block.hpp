@@ -124,9 +124,9 @@ class Context {
 // Square-root coordinates of an activation that is not Lipschitz at 0 (S(e) ~ sqrt|e| there):
 // e = phi(w), and S(phi(w)) is smooth in w. An implicit solver solves for w alongside the state
 // (with the constraint e = phi(w)), so that its Newton matrix stays regular where e = 0.
-class RegularisingMap {
+class SquareRootCoordinates {
  public:
-  virtual ~RegularisingMap() = default;
+  virtual ~SquareRootCoordinates() = default;
   virtual double phi(double w) const = 0;      // e = phi(w)
   virtual double dphi(double w) const = 0;     // phi'(w)
   virtual double inverse(double e) const = 0;  // w with phi(w) = e: the starting value
@@ -202,7 +202,7 @@ class Block {
   virtual void state_derivative_tangent(const Context& /*value*/, const Context& /*tangent*/) {}
   // An activation that is not Lipschitz at 0 returns its square-root coordinates (its one
   // input and one output have the same size); nullptr for every other block.
-  virtual const RegularisingMap* regularising_map() const { return nullptr; }
+  virtual const SquareRootCoordinates* square_root_coordinates() const { return nullptr; }
 
   // Counts of the block's own work so far, for the run summary; empty for most blocks.
   virtual std::vector<BlockStatistic> statistics() const { return {}; }

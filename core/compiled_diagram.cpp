@@ -6,6 +6,9 @@
 
 namespace terminus {
 
+CompiledDiagram::CompiledDiagram() = default;
+CompiledDiagram::~CompiledDiagram() = default;
+
 void CompiledDiagram::initial_state(Vector& x0) {
   x0.setZero(state_size_);
   point_.initial_state = x0.data();
@@ -26,34 +29,44 @@ void CompiledDiagram::evaluate(double t, const double* x, double* xdot) {
 }
 
 void CompiledDiagram::evaluate_derivatives(double t, const double* x, double* xdot) {
+  begin_derivatives(t, x, xdot);
+  run_derivative_nodes(time_only_steps_, static_cast<int>(derivative_steps_.size()));
+  end_derivatives();
+}
+
+void CompiledDiagram::begin_derivatives(double t, const double* x, double* xdot) {
   point_.time = t;
   point_.state = x;
   point_.state_derivative = xdot;
-  compute_derivatives(nullptr);
+  if (t == time_only_time_) return;  // the nodes on t alone were computed at this t
+  time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // until all of them are
+  run_derivative_nodes(0, time_only_steps_);
+  time_only_time_ = t;
 }
 
-void CompiledDiagram::compute_derivatives(const double* w) {
+void CompiledDiagram::run_derivative_nodes(int from, int to) {
+  const Step* step = derivative_steps_.data() + from;
+  try {
+    for (const Step* const end = derivative_steps_.data() + to; step != end; ++step) run(*step);
+  } catch (const BlockFault& e) {
+    fault(step->block_id, e);
+  }
+}
+
+void CompiledDiagram::end_derivatives() {
   int current = -1;
   try {
-    const Step* step = derivative_steps_.data();
-    const Step* const end = step + derivative_steps_.size();
-    if (point_.time == time_only_time_) step += time_only_steps_;  // on t alone, and computed at this t
-    for (; step != end; ++step) {
-      current = step->block_id;
-      if (w && step->regularised >= 0)
-        regularised_output(step->regularised, w);
-      else
-        run(*step);
-    }
-    time_only_time_ = point_.time;
     for (int b : stateful_blocks_) {
       current = b;
       diagram_.block(b).block->state_derivative(contexts_[b]);
     }
   } catch (const BlockFault& e) {
-    time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // some may not have been computed
-    throw SimulationError(point_.time, describe_block(current) + ": " + e.what());
+    fault(current, e);
   }
+}
+
+void CompiledDiagram::fault(int block, const BlockFault& e) {
+  throw SimulationError(point_.time, describe_block(block) + ": " + e.what());
 }
 
 void CompiledDiagram::complete_outputs() {
@@ -64,7 +77,7 @@ void CompiledDiagram::complete_outputs() {
       run(s);
     }
   } catch (const BlockFault& e) {
-    throw SimulationError(point_.time, describe_block(current) + ": " + e.what());
+    fault(current, e);
   }
 }
 
@@ -130,6 +143,11 @@ std::string CompiledDiagram::find_non_finite() const {
   for (const Step& step : derivative_steps_)
     if (auto s = check({step.block_id, step.order}); !s.empty()) return s;
   return "";
+}
+
+void CompiledDiagram::non_finite_fault(double t) const {
+  const std::string culprit = find_non_finite();
+  throw SimulationError(t, culprit.empty() ? "the state derivative holds NaN or Inf" : culprit);
 }
 
 }  // namespace terminus

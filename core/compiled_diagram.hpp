@@ -11,6 +11,8 @@
 
 namespace terminus {
 
+class BlockFault;
+
 class CompiledDiagram {
  public:
   // One evaluation: the outputs of `block` at derivative `order` (0: values).
@@ -42,28 +44,6 @@ class CompiledDiagram {
   // Lets observing blocks overwrite their states in x (external resets); true if any did.
   bool apply_state_resets(Vector& x);
 
-  // ---- implicit solvers ----------------------------------------------------------------
-  // Sets up what the calls below need (allocates), before any of them; again to leave the
-  // activations `plain_blocks` in their own coordinates.
-  void prepare_implicit(const std::vector<int>& plain_blocks = {});
-  // Square-root coordinates: one unknown w per input element of each activation that is not
-  // Lipschitz at 0 and that dx/dt needs (their outputs become S(phi(w)), with e = phi(w)).
-  Index algebraic_size() const;
-  // The block whose square-root coordinates hold unknown q of w.
-  int algebraic_owner(Index q) const;
-  // w = phi^-1(e) from the activations' inputs as last evaluated.
-  void algebraic_start(double* w) const;
-  // dg/dw = -phi'(w), element by element.
-  void algebraic_slopes(const double* w, double* slopes) const;
-  // dx/dt with those activations taking S(phi(w)), and the constraints g = e(x) - phi(w).
-  void evaluate_implicit(double t, const double* x, const double* w, double* xdot, double* g);
-  // True when jacobian() is exact; otherwise jacobian_note() says why (the solver differences).
-  bool exact_jacobian() const;
-  const std::string& jacobian_note() const;
-  // J = d(xdot, g)/d(x, w) at the last evaluation's x (evaluate_derivatives or evaluate_implicit)
-  // and at w, from the blocks' tangent rules.
-  void jacobian(const double* w, Matrix& j);
-
   const Diagram& diagram() const { return diagram_; }
   const Signal& signal(SignalRef s) const;
   Shape shape(SignalRef s) const { return signal(s).shape; }
@@ -81,25 +61,37 @@ class CompiledDiagram {
   std::string describe_block(int block) const;
   // The first signal dx/dt needs, in evaluation order, holding NaN or Inf: "E = ... holds NaN"; "" if none.
   std::string find_non_finite() const;
+  // Throws SimulationError at t naming that signal, for a state derivative found non-finite.
+  [[noreturn]] void non_finite_fault(double t) const;
 
- private:
-  friend class Compiler;
-  struct Implicit;  // tangent contexts and square-root coordinates, see implicit_evaluation.cpp
-  CompiledDiagram();
-
+  // ---- for systems built on this one (the implicit system) ----------------------------
+  // One node of the schedule.
   struct Step {
     Block* block;
     const Context* context;
     int order;
     int block_id;
     bool time_only;  // depends on t alone: no state upstream, no block observing major steps
-    int regularised = -1;  // implicit solvers: its square-root coordinates, see prepare_implicit()
   };
+  // The nodes dx/dt needs: the time_only_node_count() on t alone first, then the others.
+  const std::vector<Step>& derivative_schedule() const { return derivative_steps_; }
+  // evaluate_derivatives() in parts, so that a caller may put values of its own between
+  // nodes: the point and the nodes on t alone; nodes [from, to) of the schedule; and dx/dt
+  // from the stateful blocks. Each throws SimulationError naming the block that faults.
+  void begin_derivatives(double t, const double* x, double* xdot);
+  void run_derivative_nodes(int from, int to);
+  void end_derivatives();
+  Signal& buffer(SignalRef s) { return *signals_[s.block][s.port][s.order]; }
+  Context& context(int block) { return contexts_[block]; }
+  const EvaluationPoint* point() const { return &point_; }
+  const std::vector<int>& stateful_blocks() const { return stateful_blocks_; }
+
+ private:
+  friend class Compiler;
+  CompiledDiagram();
+
   static void run(const Step& s);  // output() or output_derivative() of one node
-  // The nodes dx/dt needs, then dx/dt, at point_; with w, the activations solved for in
-  // square-root coordinates take S(phi(w)).
-  void compute_derivatives(const double* w);
-  void regularised_output(int regularised, const double* w);
+  [[noreturn]] void fault(int block, const BlockFault& e);
 
   Diagram diagram_;
   std::vector<std::unique_ptr<Signal>> storage_;
@@ -117,7 +109,6 @@ class CompiledDiagram {
   std::vector<Index> state_offset_;
   std::vector<char> constant_block_;
   Index state_size_ = 0;
-  std::unique_ptr<Implicit> implicit_;
 };
 
 // Checks connections, infers shapes, expands der(), sorts the blocks and rejects

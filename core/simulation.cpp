@@ -1,5 +1,6 @@
 #include "core/simulation.hpp"
 
+#include "core/diagram_implicit_system.hpp"
 #include "core/error.hpp"
 
 #include <algorithm>
@@ -18,49 +19,11 @@ class DiagramSystem : public OdeSystem {
   explicit DiagramSystem(CompiledDiagram& d) : d_(d) {}
   void derivatives(double t, const Vector& x, Vector& xdot) override {
     d_.evaluate_derivatives(t, x.data(), xdot.data());
-    if (!xdot.allFinite()) fault(t);
-  }
-
-  void prepare_implicit() override { d_.prepare_implicit(plain_); }
-  Index algebraic_size() const override { return d_.algebraic_size(); }
-  void algebraic_start(Vector& w) override {
-    w.resize(d_.algebraic_size());
-    d_.algebraic_start(w.data());
-  }
-  void algebraic_slopes(const Vector& y, Vector& slopes) override {
-    slopes.resize(d_.algebraic_size());
-    d_.algebraic_slopes(y.data() + d_.state_size(), slopes.data());
-  }
-  void residual(double t, const Vector& y, Vector& f) override {
-    const Index n = d_.state_size();
-    d_.evaluate_implicit(t, y.data(), y.data() + n, f.data(), f.data() + n);
-    if (!f.allFinite()) fault(t);
-  }
-  bool jacobian(const Vector& y, Matrix& j) override {
-    if (!d_.exact_jacobian()) return false;
-    d_.jacobian(y.data() + d_.state_size(), j);
-    return true;
-  }
-  std::string jacobian_unavailable() const override { return d_.jacobian_note(); }
-  std::string drop_algebraic(const std::vector<Index>& unknowns) override {
-    std::string dropped;
-    for (Index q : unknowns) {
-      const int b = d_.algebraic_owner(q);
-      if (b < 0 || std::find(plain_.begin(), plain_.end(), b) != plain_.end()) continue;
-      plain_.push_back(b);
-      dropped += (dropped.empty() ? "" : ", ") + d_.describe_block(b);
-    }
-    d_.prepare_implicit(plain_);
-    return dropped;
+    if (!xdot.allFinite()) d_.non_finite_fault(t);
   }
 
  private:
-  [[noreturn]] void fault(double t) {
-    std::string culprit = d_.find_non_finite();
-    throw SimulationError(t, culprit.empty() ? "the state derivative holds NaN or Inf" : culprit);
-  }
   CompiledDiagram& d_;
-  std::vector<int> plain_;
 };
 
 }  // namespace
@@ -155,6 +118,16 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
 
   std::unique_ptr<Solver> solver = make_solver(settings_.solver, settings_.solver_options);
   DiagramSystem system(diagram_);
+  // An implicit solver integrates the diagram's implicit system, built once for the run.
+  auto* implicit_solver = dynamic_cast<ImplicitSolver*>(solver.get());
+  std::unique_ptr<DiagramImplicitSystem> implicit;
+  if (implicit_solver) implicit = std::make_unique<DiagramImplicitSystem>(diagram_);
+  auto start = [&](double t, const Vector& x) {
+    if (implicit_solver)
+      implicit_solver->start(*implicit, t, x, settings_.stop);
+    else
+      solver->start(system, t, x, settings_.stop);
+  };
   Vector x0;
   diagram_.initial_state(x0);
   x_grid_.resize(x0.size());
@@ -171,7 +144,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   double t_reached = settings_.start;
   try {
     diagram_.reset();
-    solver->start(system, settings_.start, x0, settings_.stop);
+    start(settings_.start, x0);
     diagram_.complete_outputs();
     diagram_.major_step();
     record(settings_.start);
@@ -190,7 +163,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
         // A block reset its state: log the step's end as it was, then restart from the new state.
         if (settings_.log_step > 0) log_step_points(*solver); else record(solver->time());
         accumulate(restarted_, solver->stats());
-        solver->start(system, solver->time(), x_reset_, settings_.stop);
+        start(solver->time(), x_reset_);
         diagram_.complete_outputs();
         diagram_.major_step();
         continue;

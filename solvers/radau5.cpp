@@ -77,66 +77,37 @@ const Radau5Solver::Coefficients& Radau5Solver::coefficients() {
   return k;
 }
 
-Radau5Solver::Radau5Solver(const SolverInfo& info, const SolverOptions& options) : Solver(info, options) {}
+Radau5Solver::Radau5Solver(const SolverInfo& info, const SolverOptions& options) : ImplicitSolver(info, options) {}
 
-std::string Radau5Solver::jacobian_method() const {
-  std::string method = exact_jacobian_ ? "exact" : "finite differences: " + jacobian_note_;
-  if (!plain_note_.empty()) method += "; in their own coordinates (index 3 at 0): " + plain_note_;
-  return method;
-}
-
-void Radau5Solver::start(OdeSystem& system, double t0, const Vector& x0, double t_end) {
-  system.prepare_implicit();
-  Solver::start(system, t0, x0, t_end);
-  plain_note_.clear();
-  set_up(x0);
-  if (m_ > 0) keep_high_index_activations_plain(x0);
-}
-
-// A square-root coordinate whose activation reaches dx/dt only through a further
-// integration has (dg/dx)(df/dw) = 0: where w = 0 its constraint is then of index 3, and
-// Newton fails. Such activations stay in their own coordinates.
-void Radau5Solver::keep_high_index_activations_plain(const Vector& x0) {
-  f0_.head(n_) = f_;
-  f0_.tail(m_).setZero();
-  form_jacobian();
-  std::vector<Index> plain;
-  for (Index q = 0; q < m_; ++q) {
-    const auto row = jacobian_.row(n_ + q).head(n_);
-    const auto column = jacobian_.col(n_ + q).head(n_);
-    const double coupling = std::abs(row.dot(column)), size = row.norm() * column.norm();
-    if (!(coupling > 1e-7 * size)) plain.push_back(q);  // zero, to the accuracy of a differenced Jacobian
-  }
-  if (plain.empty()) return;
-  plain_note_ = system_->drop_algebraic(plain);
-  evaluate(t_, x0, f_);  // the signals at the start again, for the new coordinates
-  set_up(x0);
-}
-
-void Radau5Solver::set_up(const Vector& x0) {
-  OdeSystem& system = *system_;
-  n_ = x0.size();
-  m_ = system.algebraic_size();
+void Radau5Solver::start(ImplicitSystem& system, double t0, const Vector& x0, double t_end) {
+  implicit_ = &system;
+  begin(t0, x0, t_end);
+  count(system.start(t0, x0, y_, f0_, jacobian_));  // y0, F there and J there
+  n_ = system.state_size();
+  m_ = system.coordinate_size();
   size_ = n_ + m_;
-  y_.resize(size_);
-  y_.head(n_) = x0;
-  if (m_ > 0) {
-    Vector w(m_);
-    system.algebraic_start(w);
-    y_.tail(m_) = w;
-  }
-  for (Vector* v : {&y_new_, &y_stage_, &f0_, &scale_, &error_, &work_}) v->setZero(size_);
+  index_.resize(size_);
+  for (Index i = 0; i < size_; ++i) index_[i] = system.index(i);
+  set_up();
+  jacobian_current_ = true;
+}
+
+void Radau5Solver::count(const ImplicitSystem::Cost& cost) {
+  stats_.derivative_evaluations += cost.evaluations;
+  stats_.jacobian_evaluations += cost.jacobians;
+}
+
+void Radau5Solver::set_up() {
+  for (Vector* v : {&y_new_, &y_stage_, &scale_, &error_, &work_}) v->setZero(size_);
   for (int i = 0; i < 3; ++i) {
     z_[i].setZero(size_);
     w_[i].setZero(size_);
     f_stage_[i].setZero(size_);
     z_accepted_[i].setZero(size_);
   }
-  jacobian_.setZero(size_, size_);
   complex_rhs_.setZero(size_);
-  jacobian_current_ = have_previous_step_ = rejected_last_ = false;
+  have_previous_step_ = rejected_last_ = false;
   first_step_ = true;
-  exact_jacobian_ = true;
   h_ = h_accepted_ = 0;
   error_accepted_ = 1e-2;
   contraction_ = 1;  // RADAU5's FACCON: no convergence on a first iterate until a rate is known
@@ -155,7 +126,7 @@ void Radau5Solver::set_up(const Vector& x0) {
 
 void Radau5Solver::residual(double t, const Vector& y, Vector& f) {
   ++stats_.derivative_evaluations;
-  system_->residual(t, y, f);
+  implicit_->residual(t, y, f);
 }
 
 // A stage evaluation inside Newton: a fault there (a NaN from a diverging iterate) fails the
@@ -171,24 +142,10 @@ bool Radau5Solver::stage_residual(double t, const Vector& y, Vector& f) {
   }
 }
 
-// J = dF/dy at (t, y), and F there, which the error estimate uses as f(t0, y0).
+// J = dF/dy at the step's start, where F = f0_ (start() and every accepted step leave the
+// system's signals at that consistent point).
 void Radau5Solver::form_jacobian() {
-  // The step's last evaluation was f at this point, and w = phi^-1(e(x)) there (start() and
-  // every accepted step make it so): F = (f, 0), and the system's signals are at the point.
-  f0_.head(n_) = f_;
-  f0_.tail(m_).setZero();
-  if (!(exact_jacobian_ && system_->jacobian(y_, jacobian_))) {
-    if (exact_jacobian_) jacobian_note_ = system_->jacobian_unavailable();
-    exact_jacobian_ = false;
-    for (Index j = 0; j < size_; ++j) {
-      const double delta = std::sqrt(eps * std::max(1e-5, std::abs(y_[j])));
-      y_stage_ = y_;
-      y_stage_[j] += delta;
-      residual(t_, y_stage_, work_);
-      jacobian_.col(j) = (work_ - f0_) / delta;
-    }
-  }
-  ++stats_.jacobian_evaluations;
+  count(implicit_->jacobian(t_, y_, f0_, jacobian_));
   jacobian_current_ = true;
 }
 
@@ -205,12 +162,14 @@ void Radau5Solver::factor(double h) {
   ++stats_.factorisations;
 }
 
-// atol + rtol |y|; the algebraic unknowns' divided by h, as RADAU5 does for index-2
-// variables: a square-root coordinate at w = 0 (where phi'(w) = 0) is one, and the state
-// sees an error in it only through h S'(w) dw.
+// atol + rtol |y|, divided by h for the index-2 unknowns as RADAU5 does: a square-root
+// coordinate at w = 0 (where phi'(w) = 0) is one, and the state sees an error in it only
+// through h S'(w) dw.
 void Radau5Solver::set_scale(const Vector& a, const Vector& b, double h) {
-  for (Index i = 0; i < size_; ++i) scale_[i] = atol_ + rtol_ * std::max(std::abs(a[i]), std::abs(b[i]));
-  scale_.tail(m_) /= std::min(h, 1.0);
+  for (Index i = 0; i < size_; ++i) {
+    scale_[i] = atol_ + rtol_ * std::max(std::abs(a[i]), std::abs(b[i]));
+    if (index_[i] == 2) scale_[i] /= std::min(h, 1.0);
+  }
 }
 
 double Radau5Solver::scaled_norm(const Vector& v, Index count) const {
@@ -330,10 +289,10 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
       y_stage_ = y_ + z_[i];
       if (!stage_residual(t_ + k.c[i] * h, y_stage_, f_stage_[i])) return Outcome::failed;
       if (!refactor) continue;
-      system_->algebraic_slopes(y_stage_, algebraic_);
+      implicit_->coordinate_slopes(y_stage_, slopes_);
       for (Index q = 0; q < m_; ++q) {
         const Index r = i * s + n_ + q;
-        coupled_(r, r) += jacobian_(n_ + q, n_ + q) - algebraic_[q];
+        coupled_(r, r) += jacobian_(n_ + q, n_ + q) - slopes_[q];
       }
     }
     ++stats_.newton_iterations;
@@ -438,25 +397,20 @@ void Radau5Solver::step() {
       check_step_budget();
     }
   }
-  // Accept: y1 = y0 + Z3 (stiffly accurate), then f at the new point for the signals.
+  // Accept: y1 = y0 + Z3 (stiffly accurate), then f at the new point for the signals. The
+  // coordinates are made consistent there, w = phi^-1(e(x)) exactly, which Newton met only
+  // to its tolerance: at w = 0 (phi' = 0) a residual left in a constraint cannot be removed
+  // by a later, smaller step, and the step size would collapse.
   first_step_ = rejected_last_ = false;
   h_accepted_ = h;
   z_accepted_ = z_;
   have_previous_step_ = true;
-  y_.swap(y_new_);
   x_previous_.swap(x_);
-  x_ = y_.head(n_);
+  x_ = y_new_.head(n_);
   t_previous_ = t_;
   t_ = t_new;
-  f_previous_.swap(f_);
-  evaluate(t_, x_, f_);
-  if (m_ > 0) {
-    // Consistent again: w = phi^-1(e(x)) exactly, which Newton met only to its tolerance. At
-    // w = 0 (phi' = 0) a residual left in the constraint cannot be removed by a later,
-    // smaller step, and the step size would collapse.
-    system_->algebraic_start(algebraic_);
-    y_.tail(m_) = algebraic_;
-  }
+  ++stats_.derivative_evaluations;
+  implicit_->consistent_point(t_, x_, y_, f0_);
   jacobian_current_ = false;
   accepted();
 }

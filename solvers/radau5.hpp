@@ -2,27 +2,27 @@
 // terminal networks, after Hairer & Wanner's RADAU5 (Solving ODEs II, IV.8).
 #pragma once
 
-#include "core/solvers/solver.hpp"
+#include "core/solvers/implicit_system.hpp"
 
 #include <Eigen/LU>
 
 #include <array>
 #include <complex>
+#include <vector>
 
 namespace terminus {
 
-// Solves M y' = F(t, y) with y = (x, w) and M = diag(I, 0): the system's state x and its
-// algebraic unknowns w (OdeSystem::algebraic_size(), the square-root coordinates of the
-// diagram's non-Lipschitz activations). Each step solves the collocation equations by the
+// Solves M y' = F(t, y) with y = (x, w) and M = diag(I, 0) (an ImplicitSystem: the state x
+// and the square-root coordinates w of the diagram's non-Lipschitz activations). Each step solves the collocation equations by the
 // simplified Newton iteration, its matrix split by the eigenvalues of A^-1 into one real
 // and one complex linear system. `radau5` controls its step by the embedded third-order
 // estimate; `radau5_fixed` keeps options.step and iterates Newton to convergence.
-class Radau5Solver : public Solver {
+class Radau5Solver : public ImplicitSolver {
  public:
   Radau5Solver(const SolverInfo& info, const SolverOptions& options);
 
-  std::string jacobian_method() const override;
-  void start(OdeSystem& system, double t0, const Vector& x0, double t_end) override;
+  using ImplicitSolver::start;
+  void start(ImplicitSystem& system, double t0, const Vector& x0, double t_end) override;
   void step() override;
   // The collocation polynomial of the last step, in x.
   void interpolate(double t, Vector& x) const override;
@@ -42,8 +42,8 @@ class Radau5Solver : public Solver {
   Outcome solve_coupled_stages(double h);
   Outcome simplified_stages(double h, int iterations);
   void starting_values(double h);
-  void set_up(const Vector& x0);
-  void keep_high_index_activations_plain(const Vector& x0);
+  void set_up();
+  void count(const ImplicitSystem::Cost& cost);
   double error_estimate(double h);
   void form_jacobian();
   void factor(double h);
@@ -52,9 +52,10 @@ class Radau5Solver : public Solver {
   void residual(double t, const Vector& y, Vector& f);
   bool stage_residual(double t, const Vector& y, Vector& f);
 
-  Index n_ = 0, m_ = 0, size_ = 0;  // state, algebraic unknowns, and both
+  Index n_ = 0, m_ = 0, size_ = 0;  // state, square-root coordinates, and both
   Vector y_, y_new_, y_stage_, f0_, scale_, error_, work_;
-  Vector algebraic_;  // m: starting values and slopes of the square-root coordinates
+  Vector slopes_;  // m: the constraints' slopes in their coordinates
+  std::vector<int> index_;  // each unknown's index (ImplicitSystem::index)
   std::array<Vector, 3> z_, w_, f_stage_, z_accepted_, z_start_;
   Matrix jacobian_, e1_;
   Eigen::MatrixXcd e2_;
@@ -64,9 +65,9 @@ class Radau5Solver : public Solver {
   Matrix coupled_base_, coupled_;  // the three stages' Newton matrix, with square-root coordinates
   Eigen::PartialPivLU<Matrix> coupled_lu_;
   Vector coupled_rhs_;
-  bool jacobian_current_ = false, exact_jacobian_ = true, have_previous_step_ = false, rejected_last_ = false;
+  bool jacobian_current_ = false, have_previous_step_ = false, rejected_last_ = false;
   bool first_step_ = true;
-  std::string jacobian_note_, last_fault_, plain_note_;
+  std::string last_fault_;
   double h_ = 0, h_accepted_ = 0, error_accepted_ = 1e-2, contraction_ = 0, newton_tolerance_ = 0;
   double rtol_ = 0, atol_ = 0;
   int max_newton_ = 7, newton_used_ = 0;

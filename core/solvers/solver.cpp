@@ -16,15 +16,19 @@ namespace terminus {
 
 void Solver::start(OdeSystem& system, double t0, const Vector& x0, double t_end) {
   system_ = &system;
+  begin(t0, x0, t_end);
+  f_.resize(x0.size());
+  evaluate(t0, x_, f_);
+  f_previous_ = f_;
+}
+
+void Solver::begin(double t0, const Vector& x0, double t_end) {
   stats_ = {};
   step_index_ = 0;
   t_ = t_previous_ = t_start_ = t0;
   t_end_ = t_end;
   x_ = x0;
   x_previous_ = x0;
-  f_.resize(x0.size());
-  evaluate(t0, x_, f_);
-  f_previous_ = f_;
 }
 
 void Solver::evaluate(double t, const Vector& x, Vector& xdot) {

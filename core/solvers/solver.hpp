@@ -17,26 +17,9 @@ class OdeSystem {
   virtual ~OdeSystem() = default;
   virtual void derivatives(double t, const Vector& x, Vector& xdot) = 0;
 
-  // ---- what implicit solvers ask of a system -------------------------------------------
-  // Called by an implicit solver's start(), before anything below.
-  virtual void prepare_implicit() {}
-  // Algebraic unknowns w with constraints 0 = g(t, x, w), solved for alongside x: the
-  // square-root coordinates of non-Lipschitz activations. None by default.
-  virtual Index algebraic_size() const { return 0; }
-  // Starting values of w, after derivatives() at the point (t, x).
-  virtual void algebraic_start(Vector& /*w*/) {}
-  // dg_q/dw_q at y, per unknown: each constraint involves only its own unknown of w.
-  virtual void algebraic_slopes(const Vector& /*y*/, Vector& /*slopes*/) {}
-  // F(t, y) = (f(t, x, w), g(t, x, w)) for y = (x, w), i.e. M y' = F with M = diag(I, 0).
-  virtual void residual(double t, const Vector& y, Vector& f) { derivatives(t, y, f); }
-  // dF/dy at y, which is also the point of the last residual() or derivatives() (their x,
-  // with y's w); false when the system has no exact Jacobian (the solver then differences F).
-  virtual bool jacobian(const Vector& /*y*/, Matrix& /*j*/) { return false; }
-  // Drops the unknowns (with all that share their block) whose constraint the solver found
-  // to be of index above 2; returns what it dropped, for the run summary.
-  virtual std::string drop_algebraic(const std::vector<Index>& /*unknowns*/) { return ""; }
-  // Why jacobian() returns false, for the run summary.
-  virtual std::string jacobian_unavailable() const { return "the system has no Jacobian"; }
+  // df/dx at x, the point of the last derivatives() call, for the implicit solvers;
+  // false when the system has no exact Jacobian (the solver then differences f).
+  virtual bool jacobian(const Vector& /*x*/, Matrix& /*j*/) { return false; }
 };
 
 struct SolverOptions {
@@ -98,6 +81,8 @@ class Solver {
   const SolverStats& stats() const { return stats_; }
 
  protected:
+  // The run's interval and initial point, counts cleared; start() then evaluates f there.
+  void begin(double t0, const Vector& x0, double t_end);
   void evaluate(double t, const Vector& x, Vector& xdot);
 
   // ---- step control shared by every method ------------------------------------------

@@ -2,6 +2,7 @@
 // against central differences, and the paper's terminal networks, which radau5 solves in
 // square-root coordinates to the rounding level after their settling time.
 #include "blocks/settling_time.hpp"
+#include "core/diagram_implicit_system.hpp"
 #include "core/language/front_end.hpp"
 #include "tests/support/diagram_helpers.hpp"
 
@@ -16,15 +17,11 @@ namespace {
 
 // J from tangent rules against central differences of (xdot, g) at (t, x, w).
 double jacobian_mismatch(CompiledDiagram& c, double t, const Vector& x) {
-  c.prepare_implicit();
-  EXPECT_TRUE(c.exact_jacobian()) << c.jacobian_note();
-  const Index n = c.state_size(), m = c.algebraic_size(), size = n + m;
-  Vector xdot(n), y(size), f(size), f_plus(size), f_minus(size);
-  c.evaluate(t, x.data(), xdot.data());
-  y.head(n) = x;
-  Vector w(m);
-  c.algebraic_start(w.data());
-  y.tail(m) = w;
+  DiagramImplicitSystem system(c);
+  EXPECT_TRUE(system.exact_jacobian()) << system.jacobian_note();
+  const Index n = system.state_size(), m = system.coordinate_size(), size = n + m;
+  Vector y, f, f_plus(size), f_minus(size);
+  system.consistent_point(t, x, y, f);
   for (Index i = 0; i < m; ++i) y[n + i] += 0.1 * std::sin(1.0 + i);  // off the constraint, to test every term
   Matrix differences(size, size);
   for (Index j = 0; j < size; ++j) {
@@ -32,13 +29,13 @@ double jacobian_mismatch(CompiledDiagram& c, double t, const Vector& x) {
     const double d = 1e-6;
     plus[j] += d;
     minus[j] -= d;
-    c.evaluate_implicit(t, plus.data(), plus.data() + n, f_plus.data(), f_plus.data() + n);
-    c.evaluate_implicit(t, minus.data(), minus.data() + n, f_minus.data(), f_minus.data() + n);
+    system.residual(t, plus, f_plus);
+    system.residual(t, minus, f_minus);
     differences.col(j) = (f_plus - f_minus) / (2 * d);
   }
-  c.evaluate_implicit(t, y.data(), y.data() + n, f.data(), f.data() + n);
+  system.residual(t, y, f);
   Matrix exact;
-  c.jacobian(y.data() + n, exact);
+  system.jacobian(t, y, f, exact);
   return (exact - differences).cwiseAbs().maxCoeff() / std::max(1.0, exact.cwiseAbs().maxCoeff());
 }
 
@@ -47,7 +44,7 @@ TEST(Jacobian, FromTangentRulesMatchesDifferencesOnTheFigure2Network) {
   Vector x(4);
   x << 0.3, -0.2, 0.5, 0.1;
   EXPECT_LT(jacobian_mismatch(*c, 0.4, x), 1e-8);
-  EXPECT_EQ(c->algebraic_size(), 4);  // one square-root coordinate per element of E
+  EXPECT_EQ(DiagramImplicitSystem(*c).coordinate_size(), 4);  // one square-root coordinate per element of E
 }
 
 TEST(Jacobian, ThroughStateSpaceLimitedIntegratorsSolvesAndElementwiseFunctions) {
@@ -59,14 +56,59 @@ TEST(Jacobian, ThroughStateSpaceLimitedIntegratorsSolvesAndElementwiseFunctions)
   Vector x(5);
   x << 0.2, -0.1, 0.4, -0.3, 0.7;
   EXPECT_LT(jacobian_mismatch(*c, 0.3, x), 1e-8);
-  EXPECT_EQ(c->algebraic_size(), 1);
+  EXPECT_EQ(DiagramImplicitSystem(*c).coordinate_size(), 1);
 }
 
 TEST(Jacobian, DerOfAStateDependentSignalFallsBackToDifferences) {
   auto c = compile_text("x = integrator(-x, initial = 1)\nz = integrator(der(x*x), initial = 0)\n");
-  c->prepare_implicit();
-  EXPECT_FALSE(c->exact_jacobian());
-  EXPECT_NE(c->jacobian_note().find("der() of"), std::string::npos) << c->jacobian_note();
+  DiagramImplicitSystem system(*c);
+  EXPECT_FALSE(system.exact_jacobian());
+  EXPECT_NE(system.jacobian_note().find("der() of"), std::string::npos) << system.jacobian_note();
+}
+
+// g = x - phi(w) for terminal(x) feeding dv/dt while v feeds dx/dt: dg/dx picks x, df/dw
+// only v', so (dg/dx)(df/dw) = 0 and the constraint is of index 3 at w = 0.
+TEST(SquareRootCoordinates, AnActivationReachingDxDtOnlyThroughAnotherIntegrationStaysInItsOwn) {
+  auto c = compile_text("x = integrator(v, initial = 0.5)\nv = integrator(-terminal(x), initial = 0)\n");
+  DiagramImplicitSystem system(*c);
+  EXPECT_EQ(system.coordinate_size(), 1);
+  Vector x0, y, f;
+  Matrix j;
+  c->initial_state(x0);
+  const ImplicitSystem::Cost cost = system.start(0.0, x0, y, f, j);
+  EXPECT_EQ(system.coordinate_size(), 0);
+  EXPECT_EQ(y.size(), 2);
+  EXPECT_EQ(cost.evaluations, 2);  // the start, and again in the new coordinates
+  EXPECT_EQ(cost.jacobians, 2);
+  EXPECT_NE(system.jacobian_method().find("in their own coordinates (index 3 at 0): terminal"), std::string::npos)
+      << system.jacobian_method();
+  // J of (x' = v, v' = -S(x)), eq. (13) with 1/delta = 2: S'(x) = 2 / (2 sqrt(x) (x + 2)^1.5).
+  const Index ix = x0[0] == 0.5 ? 0 : 1, iv = 1 - ix;
+  EXPECT_DOUBLE_EQ(j(ix, iv), 1.0);
+  EXPECT_NEAR(j(iv, ix), -2 / (2 * std::sqrt(0.5) * std::pow(2.5, 1.5)), 1e-12);
+  EXPECT_DOUBLE_EQ(j(ix, ix), 0.0);
+  EXPECT_DOUBLE_EQ(j(iv, iv), 0.0);
+}
+
+TEST(SquareRootCoordinates, AnActivationFeedingDxDtDirectlyKeepsItsCoordinate) {
+  auto c = compile_text("x = integrator(-terminal(x), initial = 0.25)\n");
+  DiagramImplicitSystem system(*c);
+  Vector x0, y, f;
+  Matrix j;
+  c->initial_state(x0);
+  const ImplicitSystem::Cost cost = system.start(0.0, x0, y, f, j);
+  ASSERT_EQ(system.coordinate_size(), 1);
+  EXPECT_EQ(cost.evaluations, 1);
+  EXPECT_EQ(cost.jacobians, 1);
+  EXPECT_EQ(system.jacobian_method(), "exact");
+  // Eq. (13) with 1/delta = 2 in w, x = w|w|: w = 0.5, x' = -w / sqrt(w^2 + 2) = -1/3, g = x - w|w|.
+  EXPECT_DOUBLE_EQ(y[1], 0.5);
+  EXPECT_NEAR(f[0], -1.0 / 3, 1e-15);
+  EXPECT_DOUBLE_EQ(f[1], 0.0);
+  EXPECT_DOUBLE_EQ(j(0, 0), 0.0);  // x reaches x' only through w
+  EXPECT_NEAR(j(0, 1), -2 / std::pow(2.25, 1.5), 1e-15);
+  EXPECT_DOUBLE_EQ(j(1, 0), 1.0);   // dg/dx
+  EXPECT_DOUBLE_EQ(j(1, 1), -1.0);  // dg/dw = -2|w|
 }
 
 RunResult run_with(const std::string& file, const std::string& solver, double step, double rtol, double atol) {

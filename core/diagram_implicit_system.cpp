@@ -1,0 +1,311 @@
+// The diagram's implicit system: square-root coordinates for the activations that are not
+// Lipschitz at 0, and the exact Jacobian of dx/dt and of the coordinates' constraints,
+// assembled column by column from the blocks' tangent rules.
+#include "core/diagram_implicit_system.hpp"
+
+#include "core/context_wiring.hpp"
+#include "core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <tuple>
+
+namespace terminus {
+
+struct DiagramImplicitSystem::Parts {
+  // An activation solved for in its square-root coordinates: its output is S(phi(w)).
+  struct Coordinates {
+    const SquareRootCoordinates* map;
+    const Signal* input;          // e
+    Signal* output;               // S(phi(w))
+    const Signal* input_tangent;  // de along the current direction
+    Signal* output_tangent;
+    Index offset = 0, size = 0;   // its unknowns in w
+    int block = -1;
+    int node = -1;                // its place in the derivative schedule
+  };
+  // A node of dx/dt that depends on the state, in evaluation order.
+  struct TangentStep {
+    int block;
+    int coordinates = -1;  // index into `coordinates`, or -1
+    bool stateful = false;
+    Context* tangent = nullptr;
+  };
+  std::vector<Coordinates> coordinates;
+  std::vector<TangentStep> steps;
+  std::vector<std::pair<int, Context*>> stateful;
+  std::deque<Context> contexts;
+  std::vector<std::unique_ptr<Signal>> storage;
+  std::map<std::tuple<int, int, int>, Signal*> tangent_of;  // (block, port, order) -> its tangent
+  EvaluationPoint point;  // state: the direction; state_derivative: the Jacobian's column
+  Vector direction;
+  Index size = 0;  // of w
+  bool exact = true;
+  std::string note;
+
+  Signal* new_signal(const Shape& s) {
+    storage.push_back(std::make_unique<Signal>());
+    storage.back()->allocate(s);
+    return storage.back().get();
+  }
+};
+
+DiagramImplicitSystem::DiagramImplicitSystem(CompiledDiagram& diagram) : diagram_(diagram) { build(); }
+DiagramImplicitSystem::~DiagramImplicitSystem() = default;
+
+Index DiagramImplicitSystem::coordinate_size() const { return parts_->size; }
+bool DiagramImplicitSystem::exact_jacobian() const { return parts_->exact; }
+const std::string& DiagramImplicitSystem::jacobian_note() const { return parts_->note; }
+
+int DiagramImplicitSystem::coordinate_owner(Index q) const {
+  for (const Parts::Coordinates& r : parts_->coordinates)
+    if (q >= r.offset && q < r.offset + r.size) return r.block;
+  return -1;
+}
+
+std::string DiagramImplicitSystem::jacobian_method() const {
+  std::string method = parts_->exact ? "exact" : "finite differences: " + parts_->note;
+  if (!kept_.empty()) method += "; in their own coordinates (index 3 at 0): " + kept_;
+  return method;
+}
+
+// Coordinates for each non-Lipschitz activation that dx/dt needs (but those kept in their
+// own), and tangent contexts for every node that depends on the state.
+void DiagramImplicitSystem::build() {
+  parts_ = std::make_unique<Parts>();
+  Parts& im = *parts_;
+  const Diagram& diagram = diagram_.diagram();
+  const auto& schedule = diagram_.derivative_schedule();
+  const int nodes = static_cast<int>(schedule.size());
+
+  auto not_exact = [&](const std::string& why) {
+    if (im.exact) im.note = why;
+    im.exact = false;
+  };
+  std::map<int, int> highest_order;  // per block, among the nodes dx/dt needs
+  for (const auto& s : schedule) highest_order[s.block_id] = std::max(highest_order[s.block_id], s.order);
+  std::map<std::pair<int, int>, bool> state_dependent;
+  for (const auto& s : schedule) state_dependent[{s.block_id, s.order}] = !s.time_only;
+  auto buffer = [&](SignalRef r) { return &diagram_.buffer(r); };
+
+  std::vector<int> coordinates_of(nodes, -1);
+  for (int i = 0; i < nodes; ++i) {
+    const auto& s = schedule[i];
+    if (s.time_only) continue;
+    const DiagramBlock& e = diagram.block(s.block_id);
+    Block& b = *e.block;
+    if (s.order > 0) {
+      not_exact("der() of " + diagram_.describe_block(s.block_id) + ", which depends on the state, has no tangent rule");
+      continue;
+    }
+    for (int p = 0; p < b.output_count(); ++p)
+      if (diagram_.shape({s.block_id, p, 0}).sparse)
+        not_exact(diagram_.describe_block(s.block_id) + " has a sparse output that depends on the state");
+    const SquareRootCoordinates* map = b.square_root_coordinates();
+    const bool own = std::find(own_coordinates_.begin(), own_coordinates_.end(), s.block_id) != own_coordinates_.end();
+    if (map && !own && b.input_count() == 1 && b.output_count() == 1 && highest_order[s.block_id] == 0) {
+      Parts::Coordinates r{map, buffer(*e.inputs[0]), buffer({s.block_id, 0, 0}), nullptr, nullptr};
+      r.offset = im.size;
+      r.size = r.output->shape.size();
+      r.block = s.block_id;
+      r.node = i;
+      im.size += r.size;
+      coordinates_of[i] = static_cast<int>(im.coordinates.size());
+      im.coordinates.push_back(r);
+    } else if (b.state_count() > 0) {
+      if (!b.has_tangent_rule()) not_exact(diagram_.describe_block(s.block_id) + " has no tangent rule");
+    } else if (b.derivative_order() < 1 || b.depends_on_time()) {
+      not_exact(diagram_.describe_block(s.block_id) +
+                (b.depends_on_time() ? " depends on t as well as on the state" : " has no derivative rule"));
+    }
+  }
+  if (!im.exact) return;
+
+  // Tangent signals for every state-dependent output, and a zero one for each other input.
+  for (const auto& s : schedule)
+    if (!s.time_only)
+      for (int p = 0; p < diagram.block(s.block_id).block->output_count(); ++p)
+        im.tangent_of[{s.block_id, p, 0}] = im.new_signal(diagram_.shape({s.block_id, p, 0}));
+  std::map<std::tuple<int, int, int>, Signal*> zeros;
+  auto tangent_input = [&](SignalRef in, bool& zero) -> Signal* {
+    zero = !state_dependent.count({in.block, in.order}) || !state_dependent[{in.block, in.order}];
+    if (!zero) return im.tangent_of.at({in.block, in.port, in.order});
+    Signal*& z = zeros[{in.block, in.port, in.order}];
+    if (!z) z = im.new_signal(diagram_.shape(in));
+    return z;
+  };
+
+  for (int i = 0; i < nodes; ++i) {
+    const auto& s = schedule[i];
+    if (s.time_only) continue;
+    const DiagramBlock& e = diagram.block(s.block_id);
+    Block& b = *e.block;
+    Parts::TangentStep ts{s.block_id, coordinates_of[i], b.state_count() > 0, nullptr};
+    if (ts.coordinates >= 0) {
+      Parts::Coordinates& r = im.coordinates[ts.coordinates];
+      bool zero = false;
+      r.input_tangent = tangent_input(*e.inputs[0], zero);
+      r.output_tangent = im.tangent_of.at({s.block_id, 0, 0});
+      im.steps.push_back(ts);
+      continue;
+    }
+    Context& c = im.contexts.emplace_back();
+    ContextWiring w(c);
+    w.inputs(b.input_count());
+    w.outputs(b.output_count());
+    for (int u = 0; u < b.input_count(); ++u) {
+      const SignalRef in = *e.inputs[u];
+      bool zero = false;
+      Signal* t = tangent_input(in, zero);
+      if (ts.stateful) {
+        w.input(u, 0, t, false);
+      } else {
+        w.input(u, 0, buffer(in), false);
+        w.input(u, 1, t, zero);
+      }
+    }
+    for (int p = 0; p < b.output_count(); ++p) {
+      Signal* t = im.tangent_of.at({s.block_id, p, 0});
+      if (ts.stateful) {
+        w.output(p, 0, t);
+      } else {
+        w.output(p, 0, buffer({s.block_id, p, 0}));
+        w.output(p, 1, t);
+      }
+    }
+    if (ts.stateful) {
+      w.point(&im.point);
+      w.states_like(diagram_.context(s.block_id));
+      im.stateful.push_back({s.block_id, &c});
+    } else {
+      w.point(diagram_.point());
+    }
+    ts.tangent = &c;
+    im.steps.push_back(ts);
+  }
+  im.direction.setZero(diagram_.state_size());
+}
+
+// A coordinate whose activation reaches dx/dt only through a further integration has
+// (dg/dx)(df/dw) = 0: where w = 0 its constraint is then of index 3, and Newton fails.
+// Such activations stay in their own coordinates.
+ImplicitSystem::Cost DiagramImplicitSystem::start(double t, const Vector& x, Vector& y, Vector& f, Matrix& j) {
+  Cost cost{1, 0};
+  consistent_point(t, x, y, f);
+  Cost more = jacobian(t, y, f, j);
+  cost.evaluations += more.evaluations;
+  cost.jacobians += more.jacobians;
+  const Index n = state_size(), m = coordinate_size();
+  std::vector<int> kept;
+  for (Index q = 0; q < m; ++q) {
+    const auto row = j.row(n + q).head(n);
+    const auto column = j.col(n + q).head(n);
+    const double coupling = std::abs(row.dot(column)), size = row.norm() * column.norm();
+    if (coupling > 1e-7 * size) continue;  // nonzero, to the accuracy of a differenced Jacobian
+    const int b = coordinate_owner(q);
+    if (std::find(kept.begin(), kept.end(), b) == kept.end()) kept.push_back(b);
+  }
+  if (kept.empty()) return cost;
+  for (int b : kept) {
+    own_coordinates_.push_back(b);
+    kept_ += (kept_.empty() ? "" : ", ") + diagram_.describe_block(b);
+  }
+  build();
+  consistent_point(t, x, y, f);
+  more = jacobian(t, y, f, j);
+  cost.evaluations += 1 + more.evaluations;
+  cost.jacobians += more.jacobians;
+  return cost;
+}
+
+void DiagramImplicitSystem::consistent_point(double t, const Vector& x, Vector& y, Vector& f) {
+  const Index n = state_size();
+  y.resize(size());
+  f.resize(size());
+  diagram_.evaluate_derivatives(t, x.data(), f.data());
+  if (!f.head(n).allFinite()) diagram_.non_finite_fault(t);
+  y.head(n) = x;
+  for (const Parts::Coordinates& r : parts_->coordinates)
+    for (Index k = 0; k < r.size; ++k) y[n + r.offset + k] = r.map->inverse(r.input->dense(k));
+  f.tail(coordinate_size()).setZero();
+}
+
+// dx/dt with the activations in coordinates taking S(phi(w)), and g = e(x) - phi(w).
+void DiagramImplicitSystem::residual(double t, const Vector& y, Vector& f) {
+  const Index n = state_size();
+  const double* w = y.data() + n;
+  diagram_.begin_derivatives(t, y.data(), f.data());
+  int from = diagram_.time_only_node_count();
+  for (const Parts::Coordinates& r : parts_->coordinates) {
+    diagram_.run_derivative_nodes(from, r.node);
+    for (Index k = 0; k < r.size; ++k) r.output->dense(k) = r.map->smooth(w[r.offset + k]);
+    from = r.node + 1;
+  }
+  diagram_.run_derivative_nodes(from, diagram_.derivative_node_count());
+  diagram_.end_derivatives();
+  for (const Parts::Coordinates& r : parts_->coordinates)
+    for (Index k = 0; k < r.size; ++k) f[n + r.offset + k] = r.input->dense(k) - r.map->phi(w[r.offset + k]);
+  if (!f.allFinite()) diagram_.non_finite_fault(t);
+}
+
+void DiagramImplicitSystem::coordinate_slopes(const Vector& y, Vector& slopes) {
+  const double* w = y.data() + state_size();
+  slopes.resize(coordinate_size());
+  for (const Parts::Coordinates& r : parts_->coordinates)
+    for (Index k = 0; k < r.size; ++k) slopes[r.offset + k] = -r.map->dphi(w[r.offset + k]);
+}
+
+ImplicitSystem::Cost DiagramImplicitSystem::jacobian(double t, const Vector& y, const Vector& f, Matrix& j) {
+  if (!parts_->exact) {
+    Cost cost = difference_jacobian(t, y, f, j);
+    cost.jacobians = 1;
+    return cost;
+  }
+  exact_jacobian(y.data() + state_size(), j);
+  return {0, 1};
+}
+
+// J = d(xdot, g)/d(x, w) at the last evaluation's x and at w, one column per direction.
+void DiagramImplicitSystem::exact_jacobian(const double* w, Matrix& j) {
+  Parts& im = *parts_;
+  const Diagram& diagram = diagram_.diagram();
+  const Index n = state_size(), size = n + im.size;
+  j.resize(size, size);
+  im.point.time = diagram_.point()->time;
+  int current = -1;
+  try {
+    for (Index column = 0; column < size; ++column) {
+      im.direction.setZero();
+      if (column < n) im.direction[column] = 1;
+      const Index dw = column - n;  // the direction's unknown in w, if it is one
+      im.point.state = im.direction.data();
+      im.point.state_derivative = j.col(column).data();
+      for (const Parts::TangentStep& s : im.steps) {
+        current = s.block;
+        Block& b = *diagram.block(s.block).block;
+        if (s.coordinates >= 0) {
+          const Parts::Coordinates& r = im.coordinates[s.coordinates];
+          r.output_tangent->dense.setZero();
+          if (dw >= r.offset && dw < r.offset + r.size) r.output_tangent->dense(dw - r.offset) = r.map->dsmooth(w[dw]);
+        } else if (s.stateful) {
+          b.output_tangent(diagram_.context(s.block), *s.tangent);
+        } else {
+          b.output_derivative(*s.tangent, 1);
+        }
+      }
+      for (const auto& [block, tangent] : im.stateful) {
+        current = block;
+        diagram.block(block).block->state_derivative_tangent(diagram_.context(block), *tangent);
+      }
+      for (const Parts::Coordinates& r : im.coordinates)
+        for (Index k = 0; k < r.size; ++k)
+          j(n + r.offset + k, column) = r.input_tangent->dense(k) - (dw == r.offset + k ? r.map->dphi(w[dw]) : 0.0);
+    }
+  } catch (const BlockFault& e) {
+    throw SimulationError(diagram_.point()->time, diagram_.describe_block(current) + ": " + e.what());
+  }
+}
+
+}  // namespace terminus

@@ -1,0 +1,49 @@
+// A compiled diagram as an implicit system (core/solvers/implicit_system.hpp): the square-root
+// coordinates of the activations that are not Lipschitz at 0, and the exact Jacobian of
+// (dx/dt, g) from the blocks' tangent rules. Built once per run of an implicit solver, on
+// the compiled diagram, which it reads and does not change.
+#pragma once
+
+#include "core/compiled_diagram.hpp"
+#include "core/solvers/implicit_system.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace terminus {
+
+class DiagramImplicitSystem final : public ImplicitSystem {
+ public:
+  explicit DiagramImplicitSystem(CompiledDiagram& diagram);
+  ~DiagramImplicitSystem() override;
+
+  Index state_size() const override { return diagram_.state_size(); }
+  Index coordinate_size() const override;
+  // Keeps in its own coordinates every activation whose constraint is of index 3 at the
+  // start (it reaches dx/dt only through a further integration), then as the interface says.
+  Cost start(double t, const Vector& x, Vector& y, Vector& f, Matrix& j) override;
+  void consistent_point(double t, const Vector& x, Vector& y, Vector& f) override;
+  void residual(double t, const Vector& y, Vector& f) override;
+  void coordinate_slopes(const Vector& y, Vector& slopes) override;
+  Cost jacobian(double t, const Vector& y, const Vector& f, Matrix& j) override;
+  std::string jacobian_method() const override;
+
+  // Whether jacobian() is exact; if not, why it differences.
+  bool exact_jacobian() const;
+  const std::string& jacobian_note() const;
+  // The block whose coordinates hold unknown q of w.
+  int coordinate_owner(Index q) const;
+
+ private:
+  struct Parts;  // the coordinates and the tangent contexts, for one choice of coordinates
+  void build();
+  void exact_jacobian(const double* w, Matrix& j);
+
+  CompiledDiagram& diagram_;
+  std::vector<int> own_coordinates_;  // activations kept in their own coordinates (index 3 at 0)
+  std::string kept_;                  // and how the run summary names them
+  std::unique_ptr<Parts> parts_;
+};
+
+}  // namespace terminus

@@ -1,0 +1,93 @@
+// What an implicit solver integrates: M y' = F(t, y) with M = diag(I, 0), the interface
+// between a system (a diagram, a closed-form ODE) and the solver, after SUNDIALS' split of
+// problem and method. Data flows one way: the system says what it is, the solver steps it.
+#pragma once
+
+#include "core/solvers/solver.hpp"
+
+#include <memory>
+#include <string>
+
+namespace terminus {
+
+// y = (x, w): x the state, w the square-root coordinates, each with its constraint
+// 0 = g_q(x, w_q) = e_q(x) - phi(w_q) (see SquareRootCoordinates in core/block.hpp). A
+// coordinate is an index-2 unknown in RADAU5's sense (Hairer & Wanner IV.8: its constraint's
+// slope in w vanishes where w = 0); the state's unknowns are of index 1.
+class ImplicitSystem {
+ public:
+  // Evaluations of F and Jacobians that a call made, for the solver's statistics.
+  struct Cost {
+    long evaluations = 0;
+    long jacobians = 0;
+  };
+
+  virtual ~ImplicitSystem() = default;
+
+  virtual Index state_size() const = 0;
+  virtual Index coordinate_size() const = 0;
+  Index size() const { return state_size() + coordinate_size(); }
+  // RADAU5's index of unknown i of y.
+  int index(Index i) const { return i < state_size() ? 1 : 2; }
+
+  // Before a run from (t, x): settles which coordinates the system has (a system may keep
+  // an activation in its own coordinates where its constraint would be of index 3), then
+  // gives the consistent point y there, F at it, and J = dF/dy there.
+  virtual Cost start(double t, const Vector& x, Vector& y, Vector& f, Matrix& j) = 0;
+  // The point a step starts from: f at (t, x) with every activation in its own coordinates,
+  // y = (x, w) with w meeting the constraints exactly, and f = F(t, y) = (f, 0). One evaluation.
+  virtual void consistent_point(double t, const Vector& x, Vector& y, Vector& f) = 0;
+  // F(t, y).
+  virtual void residual(double t, const Vector& y, Vector& f) = 0;
+  // dg_q/dw_q at y, one per coordinate: each constraint involves only its own coordinate.
+  virtual void coordinate_slopes(const Vector& y, Vector& slopes) = 0;
+  // J = dF/dy at (t, y), the point of the last consistent_point() whose F is f: exact where
+  // the system has it, else by forward differences (jacobian_method() says which).
+  virtual Cost jacobian(double t, const Vector& y, const Vector& f, Matrix& j) = 0;
+  // "exact", or "finite differences: why", and whatever the system chose at start().
+  virtual std::string jacobian_method() const = 0;
+
+ protected:
+  // Forward differences of F about (t, y), where F = f: one evaluation per column.
+  Cost difference_jacobian(double t, const Vector& y, const Vector& f, Matrix& j);
+
+ private:
+  Vector shifted_, column_;
+};
+
+// A plain ODE x' = f(t, x) as an implicit system without coordinates; its Jacobian is the
+// system's own (OdeSystem::jacobian) or differenced.
+class OdeAsImplicitSystem final : public ImplicitSystem {
+ public:
+  explicit OdeAsImplicitSystem(OdeSystem& ode) : ode_(ode) {}
+  Index state_size() const override { return n_; }
+  Index coordinate_size() const override { return 0; }
+  Cost start(double t, const Vector& x, Vector& y, Vector& f, Matrix& j) override;
+  void consistent_point(double t, const Vector& x, Vector& y, Vector& f) override;
+  void residual(double t, const Vector& y, Vector& f) override { ode_.derivatives(t, y, f); }
+  void coordinate_slopes(const Vector&, Vector& slopes) override { slopes.resize(0); }
+  Cost jacobian(double t, const Vector& y, const Vector& f, Matrix& j) override;
+  std::string jacobian_method() const override { return exact_ ? "exact" : "finite differences: the system has no Jacobian"; }
+
+ private:
+  OdeSystem& ode_;
+  Index n_ = 0;
+  bool exact_ = true;
+};
+
+// A solver that integrates an ImplicitSystem. Given a plain OdeSystem, it integrates it as one.
+class ImplicitSolver : public Solver {
+ public:
+  using Solver::Solver;
+  virtual void start(ImplicitSystem& system, double t0, const Vector& x0, double t_end) = 0;
+  void start(OdeSystem& system, double t0, const Vector& x0, double t_end) final;
+  std::string jacobian_method() const override { return implicit_ ? implicit_->jacobian_method() : ""; }
+
+ protected:
+  ImplicitSystem* implicit_ = nullptr;
+
+ private:
+  std::unique_ptr<OdeAsImplicitSystem> adapter_;
+};
+
+}  // namespace terminus
