@@ -91,6 +91,18 @@ set_target_properties(terminus_cli PROPERTIES OUTPUT_NAME terminus)
 target_link_libraries(terminus_cli PRIVATE terminus CLI11::CLI11)
 target_compile_options(terminus_cli PRIVATE ${TERMINUS_WARNINGS})
 
+# The front end and the compiler build a diagram of up to 10^6 small blocks at once, and
+# glibc's malloc was half of `terminus check`'s time on a chain of 10^5 definitions;
+# jemalloc makes it 1.6x faster (BENCHMARKS.md). The executables link it; the library
+# leaves the allocator to its user. Not with the sanitizers, which bring their own.
+add_library(terminus_allocator INTERFACE)
+if(NOT (TERMINUS_SANITIZE OR TERMINUS_FUZZ))
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(JEMALLOC REQUIRED IMPORTED_TARGET jemalloc)
+  target_link_libraries(terminus_allocator INTERFACE PkgConfig::JEMALLOC)
+endif()
+target_link_libraries(terminus_cli PRIVATE terminus_allocator)
+
 # ---- examples ----------------------------------------------------------------
 add_executable(harmonic_oscillator examples/harmonic_oscillator.cpp)
 target_link_libraries(harmonic_oscillator PRIVATE terminus)

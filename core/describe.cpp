@@ -8,9 +8,16 @@ namespace terminus {
 
 namespace {
 
-std::string pad(std::string s, size_t width) {
-  if (s.size() < width) s += std::string(width - s.size(), ' ');
-  return s + " ";
+// s, padded with spaces to `width`, and a space: a column of the listing.
+struct Padded {
+  const std::string& s;
+  size_t width;
+};
+Padded pad(const std::string& s, size_t width) { return {s, width}; }
+std::ostream& operator<<(std::ostream& out, const Padded& p) {
+  out << p.s;
+  for (size_t i = p.s.size(); i < p.width; ++i) out.put(' ');
+  return out.put(' ');
 }
 
 std::string shapes_of(const CompiledDiagram& c, int b, int order) {
