@@ -22,8 +22,7 @@ int Diagram::add(const std::string& type, const std::string& name, const Params&
 
 int Diagram::add(std::unique_ptr<Block> block, const std::string& type, const std::string& name, BlockInfo info) {
   std::string unique = name.empty() ? fresh_name(type) : name;
-  if (find(unique) >= 0) throw DiagramError(info.location, "a block named '" + unique + "' already exists");
-  index_.emplace(unique, size());
+  if (!index_.try_emplace(unique, size()).second) throw DiagramError(info.location, "a block named '" + unique + "' already exists");
   if (info.label.empty()) info.label = unique;
   DiagramBlock entry;
   entry.name = unique;
@@ -76,6 +75,11 @@ void Diagram::log(const std::string& name, SignalRef signal, SourceLocation wher
 int Diagram::find(const std::string& name) const {
   const auto it = index_.find(name);
   return it == index_.end() ? -1 : it->second;
+}
+
+void Diagram::reserve(int blocks) {
+  blocks_.reserve(static_cast<size_t>(blocks));
+  index_.reserve(static_cast<size_t>(blocks));
 }
 
 std::string Diagram::fresh_name(const std::string& stem) {

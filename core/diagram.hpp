@@ -73,6 +73,8 @@ class Diagram {
   void log(const std::string& name, SignalRef signal, SourceLocation where = {});
 
   int find(const std::string& name) const;  // -1 when absent; a hash look-up
+  // Room for `blocks` blocks without regrowing (a hint, not a limit).
+  void reserve(int blocks);
   // A name no block has: "stem#N". The diagram is the one owner of invented names.
   std::string fresh_name(const std::string& stem);
   int size() const { return static_cast<int>(blocks_.size()); }

@@ -3,6 +3,8 @@
 #include "core/language/lowerer.hpp"
 #include "core/solvers/solver.hpp"
 
+#include <algorithm>
+
 namespace terminus::language::detail {
 
 LoadedDiagram Lowerer::lower(const Program& program) {
@@ -10,7 +12,11 @@ LoadedDiagram Lowerer::lower(const Program& program) {
   Target target;
   target.diagram = &out.diagram;
   target_ = &target;
+  // A definition lowers to a block or two, as a rule (`x = y + 1`: a constant and a sum).
+  out.diagram.reserve(static_cast<int>(std::min<size_t>(2 * program.definitions.size(), options_.max_blocks)));
   Scope& global = new_scope();
+  global.definitions.reserve(program.definitions.size());
+  global.values.reserve(program.definitions.size());
   for (const auto& p : program.params) {
     if (global.param_decls.count(p.name)) {
       error(p.location, "parameter '" + p.name + "' is declared twice");
