@@ -5,27 +5,51 @@
 
 namespace terminus {
 
-int Diagram::add(const std::string& type, const std::string& name, const Params& params, BlockInfo info) {
+std::unique_ptr<Block> Diagram::create(const std::string& type, const std::string& name, const Params& params,
+                                       const BlockInfo& info) const {
   const BlockRegistry& registry = BlockRegistry::instance();
   if (!registry.has(type)) {
     std::string hint = closest_match(type, registry.names());
     throw DiagramError(info.location, "unknown block type '" + type + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
   }
-  std::unique_ptr<Block> block;
   try {
-    block = registry.create(type, params);
+    return registry.create(type, params);
   } catch (const ParameterError& e) {
     throw DiagramError(info.location, type + (name.empty() ? "" : " '" + name + "'") + ": " + e.what());
   }
-  return add(std::move(block), type, name, std::move(info));
+}
+
+int Diagram::add(const std::string& type, const std::string& name, const Params& params, BlockInfo info) {
+  return add(create(type, name, params, info), type, name, std::move(info));
+}
+
+int Diagram::add_preferring(const std::string& type, const std::string& wanted, const std::string& stem, const Params& params,
+                            BlockInfo info) {
+  std::string name = wanted;
+  if (name.empty() || !claim(name)) name = claim_fresh(stem);
+  std::unique_ptr<Block> block;
+  try {
+    block = create(type, name, params, info);
+  } catch (...) {
+    index_.erase(name);
+    throw;
+  }
+  return append(std::move(block), type, std::move(name), std::move(info));
 }
 
 int Diagram::add(std::unique_ptr<Block> block, const std::string& type, const std::string& name, BlockInfo info) {
-  std::string unique = name.empty() ? fresh_name(type) : name;
-  if (!index_.try_emplace(unique, size()).second) throw DiagramError(info.location, "a block named '" + unique + "' already exists");
-  if (info.label.empty()) info.label = unique;
+  std::string unique = name;
+  if (unique.empty())
+    unique = claim_fresh(type);
+  else if (!claim(unique))
+    throw DiagramError(info.location, "a block named '" + unique + "' already exists");
+  return append(std::move(block), type, std::move(unique), std::move(info));
+}
+
+int Diagram::append(std::unique_ptr<Block> block, const std::string& type, std::string name, BlockInfo info) {
+  if (info.label.empty()) info.label = name;
   DiagramBlock entry;
-  entry.name = unique;
+  entry.name = std::move(name);
   entry.type = type;
   entry.inputs.resize(block->input_count());
   entry.input_locations.resize(block->input_count());
@@ -86,6 +110,13 @@ std::string Diagram::fresh_name(const std::string& stem) {
   std::string name;
   do name = stem + "#" + std::to_string(++invented_);
   while (index_.count(name));
+  return name;
+}
+
+std::string Diagram::claim_fresh(const std::string& stem) {
+  std::string name;
+  do name = stem + "#" + std::to_string(++invented_);
+  while (!claim(name));
   return name;
 }
 

@@ -61,6 +61,10 @@ class Diagram {
   // A block from the registry. Throws DiagramError (located by info) for unknown
   // types and bad parameters. Names must be unique; "" picks fresh_name(type).
   int add(const std::string& type, const std::string& name = "", const Params& params = {}, BlockInfo info = {});
+  // A block from the registry named `wanted` if no block has that name yet, else
+  // fresh_name(stem): the language's blocks, named after what they define.
+  int add_preferring(const std::string& type, const std::string& wanted, const std::string& stem, const Params& params,
+                     BlockInfo info);
   // A block built in C++ (a user's own block type, not in the registry).
   int add(std::unique_ptr<Block> block, const std::string& type, const std::string& name = "", BlockInfo info = {});
 
@@ -86,6 +90,12 @@ class Diagram {
   std::string signal_name(SignalRef s) const;
 
  private:
+  std::unique_ptr<Block> create(const std::string& type, const std::string& name, const Params& params, const BlockInfo& info) const;
+  // Claims `name` for the next block; false when a block has it.
+  bool claim(const std::string& name) { return index_.try_emplace(name, size()).second; }
+  std::string claim_fresh(const std::string& stem);
+  int append(std::unique_ptr<Block> block, const std::string& type, std::string name, BlockInfo info);
+
   std::vector<DiagramBlock> blocks_;
   std::vector<LoggedSignal> logs_;
   std::unordered_map<std::string, int> index_;   // block name -> id

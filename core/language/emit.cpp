@@ -17,10 +17,8 @@ int Lowerer::add_block(Scope& s, const std::string& type, const std::string& hin
   info.location = e.location;
   info.label = hint.empty() ? text_of(e) : hint;
   info.scope = s.path;
-  std::string name = hint.empty() ? "" : s.prefix + hint;
-  if (hint.empty() || target_->diagram->find(name) >= 0) name = target_->diagram->fresh_name(s.prefix + type);
   try {
-    return target_->diagram->add(type, name, params, info);
+    return target_->diagram->add_preferring(type, hint.empty() ? "" : s.prefix + hint, s.prefix + type, params, info);
   } catch (const DiagramError& err) {
     for (const auto& d : err.diagnostics()) errors_.push_back(d);
     throw Abort{};
