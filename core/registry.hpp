@@ -19,6 +19,7 @@ namespace terminus {
 struct PortDoc {
   std::string name;
   std::string description;
+  bool conditional = false;  // declared only for some parameter values (its description says which)
 };
 
 struct BlockDoc {

@@ -1,12 +1,17 @@
 // Every block's documentation against its constructor: a parameter that `terminus blocks`
-// lists with a default must be one the constructor reads, and accept that default. (The
-// activations' documentation is read off their constructors; the other blocks still write
-// a BlockDoc beside the constructor, and this is what keeps the two equal.)
+// lists with a default must be one the constructor reads, and accept that default; the
+// ports it lists must be the ports the constructor declares, in order. (The activations'
+// documentation is read off their constructors; the other blocks still write a BlockDoc
+// beside the constructor, and this is what keeps the two equal.)
 #include "core/registry.hpp"
+#include "tests/support/derivative_samples.hpp"
+#include "tests/support/diagram_helpers.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <set>
 #include <optional>
 #include <string>
 
@@ -50,6 +55,54 @@ TEST(BlockDocs, EveryDocumentedDefaultIsReadAndAcceptedByTheConstructor) {
     }
   }
   EXPECT_GE(checked, 40);  // most documented parameters are checked, not skipped
+}
+
+// The documented port list against a built block's: "u1..un" stands for u1, u2, ... (at least
+// one), and a conditional port may be absent.
+std::string port_mismatch(const std::vector<PortDoc>& documented, const std::vector<std::string>& actual) {
+  size_t i = 0;
+  for (const PortDoc& d : documented) {
+    const size_t dots = d.name.find("..");
+    if (dots == std::string::npos) {
+      if (d.conditional && (i >= actual.size() || actual[i] != d.name)) continue;  // not declared for these parameters
+      if (i >= actual.size() || actual[i] != d.name) return "expected '" + d.name + "' at port " + std::to_string(i + 1);
+      ++i;
+      continue;
+    }
+    const std::string stem = d.name.substr(0, dots - 1);  // "u" of "u1..un"
+    const size_t first = i;
+    while (i < actual.size() && actual[i] == stem + std::to_string(i - first + 1)) ++i;
+    if (i == first) return "expected '" + stem + "1' at port " + std::to_string(i + 1);
+  }
+  if (i != actual.size()) return "port '" + actual[i] + "' is not documented";
+  return "";
+}
+
+std::vector<std::string> names(int count, const std::function<std::string(int)>& name) {
+  std::vector<std::string> out;
+  for (int p = 0; p < count; ++p) out.push_back(name(p));
+  return out;
+}
+
+// Each block as its derivative sample builds it (every registered block has one).
+TEST(BlockDocs, EveryDocumentedPortListIsTheOneTheConstructorDeclares) {
+  const BlockRegistry& r = BlockRegistry::instance();
+  std::set<std::string> checked;
+  for (const auto& sample : terminus::testing::derivative_samples()) {
+    auto c = terminus::testing::compile_text(std::string(terminus::testing::derivative_sample_inputs) + sample.definition + "\n");
+    const BlockDoc& doc = r.doc(sample.block);
+    for (int b = 0; b < c->diagram().size(); ++b) {
+      const DiagramBlock& e = c->diagram().block(b);
+      if (e.type != sample.block) continue;
+      const Block& block = *e.block;
+      EXPECT_EQ(port_mismatch(doc.inputs, names(block.input_count(), [&](int p) { return block.input_name(p); })), "")
+          << sample.block << "'s inputs";
+      EXPECT_EQ(port_mismatch(doc.outputs, names(block.output_count(), [&](int p) { return block.output_name(p); })), "")
+          << sample.block << "'s outputs";
+      checked.insert(sample.block);
+    }
+  }
+  EXPECT_EQ(checked.size(), r.names().size());
 }
 
 }  // namespace
