@@ -194,9 +194,7 @@ void DiagramImplicitSystem::build() {
 ImplicitSystem::Cost DiagramImplicitSystem::start(double t, const Vector& x, Vector& y, Vector& f, Matrix& j) {
   Cost cost{1, 0};
   consistent_point(t, x, y, f);
-  Cost more = jacobian(t, y, f, j);
-  cost.evaluations += more.evaluations;
-  cost.jacobians += more.jacobians;
+  cost += jacobian(t, y, f, j);
   const Index n = state_size(), m = coordinate_size();
   std::vector<int> kept;
   for (Index q = 0; q < m; ++q) {
@@ -214,9 +212,8 @@ ImplicitSystem::Cost DiagramImplicitSystem::start(double t, const Vector& x, Vec
   }
   build();
   consistent_point(t, x, y, f);
-  more = jacobian(t, y, f, j);
-  cost.evaluations += 1 + more.evaluations;
-  cost.jacobians += more.jacobians;
+  cost += Cost{1, 0};
+  cost += jacobian(t, y, f, j);
   return cost;
 }
 
@@ -258,17 +255,13 @@ void DiagramImplicitSystem::coordinate_slopes(const Vector& y, Vector& slopes) {
 }
 
 ImplicitSystem::Cost DiagramImplicitSystem::jacobian(double t, const Vector& y, const Vector& f, Matrix& j) {
-  if (!parts_->exact) {
-    Cost cost = difference_jacobian(t, y, f, j);
-    cost.jacobians = 1;
-    return cost;
-  }
-  exact_jacobian(y.data() + state_size(), j);
+  if (!parts_->exact) return difference_jacobian(t, y, f, j);
+  tangent_jacobian(y.data() + state_size(), j);
   return {0, 1};
 }
 
 // J = d(xdot, g)/d(x, w) at the last evaluation's x and at w, one column per direction.
-void DiagramImplicitSystem::exact_jacobian(const double* w, Matrix& j) {
+void DiagramImplicitSystem::tangent_jacobian(const double* w, Matrix& j) {
   Parts& im = *parts_;
   const Diagram& diagram = diagram_.diagram();
   const Index n = state_size(), size = n + im.size;

@@ -38,7 +38,7 @@ class DiagramImplicitSystem final : public ImplicitSystem {
  private:
   struct Parts;  // the coordinates and the tangent contexts, for one choice of coordinates
   void build();
-  void exact_jacobian(const double* w, Matrix& j);
+  void tangent_jacobian(const double* w, Matrix& j);
 
   CompiledDiagram& diagram_;
   std::vector<int> own_coordinates_;  // activations kept in their own coordinates (index 3 at 0)

@@ -17,16 +17,15 @@ ImplicitSystem::Cost ImplicitSystem::difference_jacobian(double t, const Vector&
     residual(t, shifted_, column_);
     j.col(c) = (column_ - f) / delta;
   }
-  return {size, 0};
+  return {size, 1};
 }
 
 ImplicitSystem::Cost OdeAsImplicitSystem::start(double t, const Vector& x, Vector& y, Vector& f, Matrix& j) {
   n_ = x.size();
   exact_ = true;
   consistent_point(t, x, y, f);
-  Cost cost = jacobian(t, y, f, j);
-  cost.evaluations += 1;
-  return cost;
+  Cost cost{1, 0};
+  return cost += jacobian(t, y, f, j);
 }
 
 void OdeAsImplicitSystem::consistent_point(double t, const Vector& x, Vector& y, Vector& f) {
@@ -38,9 +37,7 @@ void OdeAsImplicitSystem::consistent_point(double t, const Vector& x, Vector& y,
 ImplicitSystem::Cost OdeAsImplicitSystem::jacobian(double t, const Vector& y, const Vector& f, Matrix& j) {
   if (exact_ && ode_.jacobian(y, j)) return {0, 1};
   exact_ = false;
-  Cost cost = difference_jacobian(t, y, f, j);
-  cost.jacobians = 1;
-  return cost;
+  return difference_jacobian(t, y, f, j);
 }
 
 void ImplicitSolver::start(OdeSystem& system, double t0, const Vector& x0, double t_end) {

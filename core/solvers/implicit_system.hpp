@@ -20,6 +20,11 @@ class ImplicitSystem {
   struct Cost {
     long evaluations = 0;
     long jacobians = 0;
+    Cost& operator+=(const Cost& more) {
+      evaluations += more.evaluations;
+      jacobians += more.jacobians;
+      return *this;
+    }
   };
 
   virtual ~ImplicitSystem() = default;
@@ -48,7 +53,7 @@ class ImplicitSystem {
   virtual std::string jacobian_method() const = 0;
 
  protected:
-  // Forward differences of F about (t, y), where F = f: one evaluation per column.
+  // Forward differences of F about (t, y), where F = f: one Jacobian, one evaluation per column.
   Cost difference_jacobian(double t, const Vector& y, const Vector& f, Matrix& j);
 
  private:
