@@ -42,6 +42,8 @@ class CompiledDiagram {
   // Clears what blocks recorded in earlier runs.
   void reset();
   // Lets observing blocks overwrite their states in x (external resets); true if any did.
+  // True when some block observes major steps (and so may reset its states there).
+  bool has_major_step_observers() const { return !observers_.empty(); }
   bool apply_state_resets(Vector& x);
 
   const Diagram& diagram() const { return diagram_; }

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <new>
 #include <cmath>
 #include <stdexcept>
 
@@ -47,16 +49,6 @@ const char* to_string(RunStatus s) {
   return "unknown";
 }
 
-Matrix LogChannel::sample(Index i) const {
-  return Eigen::Map<const Matrix>(values.data() + i * shape.size(), shape.rows, shape.cols);
-}
-
-const LogChannel* SimulationLog::find(const std::string& name) const {
-  for (const auto& c : channels)
-    if (c.name == name) return &c;
-  return nullptr;
-}
-
 Simulation::Simulation(CompiledDiagram& diagram, SimulationSettings settings)
     : diagram_(diagram), settings_(std::move(settings)) {
   validate(settings_);
@@ -64,27 +56,62 @@ Simulation::Simulation(CompiledDiagram& diagram, SimulationSettings settings)
     log_.channels.push_back({l.name, diagram_.shape(l.signal), l.signal, {}});
     sources_.push_back(&diagram_.signal(l.signal));
   }
+  dense_copies_.resize(sources_.size());
+  sample_.resize(sources_.size());
 }
 
 void Simulation::record(double t) {
-  log_.times.push_back(t);
-  for (size_t i = 0; i < log_.channels.size(); ++i) {
+  for (size_t i = 0; i < sources_.size(); ++i) {
     const Signal& s = *sources_[i];
-    const double* values = s.dense.data();
-    if (s.shape.sparse) {
-      sparse_scratch_ = s.sparse;
-      values = sparse_scratch_.data();
-    }
-    auto& out = log_.channels[i].values;
-    out.insert(out.end(), values, values + s.shape.size());
+    if (s.shape.sparse) dense_copies_[i] = s.sparse;
+    sample_[i] = s.shape.sparse ? dense_copies_[i].data() : s.dense.data();
   }
+  if (kept_ == KeptSamples::last) {
+    log_.times.assign(1, t);
+    for (size_t i = 0; i < sources_.size(); ++i)
+      log_.channels[i].values.assign(sample_[i], sample_[i] + sources_[i]->shape.size());
+  } else {
+    try {
+      log_.times.push_back(t);
+      for (size_t i = 0; i < sources_.size(); ++i) {
+        auto& out = log_.channels[i].values;
+        out.insert(out.end(), sample_[i], sample_[i] + sources_[i]->shape.size());
+      }
+    } catch (const std::bad_alloc&) {
+      double bytes = 8.0 * static_cast<double>(log_.times.capacity());
+      for (const auto& c : log_.channels) bytes += 8.0 * static_cast<double>(c.values.capacity());
+      char message[256];
+      std::snprintf(message, sizeof message,
+                    "out of memory for the log: it holds %zu samples (%.3g MB) and cannot grow; log fewer samples "
+                    "(log_step) or stream them to a file (terminus run --out)",
+                    log_.times.size(), bytes / 1e6);
+      throw SimulationError(t, message);
+    }
+  }
+  ++logged_samples_;
+  for (LogSink* sink : sinks_) sink->write(t, sample_);
+}
+
+// Room in memory for the samples the run is expected to log, at most 64 MB of it up front.
+void Simulation::reserve_log(Solver& solver) {
+  if (kept_ == KeptSamples::last) return;
+  const double span = settings_.stop - settings_.start;
+  const double expected = settings_.log_step > 0 ? span / settings_.log_step
+                                                 : (solver.adaptive() ? 1000.0 : span / settings_.solver_options.step);
+  double bytes_per_sample = 8.0;
+  for (const auto& c : log_.channels) bytes_per_sample += 8.0 * static_cast<double>(c.shape.size());
+  const size_t samples = static_cast<size_t>(std::min(expected + 2, 64e6 / bytes_per_sample));
+  log_.times.reserve(samples);
+  for (auto& c : log_.channels) c.values.reserve(samples * static_cast<size_t>(c.shape.size()));
 }
 
 // Logs every grid point in (previous_time, time] of the last step: points inside the
 // step from the solver's dense output, a point at the step's end from the signals as they are.
 void Simulation::log_step_points(Solver& solver) {
   const double t1 = solver.time();
-  const double tolerance = 1e-9 * settings_.log_step;
+  // A grid point this close to the step's end is the step's end (relative to the interval,
+  // so that a log step longer than the run still logs the stop time, and only it).
+  const double tolerance = 1e-9 * std::min(settings_.log_step, settings_.stop - settings_.start);
   bool overwritten = false;
   while (next_grid_index_ >= 0) {
     double tg = settings_.start + static_cast<double>(next_grid_index_) * settings_.log_step;
@@ -113,6 +140,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   log_.times.clear();
   for (auto& c : log_.channels) c.values.clear();
   output_evaluations_ = 0;
+  logged_samples_ = 0;
   next_grid_index_ = 1;
   restarted_ = {};
 
@@ -130,21 +158,19 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   };
   Vector x0;
   diagram_.initial_state(x0);
-  x_grid_.resize(x0.size());
-  xdot_scratch_.resize(x0.size());
+  if (settings_.log_step > 0) {  // grid points inside a step are evaluated from the dense output
+    x_grid_.resize(x0.size());
+    xdot_scratch_.resize(x0.size());
+  }
 
-  // Reserve the log for the expected number of samples, so recording rarely reallocates.
-  const double span = settings_.stop - settings_.start;
-  double expected = settings_.log_step > 0 ? span / settings_.log_step
-                                            : (solver->adaptive() ? 1000.0 : span / settings_.solver_options.step);
-  const size_t samples = static_cast<size_t>(std::min(expected + 2, 1e7));
-  log_.times.reserve(samples);
-  for (auto& c : log_.channels) c.values.reserve(samples * static_cast<size_t>(c.shape.size()));
+  reserve_log(*solver);
+  for (LogSink* sink : sinks_) sink->begin(log_.channels);
 
   double t_reached = settings_.start;
   try {
     diagram_.reset();
     start(settings_.start, x0);
+    x0 = Vector();  // the solver holds its own copy
     diagram_.complete_outputs();
     diagram_.major_step();
     record(settings_.start);
@@ -158,8 +184,12 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
       t_reached = solver->time();
       diagram_.complete_outputs();  // the solver's last evaluation was at its new point
       diagram_.major_step();
-      x_reset_ = solver->state();
-      if (diagram_.apply_state_resets(x_reset_)) {
+      bool reset = false;
+      if (diagram_.has_major_step_observers()) {
+        x_reset_ = solver->state();
+        reset = diagram_.apply_state_resets(x_reset_);
+      }
+      if (reset) {
         // A block reset its state: log the step's end as it was, then restart from the new state.
         if (settings_.log_step > 0) log_step_points(*solver); else record(solver->time());
         accumulate(restarted_, solver->stats());
@@ -183,8 +213,10 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   summary.stats = solver->stats();
   accumulate(summary.stats, restarted_);
   summary.output_evaluations = output_evaluations_;
+  summary.logged_samples = logged_samples_;
   summary.jacobian = solver->jacobian_method();
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  for (LogSink* sink : sinks_) sink->finish(summary);
   return summary;
 }
 

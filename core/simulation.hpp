@@ -3,6 +3,7 @@
 #pragma once
 
 #include "core/compiled_diagram.hpp"
+#include "core/log.hpp"
 #include "core/settings.hpp"
 #include "core/solvers/solver.hpp"
 
@@ -13,24 +14,6 @@
 
 namespace terminus {
 
-// The values of one logged signal at every logged time, each sample column-major.
-struct LogChannel {
-  std::string name;
-  Shape shape;
-  SignalRef signal;
-  std::vector<double> values;  // samples * shape.size()
-
-  Index samples() const { return shape.size() == 0 ? 0 : static_cast<Index>(values.size()) / shape.size(); }
-  // The sample at index i as a matrix.
-  Matrix sample(Index i) const;
-};
-
-struct SimulationLog {
-  std::vector<double> times;
-  std::vector<LogChannel> channels;
-  const LogChannel* find(const std::string& name) const;
-};
-
 enum class RunStatus { completed, failed, interrupted };
 const char* to_string(RunStatus s);
 
@@ -40,6 +23,7 @@ struct RunSummary {
   double end_time = 0;  // the time reached
   SolverStats stats;
   long output_evaluations = 0;  // evaluations for logging between steps (dense output)
+  long logged_samples = 0;      // samples sent to the log (and to every sink)
   double wall_seconds = 0;
   std::string jacobian;  // implicit solvers: "exact", or "finite differences: why"
 };
@@ -49,10 +33,14 @@ class Simulation {
   Simulation(CompiledDiagram& diagram, SimulationSettings settings);
 
   // Runs from start to stop. A numerical fault ends the run with status failed;
-  // what was logged up to then is kept. Setting *interrupt stops it after the current step.
+  // what was logged up to then is kept, and every sink is finished. Setting *interrupt stops it after the current step.
   // progress, if given, is called after every accepted step with the time reached.
   RunSummary run(const std::atomic<bool>* interrupt = nullptr, const std::function<void(double)>& progress = {});
 
+  // Sends every sample, as it is logged, to sink (which must outlive the runs), in the order added.
+  void add_sink(LogSink& sink) { sinks_.push_back(&sink); }
+  // What log() keeps: every sample (the default), or the last only.
+  void keep(KeptSamples kept) { kept_ = kept; }
   const SimulationLog& log() const { return log_; }
   const SimulationSettings& settings() const { return settings_; }
 
@@ -63,9 +51,15 @@ class Simulation {
   CompiledDiagram& diagram_;
   SimulationSettings settings_;
   SimulationLog log_;
+  void reserve_log(Solver& solver);
+
   std::vector<const Signal*> sources_;  // the buffer of each logged signal
-  Matrix sparse_scratch_;               // a sparse signal's value, dense, while it is recorded
+  std::vector<Matrix> dense_copies_;    // [channel]: a sparse signal's value, dense, while it is recorded
+  std::vector<const double*> sample_;   // [channel]: the values of the sample being recorded
+  std::vector<LogSink*> sinks_;
+  KeptSamples kept_ = KeptSamples::every;
   long next_grid_index_ = 0;
+  long logged_samples_ = 0;
   long output_evaluations_ = 0;
   Vector x_grid_, xdot_scratch_, x_reset_;
   SolverStats restarted_;  // of the solver runs before the last restart

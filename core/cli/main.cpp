@@ -106,7 +106,8 @@ struct KeepUntilExit {
   }
 };
 
-void print_summary(const std::string& file, const SimulationSettings& s, const RunSummary& r, const SimulationLog& log) {
+void print_summary(const std::string& file, const SimulationSettings& s, const RunSummary& r, const SimulationLog& log,
+                   const std::string& out) {
   // The solver's settings; a 0 (chosen automatically, or no limit) is left out.
   std::string used;
   for (const auto& [setting, value] : solver_settings(s)) {
@@ -131,6 +132,27 @@ void print_summary(const std::string& file, const SimulationSettings& s, const R
       std::printf("]");
     }
     std::printf("\n");
+  }
+  if (out.empty() && !log.channels.empty()) std::printf("  (only the final values were kept: --out FILE.csv or FILE.mat writes every sample)\n");
+}
+
+// A diagram without blocks has nothing to simulate: an error for run and sweep.
+void require_blocks(const CompiledDiagram& compiled, const std::string& file) {
+  if (compiled.diagram().size() == 0)
+    throw UsageError(file + ": nothing to simulate: the diagram has no blocks");
+}
+
+// An option the chosen solver does not read is said, with what the solver reads instead.
+void warn_unread_options(const RunOptions& o, const std::string& solver) {
+  const SolverInfo& info = solver_info(solver);
+  for (size_t i = 0; i < settings_table().size(); ++i) {
+    const Setting& setting = settings_table()[i];
+    if (!o.settings[i] || !setting.solver_option) continue;
+    if (std::find(info.settings.begin(), info.settings.end(), setting.name) != info.settings.end()) continue;
+    std::string reads;
+    for (const auto& name : info.settings) reads += (reads.empty() ? "" : ", ") + option_name(*find_setting(name));
+    std::fprintf(stderr, "warning: %s is ignored: %s does not read it; it reads %s\n", option_name(setting).c_str(), solver.c_str(),
+                 reads.c_str());
   }
 }
 
@@ -162,40 +184,51 @@ int run(const DiagramOptions& d, const RunOptions& o) {
     if (ext != ".png" && ext != ".svg") throw UsageError("--plot " + o.plot + ": the format is chosen by the extension, .png or .svg");
   }
 
+  require_blocks(*compiled, d.file);
+  warn_unread_options(o, s.solver);
+
+  // The log streams to the output file as the run goes (and, for a plot without a CSV
+  // output, to a temporary CSV for gnuplot); memory keeps only the final values.
+  Simulation sim(*compiled, s);
+  sim.keep(KeptSamples::last);
+  const bool csv_out = std::filesystem::path(o.out).extension() == ".csv";
+  std::unique_ptr<LogSink> out_sink, plot_sink;
+  if (!o.out.empty()) {
+    if (csv_out) out_sink = std::make_unique<CsvFileSink>(o.out);
+    else out_sink = std::make_unique<MatFileSink>(o.out, s);
+    sim.add_sink(*out_sink);
+  }
+  const std::string plot_data = csv_out ? o.out : o.plot + ".tmp-data.csv";
+  if (!o.plot.empty() && !csv_out) {
+    plot_sink = std::make_unique<CsvFileSink>(plot_data);
+    sim.add_sink(*plot_sink);
+  }
+  struct RemoveOnExit {
+    std::string path;
+    ~RemoveOnExit() {
+      if (!path.empty()) std::filesystem::remove(path);
+    }
+  } remove_plot_data{plot_sink ? plot_data : ""};
+
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  Simulation sim(*compiled, s);
   ProgressLine progress(s.start, s.stop, !o.quiet && !o.json);
   RunSummary r = sim.run(&interrupted, [&](double t) { progress(t); });
   progress.finish();
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 
-  // Outputs are written in every case: a failed or interrupted run keeps what it computed.
-  const bool csv_out = std::filesystem::path(o.out).extension() == ".csv";
-  if (!o.out.empty()) {
-    if (csv_out) write_csv_file(o.out, sim.log());
-    else write_mat_file(o.out, sim.log(), s, r);
-  }
+  // The outputs hold what was logged in every case: a failed or interrupted run keeps what it computed.
   if (!o.plot.empty()) {
-    const bool temporary = !csv_out;
-    const std::string csv = temporary ? o.plot + ".tmp-data.csv" : o.out;
-    if (temporary) write_csv_file(csv, sim.log());
     PlotOptions p;
     p.log_y = o.log_y;
     p.title = d.file;
-    try {
-      plot_csv(csv, o.plot, p);
-    } catch (...) {
-      if (temporary) std::filesystem::remove(csv);
-      throw;
-    }
-    if (temporary) std::filesystem::remove(csv);
+    plot_csv(plot_data, o.plot, p);
   }
   if (o.json)
     std::cout << run_summary_json(d.file, s, r, sim.log(), compiled.get()).dump(2) << "\n";
   else if (!o.quiet)
-    print_summary(d.file, s, r, sim.log());
+    print_summary(d.file, s, r, sim.log(), o.out);
   if (r.status != RunStatus::completed) {
     std::fprintf(stderr, "error: %s\n", r.message.c_str());
     return exit_simulation_failed;
@@ -206,6 +239,7 @@ int run(const DiagramOptions& d, const RunOptions& o) {
 int check(const DiagramOptions& d) {
   auto compiled = load_and_compile(d);
   KeepUntilExit keep{compiled};
+  if (compiled->diagram().size() == 0) std::fprintf(stderr, "warning: %s: the diagram has no blocks; run has nothing to simulate\n", d.file.c_str());
   std::printf("%s: ", d.file.c_str());
   std::fputs(describe_evaluation(*compiled).c_str(), stdout);
   return exit_success;
@@ -297,7 +331,7 @@ int sweep(const DiagramOptions& d, const std::string& out_prefix, int jobs, bool
   for (auto& c : cases) {
     language::LoadOptions o;
     o.overrides = c.params;
-    compile(language::load_diagram_file(d.file, o).diagram);
+    require_blocks(*compile(language::load_diagram_file(d.file, o).diagram), d.file);
   }
   std::mutex lock;
   size_t next_case = 0;
@@ -315,6 +349,7 @@ int sweep(const DiagramOptions& d, const std::string& out_prefix, int jobs, bool
       auto loaded = language::load_diagram_file(d.file, o);
       auto compiled = compile(std::move(loaded.diagram));
       Simulation sim(*compiled, loaded.settings);
+      sim.keep(KeptSamples::last);
       RunSummary r = sim.run(&interrupted);
       c.status = to_string(r.status);
       c.message = r.message;

@@ -2,7 +2,11 @@
 
 #include "core/output/atomic_file.hpp"
 
+#include <cerrno>
 #include <charconv>
+#include <cstring>
+#include <fcntl.h>
+#include <unistd.h>
 #include <fstream>
 #include <stdexcept>
 
@@ -32,25 +36,94 @@ static std::string csv_field(const std::string& name) {
   return quoted + "\"";
 }
 
-void write_csv(std::ostream& out, const SimulationLog& log) {
-  out << "t";
-  for (const auto& c : log.channels)
-    for (const auto& n : column_names(c)) out << ',' << csv_field(n);
-  out << '\n';
+namespace {
+
+std::string csv_header(const std::vector<LogChannel>& channels) {
+  std::string header = "t";
+  for (const auto& c : channels)
+    for (const auto& n : column_names(c)) header += ',' + csv_field(n);
+  return header + '\n';
+}
+
+void append_number(std::string& row, double v) {
   char buf[32];
-  for (size_t i = 0; i < log.times.size(); ++i) {
-    auto r = std::to_chars(buf, buf + sizeof buf, log.times[i]);
-    out.write(buf, r.ptr - buf);
-    for (const auto& c : log.channels) {
-      const size_t n = static_cast<size_t>(c.shape.size());
-      for (size_t k = 0; k < n; ++k) {
-        out.put(',');
-        r = std::to_chars(buf, buf + sizeof buf, c.values[i * n + k]);
-        out.write(buf, r.ptr - buf);
-      }
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  row.append(buf, r.ptr);
+}
+
+// t,v1,v2,...\n: every value in the shortest text that reads back as the same double.
+void append_row(std::string& row, double t, const std::vector<const double*>& values, const std::vector<size_t>& sizes) {
+  append_number(row, t);
+  for (size_t i = 0; i < values.size(); ++i)
+    for (size_t k = 0; k < sizes[i]; ++k) {
+      row += ',';
+      append_number(row, values[i][k]);
     }
-    out.put('\n');
+  row += '\n';
+}
+
+std::vector<size_t> sample_sizes(const std::vector<LogChannel>& channels) {
+  std::vector<size_t> sizes;
+  for (const auto& c : channels) sizes.push_back(static_cast<size_t>(c.shape.size()));
+  return sizes;
+}
+
+}  // namespace
+
+void write_csv(std::ostream& out, const SimulationLog& log) {
+  out << csv_header(log.channels);
+  const std::vector<size_t> sizes = sample_sizes(log.channels);
+  std::vector<const double*> values(sizes.size());
+  std::string row;
+  for (size_t k = 0; k < log.times.size(); ++k) {
+    for (size_t i = 0; i < values.size(); ++i) values[i] = log.channels[i].values.data() + k * sizes[i];
+    row.clear();
+    append_row(row, log.times[k], values, sizes);
+    out << row;
   }
+}
+
+CsvFileSink::~CsvFileSink() {
+  if (fd_ < 0) return;
+  try {
+    flush();
+  } catch (...) {  // a destructor does not throw; finish() reports write errors
+  }
+  ::close(fd_);
+}
+
+void CsvFileSink::begin(const std::vector<LogChannel>& channels) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error("cannot write '" + path_ + "': " + std::strerror(errno));
+  sizes_ = sample_sizes(channels);
+  batch_ = csv_header(channels);
+  flush();
+}
+
+void CsvFileSink::write(double t, const std::vector<const double*>& values) {
+  append_row(batch_, t, values, sizes_);
+  if (batch_.size() >= (1u << 20) || std::chrono::steady_clock::now() - flushed_ >= std::chrono::seconds(1)) flush();
+}
+
+void CsvFileSink::finish(const RunSummary&) {
+  if (fd_ < 0) return;
+  flush();
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) throw std::runtime_error("cannot write '" + path_ + "': " + std::strerror(errno));
+}
+
+void CsvFileSink::flush() {
+  flushed_ = std::chrono::steady_clock::now();
+  size_t written = 0;
+  while (written < batch_.size()) {
+    const ssize_t n = ::write(fd_, batch_.data() + written, batch_.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw std::runtime_error("cannot write '" + path_ + "': " + std::strerror(errno));
+    written += static_cast<size_t>(n);
+  }
+  batch_.clear();
 }
 
 std::vector<std::string> read_csv_header(const std::string& path) {

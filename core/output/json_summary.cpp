@@ -66,7 +66,7 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
         {"output_evaluations", summary.output_evaluations}}},
       {"jacobian", summary.jacobian},
       {"wall_time_s", summary.wall_seconds},
-      {"logged_samples", log.times.size()},
+      {"logged_samples", summary.logged_samples},
       {"signals", signals},
   };
 }

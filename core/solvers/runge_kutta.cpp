@@ -20,10 +20,12 @@ void RungeKuttaSolver::start(OdeSystem& system, double t0, const Vector& x0, dou
   Solver::start(system, t0, x0, t_end);
   const Index n = x0.size();
   k_.assign(tableau_.stages(), Vector::Zero(n));
-  k_accepted_ = k_;
   x_stage_.resize(n);
   x_new_.resize(n);
-  error_.resize(n);
+  if (adaptive()) {  // the error estimate, and the accepted step's stages for dense output
+    k_accepted_ = k_;
+    error_.resize(n);
+  }
   h_ = 0;
   rejected_last_ = false;
 }

@@ -134,8 +134,19 @@ TEST(Input, BinaryAndEmptyFilesAreLocatedErrors) {
   auto binary = run_cli("check " + write_file(scratch_directory("reliability") / "binary.tdl", std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10)));
   EXPECT_EQ(binary.exit_code, 2);
   EXPECT_THAT(binary.err, HasSubstr("binary.tdl:1:1: error: unexpected byte 0x7f (is this a text file?)"));
-  auto empty = run_cli("run " + write_file(scratch_directory("reliability") / "empty.tdl", ""));
-  EXPECT_EQ(empty.exit_code, 0);  // an empty diagram is valid and does nothing
+  // A file without blocks (empty, or only comments) has nothing to simulate: run says so.
+  for (const std::string text : {"", "# only\n# comments\n", "simulate stop = 5\n"}) {
+    const std::string file = write_file(scratch_directory("reliability") / "empty.tdl", text);
+    auto empty = run_cli("run " + file);
+    EXPECT_EQ(empty.exit_code, 2) << text;
+    EXPECT_THAT(empty.err, HasSubstr("empty.tdl: nothing to simulate: the diagram has no blocks")) << text;
+    auto swept = run_cli("sweep " + file + " -q --out " + (scratch_directory("reliability") / "sweep").string());
+    EXPECT_EQ(swept.exit_code, 2) << text;
+    EXPECT_THAT(swept.err, HasSubstr("nothing to simulate")) << text;
+    auto checked = run_cli("check " + file);
+    EXPECT_EQ(checked.exit_code, 0) << text;
+    EXPECT_THAT(checked.err, HasSubstr("warning: ")) << text;
+  }
   auto directory = run_cli("check " + scratch_directory("reliability").string());
   EXPECT_EQ(directory.exit_code, 2);
   EXPECT_THAT(directory.err, HasSubstr("is a directory"));
