@@ -34,6 +34,7 @@ class DiagramSystem : public OdeSystem {
 static void accumulate(SolverStats& total, const SolverStats& more) {
   total.steps += more.steps;
   total.rejected_steps += more.rejected_steps;
+  total.trial_faults += more.trial_faults;
   total.derivative_evaluations += more.derivative_evaluations;
   total.jacobian_evaluations += more.jacobian_evaluations;
   total.newton_iterations += more.newton_iterations;

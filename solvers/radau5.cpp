@@ -138,6 +138,7 @@ bool Radau5Solver::stage_residual(double t, const Vector& y, Vector& f) {
   } catch (const SimulationError& e) {
     if (!adaptive()) throw;
     last_fault_ = e.what();
+    ++stats_.trial_faults;  // the iteration fails, and the step is rejected
     return false;
   }
 }

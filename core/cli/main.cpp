@@ -117,8 +117,10 @@ void print_summary(const std::string& file, const SimulationSettings& s, const R
     used += item;
   }
   std::printf("%s: %s, t = %g to %g, %s (%s)\n", file.c_str(), to_string(r.status), s.start, r.end_time, s.solver.c_str(), used.c_str());
-  std::printf("  %ld steps, %ld rejected, %ld derivative evaluations, %ld output evaluations, %.3f s\n", r.stats.steps,
-              r.stats.rejected_steps, r.stats.derivative_evaluations, r.output_evaluations, r.wall_seconds);
+  char faults[64] = "";
+  if (r.stats.trial_faults > 0) std::snprintf(faults, sizeof faults, " (%ld for a NaN or a fault in a trial)", r.stats.trial_faults);
+  std::printf("  %ld steps, %ld rejected%s, %ld derivative evaluations, %ld output evaluations, %.3f s\n", r.stats.steps,
+              r.stats.rejected_steps, faults, r.stats.derivative_evaluations, r.output_evaluations, r.wall_seconds);
   if (!r.jacobian.empty())
     std::printf("  %ld Jacobians (%s), %ld Newton iterations, %ld factorisations\n", r.stats.jacobian_evaluations,
                 r.jacobian.c_str(), r.stats.newton_iterations, r.stats.factorisations);

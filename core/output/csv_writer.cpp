@@ -2,11 +2,7 @@
 
 #include "core/output/atomic_file.hpp"
 
-#include <cerrno>
 #include <charconv>
-#include <cstring>
-#include <fcntl.h>
-#include <unistd.h>
 #include <fstream>
 #include <stdexcept>
 
@@ -83,19 +79,8 @@ void write_csv(std::ostream& out, const SimulationLog& log) {
   }
 }
 
-CsvFileSink::~CsvFileSink() {
-  if (fd_ < 0) return;
-  try {
-    flush();
-  } catch (...) {  // a destructor does not throw; finish() reports write errors
-  }
-  ::close(fd_);
-}
-
 void CsvFileSink::begin(const std::vector<LogChannel>& channels) {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot write '" + path_ + "': " + std::strerror(errno));
+  file_.open(path_);
   sizes_ = sample_sizes(channels);
   batch_ = csv_header(channels);
   flush();
@@ -107,22 +92,14 @@ void CsvFileSink::write(double t, const std::vector<const double*>& values) {
 }
 
 void CsvFileSink::finish(const RunSummary&) {
-  if (fd_ < 0) return;
+  if (!file_.is_open()) return;
   flush();
-  const int fd = fd_;
-  fd_ = -1;
-  if (::close(fd) != 0) throw std::runtime_error("cannot write '" + path_ + "': " + std::strerror(errno));
+  file_.close();
 }
 
 void CsvFileSink::flush() {
   flushed_ = std::chrono::steady_clock::now();
-  size_t written = 0;
-  while (written < batch_.size()) {
-    const ssize_t n = ::write(fd_, batch_.data() + written, batch_.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw std::runtime_error("cannot write '" + path_ + "': " + std::strerror(errno));
-    written += static_cast<size_t>(n);
-  }
+  file_.write(batch_);
   batch_.clear();
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "core/log.hpp"
+#include "core/output/line_writer.hpp"
 
 #include <chrono>
 #include <ostream>
@@ -17,17 +18,13 @@ std::vector<std::string> column_names(const LogChannel& channel);
 void write_csv(std::ostream& out, const SimulationLog& log);
 
 // Streams a run's samples to a CSV file as they are logged (Simulink's To File): the header at
-// begin(), then whole rows, written with one write() per batch of about 1 MB and at least once
-// a second. Memory stays at one batch; the file can be read while the run goes; a run killed
-// at any point leaves the rows of every batch written before (a kill that lands inside the
-// kernel's copy of a batch can leave that batch's last row short: see README, Output). A run
-// that fails or is interrupted keeps its rows, as the in-memory log does.
+// begin(), then rows, sent in batches of about 1 MB and at least once a second through a
+// LineWriter, so the file only ever holds whole rows: the run killed at any point leaves every
+// row sent before. Memory holds one batch; the file can be read while the run goes. A run that
+// fails or is interrupted keeps its rows, as the in-memory log does.
 class CsvFileSink final : public LogSink {
  public:
   explicit CsvFileSink(std::string path) : path_(std::move(path)) {}
-  ~CsvFileSink() override;
-  CsvFileSink(const CsvFileSink&) = delete;
-  CsvFileSink& operator=(const CsvFileSink&) = delete;
 
   void begin(const std::vector<LogChannel>& channels) override;  // creates or truncates the file
   void write(double t, const std::vector<const double*>& values) override;
@@ -38,11 +35,12 @@ class CsvFileSink final : public LogSink {
   void flush();
 
   std::string path_;
-  int fd_ = -1;
+  LineWriter file_;
   std::string batch_;
   std::vector<size_t> sizes_;  // [channel] values per sample
   std::chrono::steady_clock::time_point flushed_;
 };
+
 // Atomically: the file is complete or absent.
 void write_csv_file(const std::string& path, const SimulationLog& log);
 

@@ -59,6 +59,7 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
       {"statistics",
        {{"steps", summary.stats.steps},
         {"rejected_steps", summary.stats.rejected_steps},
+        {"trial_faults", summary.stats.trial_faults},
         {"derivative_evaluations", summary.stats.derivative_evaluations},
         {"jacobian_evaluations", summary.stats.jacobian_evaluations},
         {"newton_iterations", summary.stats.newton_iterations},

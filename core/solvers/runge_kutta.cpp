@@ -28,6 +28,7 @@ void RungeKuttaSolver::start(OdeSystem& system, double t0, const Vector& x0, dou
   }
   h_ = 0;
   rejected_last_ = false;
+  last_fault_.clear();
 }
 
 void RungeKuttaSolver::combine(double h, const std::vector<double>& weights, int stages, Vector& out) const {
@@ -100,15 +101,27 @@ void RungeKuttaSolver::adaptive_step() {
   if (h_ <= 0) h_ = std::min(initial_step(), largest_step());
   const double exponent = 1.0 / (tableau_.error_order + 1);
   for (;;) {
-    const auto [h, last] = trial_step(h_);
-    k_[0] = f_;
-    for (int i = 1; i < real_stages_; ++i) {
-      combine(h, tableau_.a[i], i, x_stage_);
-      evaluate(t_ + tableau_.c[i] * h, x_stage_, k_[i]);
-    }
-    combine(h, tableau_.b, real_stages_, x_new_);
+    const auto [h, last] = trial_step(h_, last_fault_.empty() ? std::string() : "; the last rejected trial: " + last_fault_);
     const double t_new = last ? t_end_ : t_ + h;
-    evaluate(t_new, x_new_, k_[real_stages_]);  // FSAL: f at the new point
+    k_[0] = f_;
+    try {
+      for (int i = 1; i < real_stages_; ++i) {
+        combine(h, tableau_.a[i], i, x_stage_);
+        evaluate(t_ + tableau_.c[i] * h, x_stage_, k_[i]);
+      }
+      combine(h, tableau_.b, real_stages_, x_new_);
+      evaluate(t_new, x_new_, k_[real_stages_]);  // FSAL: f at the new point
+    } catch (const SimulationError& e) {
+      // A NaN or a fault in a trial stage (sqrt of a negative overshoot, a singular matrix
+      // off the solution) rejects the trial, as an error estimate over 1 would.
+      last_fault_ = e.what();
+      ++stats_.rejected_steps;
+      ++stats_.trial_faults;
+      rejected_last_ = true;
+      h_ = h / 4;
+      check_step_budget();
+      continue;
+    }
     const double err = error_norm(h);
     if (err <= 1.0) {
       double factor = err == 0 ? 5.0 : std::clamp(0.9 * std::pow(err, -exponent), 0.2, 5.0);
@@ -119,6 +132,7 @@ void RungeKuttaSolver::adaptive_step() {
       f_previous_.swap(f_);
       f_ = k_[real_stages_];
       k_accepted_.swap(k_);
+      last_fault_.clear();
       t_previous_ = t_;
       t_ = t_new;
       h_ = h * factor;

@@ -27,6 +27,7 @@ class RungeKuttaSolver : public Solver {
   std::vector<double> error_weights_;  // b - b_embedded: the local error estimate
   int real_stages_;  // stages evaluated per step; FSAL's last stage is the next step's first
   std::vector<Vector> k_;
+  std::string last_fault_;  // why the last trial was rejected for a fault, for a step-size collapse
   std::vector<Vector> k_accepted_;  // stages of the last accepted step, for dense output
   Vector x_stage_, x_new_, error_;
   double h_ = 0;

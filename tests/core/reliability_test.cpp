@@ -153,3 +153,63 @@ TEST(Input, BinaryAndEmptyFilesAreLocatedErrors) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Logging, TheStopTimeIsLoggedWhateverTheLogStep) {
+  // x follows cos(t) closely (x' = -50 (x - cos t)); y = t.
+  const std::string file = diagram("grid.tdl", "x = integrator(-50 * (x - cos(t)), initial = 1)\ny = integrator(1, initial = 0)\n"
+                                               "log x\nlog y\nsimulate stop = 360, solver = radau5, rtol = 1e-8, atol = 1e-10\n");
+  for (const std::string log_step : {"1e30", "7", "360"}) {
+    const std::string out = (scratch_directory("reliability-out") / "grid.csv").string();
+    auto r = run_cli("run " + file + " -q --log-step " + log_step + " --out " + out);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::istringstream csv(slurp(out));
+    std::vector<std::vector<double>> rows;
+    std::string line;
+    std::getline(csv, line);
+    while (std::getline(csv, line)) {
+      std::vector<double> row;
+      std::istringstream cells(line);
+      for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
+      rows.push_back(row);
+    }
+    const size_t expected_rows = log_step == "7" ? 53 : 2;  // 0, 7, ..., 357, and 360
+    ASSERT_EQ(rows.size(), expected_rows) << log_step;
+    const double t = rows.back()[0], steady = (2500 * std::cos(t) + 50 * std::sin(t)) / 2501;  // the closed form, transient gone
+    EXPECT_EQ(t, 360.0) << log_step;
+    EXPECT_NEAR(rows.back()[1], steady, 1e-6) << log_step;
+    EXPECT_NEAR(rows.back()[2], 360.0, 1e-6) << log_step;
+  }
+}
+
+// A run killed with SIGKILL at an arbitrary point leaves a CSV whose every row is whole.
+TEST(Logging, ARunKilledHalfWayLeavesACsvOfCompleteRows) {
+  const std::string out = (scratch_directory("reliability-kill") / "killed.csv").string();
+  for (int size_kb : {64, 1500, 3000}) {
+    std::filesystem::remove(out);
+    const std::string command = std::string(TERMINUS_CLI) + " run " + source_path("diagrams/inverse_terminal.tdl") +
+                                " --stop 1e5 --log-step 0.0001 -q --out " + out + " & pid=$!; " +
+                                "while [ $(stat -c %s " + out + " 2>/dev/null || echo 0) -lt " + std::to_string(size_kb * 1024) +
+                                " ]; do sleep 0.01; done; kill -KILL $pid; wait $pid; status=$?; flock " + out + " true; exit $status";
+    const int status = std::system(("bash -c '" + command + "' >/dev/null 2>&1").c_str());
+    EXPECT_EQ(WEXITSTATUS(status), 128 + 9);  // bash's wait reports the signal
+    const std::string csv = slurp(out);
+    ASSERT_GE(csv.size(), static_cast<size_t>(size_kb) * 1024);
+    EXPECT_EQ(csv.back(), '\n');
+    EXPECT_GE(complete_rows(csv, 1 + 4 + 4 + 4 + 1), 100u);
+  }
+}
+
+TEST(Options, AnOptionTheSolverDoesNotReadIsAWarningThatSaysWhatItReads) {
+  auto r = run_cli("run " + source_path("diagrams/inverse_terminal.tdl") + " --stop 0.1 -q --solver ode45 --step 1e-3");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_THAT(r.err, HasSubstr("warning: --step is ignored: ode45 does not read it; it reads --rtol, --atol, --initial-step, "
+                               "--max-step, --min-step, --max-steps"));
+  auto fixed = run_cli("run " + source_path("diagrams/inverse_terminal.tdl") + " --stop 0.1 -q --solver ode4 --rtol 1e-3");
+  EXPECT_THAT(fixed.err, HasSubstr("warning: --rtol is ignored: ode4 does not read it; it reads --step, --max-steps"));
+  auto read = run_cli("run " + source_path("diagrams/inverse_terminal.tdl") + " --stop 0.1 -q --solver ode4 --step 1e-3");
+  EXPECT_EQ(read.err, "");
+}
+
+}  // namespace
