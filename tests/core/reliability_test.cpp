@@ -213,3 +213,29 @@ TEST(Options, AnOptionTheSolverDoesNotReadIsAWarningThatSaysWhatItReads) {
 }
 
 }  // namespace
+
+namespace {
+
+// x = exp(-100 t) and q = (1 - exp(-50 t)) / 50: near ode45's stability limit its trial stages
+// overshoot x below 0, where sqrt is NaN; those trials are rejected, the accepted steps are not.
+TEST(Faults, ANaNInATrialStageOfAnAdaptiveSolverRejectsTheTrial) {
+  const std::string file = diagram("trial_nan.tdl", "x = integrator(-100 * x, initial = 1)\nq = integrator(sqrt(x), initial = 0)\n"
+                                                    "log x, q\n");
+  for (const std::string solver : {"ode23", "ode45"}) {
+    auto r = run_cli("run " + file + " --json --stop 1 --rtol 1e-4 --solver " + solver);
+    ASSERT_EQ(r.exit_code, 0) << solver << ": " << r.err;
+    auto j = nlohmann::json::parse(r.out);
+    EXPECT_GT(j["statistics"]["trial_faults"].get<long>(), 0) << solver;
+    EXPECT_LE(j["statistics"]["trial_faults"].get<long>(), j["statistics"]["rejected_steps"].get<long>());
+    EXPECT_NEAR(j["signals"]["q"]["final"][0][0].get<double>(), (1 - std::exp(-50.0)) / 50, 1e-5) << solver;
+  }
+  // Past t = 1 every trial is NaN: the step collapses, and the error says what the trials hit.
+  auto r = run_cli("run " + diagram("late_nan.tdl", "y = sqrt(1 - t)\nx = integrator(y, initial = 0)\nlog x\n") +
+                   " --json --stop 2 --solver ode45");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("fell below the minimum"));
+  EXPECT_THAT(r.err, HasSubstr("the last rejected trial: at t = 1: sqrt 'y'"));
+  EXPECT_NEAR(nlohmann::json::parse(r.out)["signals"]["x"]["final"][0][0].get<double>(), 2.0 / 3.0, 1e-6);  // the integral to t = 1
+}
+
+}  // namespace
