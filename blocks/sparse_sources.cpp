@@ -1,6 +1,7 @@
 // Sparse matrix sources: identity, Laplacians, tridiagonal matrices and Matrix Market
 // files. Each is a constant with a pattern fixed at compile time.
 #include "blocks/sparse_patterns.hpp"
+#include "core/limits.hpp"
 #include "core/registry.hpp"
 
 #include <cmath>
@@ -10,7 +11,18 @@
 namespace terminus {
 namespace {
 
-constexpr long max_dimension = 100'000'000;
+constexpr long max_dimension = limits::sparse_dimension;
+
+// n from the parameter, refused before anything is built when the matrix would store more
+// than the limit of nonzeros (entries_per_n of them for each unit of n).
+long checked_size(const Params& p, const std::string& name, double entries_per_n, long low = 1) {
+  const long n = p.integer(name, 1, low, max_dimension);
+  if (static_cast<double>(n) * entries_per_n > limits::sparse_nonzeros)
+    throw ParameterError(name, "parameter '" + name + "' = " + std::to_string(n) + " would store " +
+                                   std::to_string(static_cast<long>(static_cast<double>(n) * entries_per_n)) +
+                                   " nonzeros, over the limit of " + std::to_string(static_cast<long>(limits::sparse_nonzeros)));
+  return n;
+}
 
 // A constant sparse matrix: the value is built in the constructor, its pattern set in prepare.
 class SparseConstant : public Block {
@@ -55,7 +67,7 @@ class SparseConstant : public Block {
 
 class SparseIdentity final : public SparseConstant {
  public:
-  explicit SparseIdentity(const Params& p) : SparseConstant(tridiagonal(p.integer("n", 1, 0, max_dimension), 0, 1, 0)) {}
+  explicit SparseIdentity(const Params& p) : SparseConstant(tridiagonal(checked_size(p, "n", 1, 0), 0, 1, 0)) {}
 };
 TERMINUS_REGISTER_BLOCK(SparseIdentity, {.name = "speye",
                                          .summary = "sparse identity matrix; `speye(n)`",
@@ -68,7 +80,7 @@ TERMINUS_REGISTER_BLOCK(SparseIdentity, {.name = "speye",
 class Tridiagonal final : public SparseConstant {
  public:
   explicit Tridiagonal(const Params& p)
-      : SparseConstant(tridiagonal(p.integer("n", 1, 1, max_dimension), p.scalar("a", -1.0), p.scalar("b", 2.0), p.scalar("c", -1.0))) {}
+      : SparseConstant(tridiagonal(checked_size(p, "n", 3), p.scalar("a", -1.0), p.scalar("b", 2.0), p.scalar("c", -1.0))) {}
 };
 TERMINUS_REGISTER_BLOCK(Tridiagonal, {.name = "tridiag",
                                       .summary = "sparse tridiagonal matrix; `tridiag(n, a, b, c)`",
@@ -83,7 +95,7 @@ TERMINUS_REGISTER_BLOCK(Tridiagonal, {.name = "tridiag",
 
 class Laplacian1d final : public SparseConstant {
  public:
-  explicit Laplacian1d(const Params& p) : SparseConstant(tridiagonal(p.integer("n", 1, 1, max_dimension), -1, 2, -1)) {}
+  explicit Laplacian1d(const Params& p) : SparseConstant(tridiagonal(checked_size(p, "n", 3), -1, 2, -1)) {}
 };
 TERMINUS_REGISTER_BLOCK(Laplacian1d, {.name = "laplacian1d",
                                       .summary = "1-D discrete Laplacian (Dirichlet), symmetric positive definite",
@@ -100,7 +112,10 @@ class Laplacian2d final : public SparseConstant {
 
  private:
   static SparseMatrix build(long nx, long ny) {
-    if (static_cast<double>(nx) * static_cast<double>(ny) > 1e8) throw ParameterError("nx", "laplacian2d grid larger than 10^8 points");
+    if (5 * static_cast<double>(nx) * static_cast<double>(ny) > limits::sparse_nonzeros)
+      throw ParameterError("nx", "parameters nx = " + std::to_string(nx) + " and ny = " + std::to_string(ny) + " would store " +
+                                     std::to_string(5 * nx * ny) + " nonzeros, over the limit of " +
+                                     std::to_string(static_cast<long>(limits::sparse_nonzeros)));
     const long n = nx * ny;
     std::vector<Eigen::Triplet<double>> t;
     t.reserve(static_cast<size_t>(5 * n));
@@ -154,9 +169,11 @@ class MatrixMarket final : public SparseConstant {
     }
     std::istringstream size(line);
     long rows = 0, cols = 0, entries = 0;
-    if (!(size >> rows >> cols >> entries) || rows < 0 || cols < 0 || entries < 0 || rows > max_dimension || cols > max_dimension ||
-        entries > 500'000'000)
+    if (!(size >> rows >> cols >> entries) || rows < 0 || cols < 0 || entries < 0 || rows > max_dimension || cols > max_dimension)
       throw bad("bad size line");
+    if (static_cast<double>(entries) * (symmetry == "symmetric" ? 2 : 1) > limits::sparse_nonzeros)
+      throw bad(std::to_string(entries) + " entries, over the limit of " + std::to_string(static_cast<long>(limits::sparse_nonzeros)) +
+                " nonzeros");
     std::vector<Eigen::Triplet<double>> t;
     t.reserve(static_cast<size_t>(symmetry == "symmetric" ? 2 * entries : entries));
     for (long k = 0; k < entries; ++k) {

@@ -1,11 +1,14 @@
 // The compiler: connections, shape inference, der() expansion into derivative nodes,
 // constant detection, evaluation order with algebraic-loop detection, buffer wiring.
 #include "core/compiled_diagram.hpp"
+#include "core/limits.hpp"
 #include "core/context_wiring.hpp"
 #include "core/error.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
+#include <new>
 #include <optional>
 
 namespace terminus {
@@ -115,6 +118,22 @@ class Compiler {
     return parts.empty() ? text : text + ": " + parts;
   }
 
+  // A shape over the documented limits is refused before any buffer is allocated.
+  static void check_limits(const Shape& s) {
+    const double elements = static_cast<double>(s.rows) * static_cast<double>(s.cols);
+    char text[200];
+    if (s.sparse && (s.rows > limits::sparse_dimension || s.cols > limits::sparse_dimension)) {
+      std::snprintf(text, sizeof text, "the result would be %s, over the limit of %ld rows and columns", s.str().c_str(),
+                    limits::sparse_dimension);
+      throw ShapeError(text);
+    }
+    if (!s.sparse && elements > limits::signal_elements) {
+      std::snprintf(text, sizeof text, "the result would be %s (%.3g elements, %.3g GB), over the limit of %.0f elements",
+                    s.str().c_str(), elements, 8 * elements / 1e9, limits::signal_elements);
+      throw ShapeError(text);
+    }
+  }
+
   void infer_shapes() {
     const int n = d().size();
     output_shapes_.assign(n, {});
@@ -129,6 +148,7 @@ class Compiler {
       try {
         Shape s = rule(Query(*this, b, stalled));
         if (s.rows < 0 || s.cols < 0) throw ShapeError("negative dimension");
+        check_limits(s);
         slot = s;
         return true;
       } catch (const Pending&) {
@@ -285,10 +305,21 @@ class Compiler {
   }
 
   // The buffer of signal (b, p, k): a computed one, or a zero-filled one for a vanishing derivative.
+  double buffer_bytes_ = 0;  // the dense buffers allocated so far
   Signal* signal_for(int b, int p, int k) {
     auto& slots = result_->signals_[b][p];
     if (static_cast<int>(slots.size()) <= k) slots.resize(k + 1, nullptr);
-    if (!slots[k]) slots[k] = new_signal(*output_shapes_[b][p]);
+    if (slots[k]) return slots[k];
+    const Shape& shape = *output_shapes_[b][p];
+    try {
+      slots[k] = new_signal(shape);
+    } catch (const std::bad_alloc&) {  // each buffer is within the limits, but not all of them fit
+      char text[240];
+      std::snprintf(text, sizeof text, "out of memory for a %s buffer of %s (%.3g MB) after %.3g GB of the diagram's buffers",
+                    shape.str().c_str(), describe(b).c_str(), 8e-6 * static_cast<double>(shape.size()), 1e-9 * buffer_bytes_);
+      throw DiagramError(entry(b).info.location, text);
+    }
+    if (!shape.sparse) buffer_bytes_ += 8.0 * static_cast<double>(shape.size());
     return slots[k];
   }
 

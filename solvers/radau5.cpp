@@ -1,5 +1,7 @@
 #include "solvers/radau5.hpp"
 
+#include "core/limits.hpp"
+
 #include "core/error.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -79,7 +81,25 @@ const Radau5Solver::Coefficients& Radau5Solver::coefficients() {
 
 Radau5Solver::Radau5Solver(const SolverInfo& info, const SolverOptions& options) : ImplicitSolver(info, options) {}
 
+// RADAU5's dense linear algebra for N unknowns, m of them coordinates: J and the real and
+// complex Newton matrices with their LU factors (56 N^2 bytes), and with coordinates the coupled
+// 3N x 3N matrix, its base and its LU (216 N^2). Refused before any of it is allocated when the
+// machine does not have it.
+void Radau5Solver::check_memory(const ImplicitSystem& system) const {
+  const double n = static_cast<double>(system.size());
+  const double bytes = n * n * (56 + (system.coordinate_size() > 0 ? 216 : 0));
+  const double available = limits::available_memory();
+  if (bytes <= available) return;
+  char text[400];
+  std::snprintf(text, sizeof text,
+                "%s would need %.3g GB for its dense Newton matrices (%ld unknowns), and this machine has %.3g GB available; "
+                "use an explicit solver (ode45, or ode4 with a step), or make the network smaller",
+                name().c_str(), bytes / 1e9, static_cast<long>(system.size()), available / 1e9);
+  throw UsageError(text);
+}
+
 void Radau5Solver::start(ImplicitSystem& system, double t0, const Vector& x0, double t_end) {
+  check_memory(system);
   implicit_ = &system;
   begin(t0, x0, t_end);
   count(system.start(t0, x0, y_, f0_, jacobian_));  // y0, F there and J there

@@ -43,6 +43,7 @@ class Radau5Solver : public ImplicitSolver {
   Outcome simplified_stages(double h, int iterations);
   void starting_values(double h);
   void set_up();
+  void check_memory(const ImplicitSystem& system) const;
   void count(const ImplicitSystem::Cost& cost);
   double error_estimate(double h);
   void form_jacobian();

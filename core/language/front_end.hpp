@@ -7,6 +7,8 @@
 #include "core/settings.hpp"
 
 #include <map>
+#include "core/limits.hpp"
+
 #include <set>
 #include <string>
 #include <utility>
@@ -18,8 +20,8 @@ struct LoadOptions {
   // --set NAME=VALUE: VALUE is an expression, evaluated like the param's own value.
   std::vector<std::pair<std::string, std::string>> overrides;
   ParseLimits limits;
-  size_t max_blocks = 1'000'000;
-  double max_matrix_elements = 1e7;  // eye, zeros, ones and ranges
+  size_t max_blocks = limits::blocks;
+  double max_matrix_elements = limits::signal_elements;  // eye, zeros, ones and ranges
   int max_subsystem_depth = 64;
   int max_use_depth = 32;
 };

@@ -239,3 +239,38 @@ TEST(Faults, ANaNInATrialStageOfAnAdaptiveSolverRejectsTheTrial) {
 }
 
 }  // namespace
+
+namespace {
+
+// Sizes are checked against the documented limits before memory is taken: at once, located,
+// with the size the result would have had.
+TEST(Limits, SizesOverTheLimitsAreRefusedBeforeMemoryIsTaken) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"A = kron(eye(3000), eye(3000))\nlog A\n", "kron 'A': the result would be 9000000x9000000 (8.1e+13 elements"},
+      {"A = speye(100000000)\nlog A\n", "parameter 'n' = 100000000 would store 100000000 nonzeros, over the limit of 10000000"},
+      {"A = tridiag(5000000)\nlog A\n", "would store 15000000 nonzeros, over the limit of 10000000"},
+      {"A = laplacian2d(nx = 10000, ny = 10000)\nlog A\n", "would store 500000000 nonzeros, over the limit of 10000000"},
+      {"a = ones(10000, 1)\nB = a * a'\nlog B\n", "the result would be 10000x10000 (1e+08 elements, 0.8 GB), over the limit of 10000000"},
+      {"X = integrator(ones(4000, 4000), initial = zeros(4000, 4000))\nlog X\n", "limit of 10000000"},
+  };
+  for (const auto& [text, message] : cases) {
+    auto r = run_cli("run " + diagram("huge.tdl", text));
+    EXPECT_EQ(r.exit_code, 2) << text << r.err;
+    EXPECT_THAT(r.err, HasSubstr("huge.tdl:")) << text;
+    EXPECT_THAT(r.err, HasSubstr(message)) << text;
+  }
+}
+
+// A terminal network on a 100 x 100 inverse: 10^4 states and 10^4 square-root coordinates, so
+// radau5's dense Newton matrices would take 272 N^2 = 109 GB.
+TEST(Limits, Radau5RefusesNewtonMatricesTheMachineCannotHold) {
+  const std::string file = diagram("wide.tdl", "A = (4 + sin(t)) * eye(100) + cos(t) * ones(100, 100) / 100\n"
+                                               "X = integrator(solve(A, -der(A) * X - 5 * terminal(A * X - eye(100))), initial = zeros(100, 100))\n"
+                                               "log X\nsimulate stop = 1, solver = radau5\n");
+  auto r = run_cli("run " + file);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("radau5 would need 109 GB for its dense Newton matrices (20000 unknowns), and this machine has"));
+  EXPECT_THAT(r.err, HasSubstr("use an explicit solver"));
+}
+
+}  // namespace
