@@ -28,17 +28,18 @@ void plot_csv(const std::string& csv_path, const std::string& output_path, const
   if (signals.empty()) throw std::runtime_error("'" + csv_path + "' logs no signal to plot");
   const int height = o.panel_height * static_cast<int>(signals.size()) + (o.title.empty() ? 0 : 30);
   std::ostringstream g;
-  g << (ext == ".png" ? "set terminal pngcairo size " : "set terminal svg size ") << o.width << "," << height << " noenhanced font 'Sans,9'\n"
+  g << (ext == ".png" ? "set terminal pngcairo size " : "set terminal svg size ") << o.width << "," << height << " enhanced font 'Sans,9'\n"
     << "set output " << gnuplot_quote(output_path) << "\nset datafile separator ','\nset grid\nset key outside right\n"
-    << "set xlabel 't'\nset multiplot layout " << signals.size() << ",1" << (o.title.empty() ? "" : " title " + gnuplot_quote(o.title))
+    << "set xlabel 't'\nset multiplot layout " << signals.size() << ",1" << (o.title.empty() ? "" : " title " + gnuplot_quote(o.title) + " noenhanced")
     << "\n";
+  // Enhanced text for the tick labels' exponents only: every name is printed as it is written.
   if (o.log_y) g << "set logscale y\nset format y '10^{%L}'\n";
   for (const auto& signal : signals) {
-    g << "set title " << gnuplot_quote(o.log_y ? "|" + signal + "|" : signal) << "\nplot ";
+    g << "set title " << gnuplot_quote(o.log_y ? "|" + signal + "|" : signal) << " noenhanced\nplot ";
     const auto& list = columns[signal];
     for (size_t k = 0; k < list.size(); ++k) {
       g << (k ? ", " : "") << (k ? "''" : gnuplot_quote(csv_path)) << " using 1:" << (o.log_y ? "(abs($" + std::to_string(list[k].first) + "))" : std::to_string(list[k].first))
-        << " with lines lw 1.5 title " << gnuplot_quote(list[k].second);
+        << " with lines lw 1.5 title " << gnuplot_quote(list[k].second) << " noenhanced";
     }
     g << "\n";
   }

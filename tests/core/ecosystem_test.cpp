@@ -80,6 +80,20 @@ TEST(Plot, PlotCommandWritesAnSvgFromACsv) {
   EXPECT_EQ(run_cli("plot " + (dir / "r.csv").string() + " --out " + (dir / "r.gif").string()).exit_code, 1);
 }
 
+// On a log scale the tick labels are powers of ten with raised exponents (gnuplot's enhanced
+// text), while the names stay as written: J_E is not J with a subscript E.
+TEST(Plot, LogScaleTicksAreRaisedExponentsAndNamesStayVerbatim) {
+  auto svg_path = (scratch_directory("plot-logy") / "r.svg").string();
+  auto r = run_cli("run " + source_path("diagrams/inverse_terminal.tdl") + " --stop 1 --log-step 0.01 -q --logy --plot " + svg_path);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string svg = slurp(svg_path);
+  EXPECT_EQ(svg.find("10^{"), std::string::npos);                      // no literal format
+  EXPECT_THAT(svg, HasSubstr(">10</tspan>"));                           // the base
+  EXPECT_THAT(svg, ::testing::ContainsRegex("dy=\"-[0-9.]+px\">-[0-9]+</tspan>"));  // a raised negative exponent
+  EXPECT_THAT(svg, HasSubstr("|J_E|"));
+  EXPECT_THAT(svg, HasSubstr("inverse_terminal.tdl"));
+}
+
 TEST(Graphviz, DotRendersTheGraphWithoutWarningsWithSubsystemClusters) {
   auto dir = scratch_directory("dot");
   ASSERT_EQ(std::system(("\"" + std::string(TERMINUS_CLI) + "\" graph " + source_path("diagrams/puma560_rmp.tdl") + " > " + (dir / "g.dot").string()).c_str()), 0);
