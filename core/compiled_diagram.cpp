@@ -35,6 +35,7 @@ void CompiledDiagram::evaluate_derivatives(double t, const double* x, double* xd
 }
 
 void CompiledDiagram::begin_derivatives(double t, const double* x, double* xdot) {
+  check_interrupt();
   point_.time = t;
   point_.state = x;
   point_.state_derivative = xdot;

@@ -3,7 +3,9 @@
 #pragma once
 
 #include "core/diagram.hpp"
+#include "core/error.hpp"
 
+#include <atomic>
 #include <limits>
 #include <memory>
 #include <string>
@@ -86,6 +88,12 @@ class CompiledDiagram {
   Signal& buffer(SignalRef s) { return *signals_[s.block][s.port][s.order]; }
   Context& context(int block) { return contexts_[block]; }
   const EvaluationPoint* point() const { return &point_; }
+  // While flag is set (nullptr: none), every evaluation starts by reading it and, once it is
+  // true, throws RunInterrupted: a run stops inside a long step, not only between steps.
+  void watch_interrupt(const std::atomic<bool>* flag) { interrupt_ = flag; }
+  void check_interrupt() const {
+    if (interrupt_ && interrupt_->load(std::memory_order_relaxed)) throw RunInterrupted(point_.time);
+  }
   const std::vector<int>& stateful_blocks() const { return stateful_blocks_; }
 
  private:
@@ -100,6 +108,7 @@ class CompiledDiagram {
   std::vector<std::vector<std::vector<Signal*>>> signals_;  // [block][port][order]
   std::vector<Context> contexts_;                           // [block]
   EvaluationPoint point_;
+  const std::atomic<bool>* interrupt_ = nullptr;
   std::vector<Node> order_, constants_;
   std::vector<Step> steps_;             // every node, in evaluation order
   std::vector<Step> derivative_steps_;  // the nodes dx/dt needs: those on t alone, then the others

@@ -270,6 +270,7 @@ void DiagramImplicitSystem::tangent_jacobian(const double* w, Matrix& j) {
   int current = -1;
   try {
     for (Index column = 0; column < size; ++column) {
+      diagram_.check_interrupt();
       im.direction.setZero();
       if (column < n) im.direction[column] = 1;
       const Index dw = column - n;  // the direction's unknown in w, if it is one

@@ -77,6 +77,8 @@ static std::string format_time(double t) {
   return buf;
 }
 
+RunInterrupted::RunInterrupted(double time) : std::runtime_error("interrupted at t = " + std::to_string(time)), time_(time) {}
+
 SimulationError::SimulationError(double time, std::string message)
     : std::runtime_error("at t = " + format_time(time) + ": " + message), time_(time) {}
 

@@ -49,6 +49,17 @@ class SimulationError : public std::runtime_error {
   double time_;
 };
 
+// An interrupt (SIGINT, SIGTERM) seen inside a step: the run stops there, as it does between
+// steps, with what it logged. Not a SimulationError, so that no solver takes it for a fault.
+class RunInterrupted : public std::runtime_error {
+ public:
+  explicit RunInterrupted(double time);
+  double time() const { return time_; }
+
+ private:
+  double time_;
+};
+
 // A fault a block reports from its evaluation; the engine adds the block's name, place and the time.
 class BlockFault : public std::runtime_error {
  public:

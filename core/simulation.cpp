@@ -175,6 +175,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
     diagram_.complete_outputs();
     diagram_.major_step();
     record(settings_.start);
+    diagram_.watch_interrupt(interrupt);  // from here on an interrupt stops the run inside a step
     while (!solver->done()) {
       if (interrupt && interrupt->load(std::memory_order_relaxed)) {
         summary.status = RunStatus::interrupted;
@@ -209,7 +210,12 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
     summary.status = RunStatus::failed;
     summary.message = e.what();
     t_reached = e.time();
+  } catch (const RunInterrupted&) {  // inside a step: the last accepted point is where it stopped
+    summary.status = RunStatus::interrupted;
+    summary.message = "interrupted at t = " + std::to_string(solver->time());
+    t_reached = solver->time();
   }
+  diagram_.watch_interrupt(nullptr);
   summary.end_time = t_reached;
   summary.stats = solver->stats();
   accumulate(summary.stats, restarted_);

@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 
 using namespace terminus;
@@ -113,6 +114,52 @@ TEST(Interrupt, AFlagStopsTheRunAfterTheCurrentStep) {
   RunSummary r = sim.run(&stop);
   EXPECT_EQ(r.status, RunStatus::interrupted);
   EXPECT_EQ(sim.log().times.size(), 1u);  // the initial point
+}
+
+// A block that raises the interrupt flag at its n-th evaluation, inside a step of ode4 (whose
+// steps evaluate the diagram 4 times): the run stops at the evaluation after, mid-step. It
+// reads the state (and ignores it), so that every evaluation runs it.
+class Tripwire final : public Block {
+ public:
+  Tripwire(std::atomic<bool>& flag, long n) : flag_(flag), n_(n) {
+    declare_input("u");
+    y_ = declare_output("y", shape_rules::fixed(Shape::scalar()));
+  }
+  void output(const Context& c) override {
+    if (++calls_ == n_) flag_.store(true);
+    c.out(y_)(0, 0) = 1;
+  }
+  long calls() const { return calls_; }
+
+ private:
+  std::atomic<bool>& flag_;
+  long n_, calls_ = 0;
+  OutputPort y_;
+};
+
+TEST(Interrupt, AFlagRaisedInsideAStepStopsTheRunThere) {
+  std::atomic<bool> stop{false};
+  Diagram d;
+  auto wire = std::make_unique<Tripwire>(stop, 1 + 4 * 10 + 2);  // the 2nd stage of step 11
+  const Tripwire* tripwire = wire.get();
+  const int source = d.add(std::move(wire), "tripwire", "wire");
+  const int x = d.add("integrator", "x", Params{{"initial", Matrix::Zero(1, 1)}});
+  d.connect(d.output(source), d.input(x, 0));
+  d.connect(d.output(x), d.input(source, 0));
+  d.log("x", d.output(x));
+  auto c = compile(std::move(d));
+  SimulationSettings s;
+  s.stop = 1;
+  s.solver = "ode4";
+  s.solver_options.step = 0.01;
+  Simulation sim(*c, s);
+  RunSummary r = sim.run(&stop);
+  EXPECT_EQ(r.status, RunStatus::interrupted);
+  EXPECT_EQ(tripwire->calls(), 1 + 4 * 10 + 2);  // no evaluation after the one that raised it
+  EXPECT_EQ(r.stats.steps, 10);
+  EXPECT_DOUBLE_EQ(r.end_time, 0.1);  // the last accepted point
+  EXPECT_DOUBLE_EQ(sim.log().times.back(), 0.1);
+  EXPECT_NEAR(sim.log().find("x")->values.back(), 0.1, 1e-15);
 }
 
 TEST(Settings, RejectsStopBeforeStartAndBadSteps) {
