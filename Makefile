@@ -10,8 +10,10 @@ PACKAGES = cmake make g++ pkg-config clang libclang-rt-14-dev \
   liborocos-kdl-dev libmatio-dev libjemalloc-dev graphviz octave
 
 FUZZ_SECONDS ?= 600
+PROPERTY_SECONDS ?= 600
+PROPERTY_SEED ?= 1
 
-.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build test-sanitize benchmark
+.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build test-sanitize sanitize-build property-cli benchmark
 
 # Installs only what is missing; does nothing when everything is present.
 deps:
@@ -46,12 +48,20 @@ benchmark: build
 	for f in $(BENCHMARK_LARGE); do $(BUILD)/tests/benchmarks/terminus_benchmarks --benchmark_filter="^$$f/1000/" || exit 1; done
 
 # The whole test suite again, built with AddressSanitizer and UBSan in build-asan/.
-test-sanitize: deps
+SANITIZE_OPTIONS = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+sanitize-build: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
 	  -DTERMINUS_SANITIZE=ON >/dev/null
 	cmake --build build-asan -j$(JOBS)
-	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --test-dir build-asan --output-on-failure -j$(JOBS)
+
+test-sanitize: sanitize-build
+	$(SANITIZE_OPTIONS) ctest --test-dir build-asan --output-on-failure -j$(JOBS)
+
+# The command-line property test (tests/core/cli_property_test.cpp) for PROPERTY_SECONDS under
+# ASan and UBSan: random command lines, each ending with exit 0, 1 or 2 and a message.
+property-cli: sanitize-build
+	$(SANITIZE_OPTIONS) TERMINUS_CLI_PROPERTY_SECONDS=$(PROPERTY_SECONDS) TERMINUS_CLI_PROPERTY_SEED=$(PROPERTY_SEED) \
+	  build-asan/tests/terminus_tests --gtest_filter='CliProperty.*'
 
 # The libFuzzer target, built with clang and ASan/UBSan in build-fuzz/.
 fuzz-build: deps
