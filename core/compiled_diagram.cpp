@@ -110,7 +110,16 @@ std::string CompiledDiagram::describe_block(int b) const {
   if (b < 0) return "diagram";
   const DiagramBlock& e = diagram_.block(b);
   std::string s = e.type + " '" + e.info.label + "'";
-  if (e.info.location.known()) s += " (" + e.info.location.file_line() + ")";
+  // Inside subsystem instances: which instance, where the user's file called it, then the
+  // block's own line in the subsystem's file.
+  std::string path, calls;
+  for (size_t i = 0; i < e.info.scope.size(); ++i) {
+    path += (i ? "/" : "") + e.info.scope[i];
+    if (e.info.call_sites && i < e.info.call_sites->size() && (*e.info.call_sites)[i].known())
+      calls += (calls.empty() ? "called at " : ", ") + (*e.info.call_sites)[i].file_line();
+  }
+  if (!path.empty()) s += " in instance '" + path + "'";
+  if (e.info.location.known()) s += " (" + (calls.empty() ? "" : calls + "; ") + e.info.location.file_line() + ")";
   return s;
 }
 

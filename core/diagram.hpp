@@ -39,6 +39,8 @@ struct BlockInfo {
   SourceLocation location;
   std::string label;               // what the user wrote, "A*X"; defaults to the name
   std::vector<std::string> scope;  // enclosing subsystem instances, outermost first
+  // Where each of those instances was called, outermost first (shared by the instance's blocks).
+  std::shared_ptr<const std::vector<SourceLocation>> call_sites;
 };
 
 struct DiagramBlock {

@@ -165,6 +165,10 @@ Value Lowerer::instantiate(const Subsystem& sub, const Expr& e, Scope& caller, c
   inner.prefix = caller.prefix + instance + "/";
   inner.path = caller.path;
   inner.path.push_back(instance);
+  auto call_sites = caller.call_sites ? std::make_shared<std::vector<SourceLocation>>(*caller.call_sites)
+                                      : std::make_shared<std::vector<SourceLocation>>();
+  call_sites->push_back(e.location);
+  inner.call_sites = std::move(call_sites);
   inner.caller = &caller;
   for (size_t i = 0; i < sub.inputs.size(); ++i) inner.inputs[sub.inputs[i]] = lower(*positional[i], caller);
   std::vector<std::string> param_names;

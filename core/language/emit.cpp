@@ -17,6 +17,7 @@ int Lowerer::add_block(Scope& s, const std::string& type, const std::string& hin
   info.location = e.location;
   info.label = hint.empty() ? text_of(e) : hint;
   info.scope = s.path;
+  info.call_sites = s.call_sites;
   try {
     return target_->diagram->add_preferring(type, hint.empty() ? "" : s.prefix + hint, s.prefix + type, params, info);
   } catch (const DiagramError& err) {

@@ -55,6 +55,7 @@ struct NamedOutput {
 struct Scope {
   std::string prefix;              // block-name prefix: "", "znn#1/"
   std::vector<std::string> path;   // subsystem instances, outermost first
+  std::shared_ptr<const std::vector<SourceLocation>> call_sites;  // where each was called
   // hashed: a file may define 10^5 names (known_names() sorts them for suggestions)
   std::unordered_map<std::string, const Definition*> definitions;
   std::unordered_map<std::string, Value> values;

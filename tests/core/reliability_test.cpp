@@ -274,3 +274,21 @@ TEST(Limits, Radau5RefusesNewtonMatricesTheMachineCannotHold) {
 }
 
 }  // namespace
+
+namespace {
+
+// A fault inside a subsystem used twice names the instance, where the user's file called it,
+// then the line in the library.
+TEST(Faults, AFaultInsideASubsystemNamesTheInstanceAndItsCallSite) {
+  const auto dir = scratch_directory("reliability-instances");
+  std::filesystem::create_directories(dir / "lib");
+  write_file(dir / "lib" / "net.tdl", "# a library\nsubsystem net(M) -> (X)\n  X = integrator(solve(M, eye(2)), initial = zeros(2, 2))\nend\n");
+  const std::string file = write_file(dir / "twice.tdl", "use \"lib/net.tdl\"\nA = [1, 0; 0, 2]\nB = [1, 0; 0, 1 - t]\nX1 = net(A)\n"
+                                                         "X2 = net(B)\nlog X1, X2\nsimulate stop = 2, solver = ode4, step = 0.01\n");
+  auto r = run_cli("run " + file + " -q");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("error: at t = 1: solve 'solve(M, eye(2))' in instance 'X2' (called at " + file + ":5; " +
+                               (dir / "lib" / "net.tdl").string() + ":3): matrix is singular"));
+}
+
+}  // namespace
