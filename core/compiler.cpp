@@ -10,6 +10,7 @@
 #include <map>
 #include <new>
 #include <optional>
+#include <tuple>
 
 namespace terminus {
 
@@ -54,9 +55,53 @@ class Compiler {
 
   void error(const SourceLocation& at, std::string message, std::vector<std::string> notes = {}) {
     diagnostics_.push_back({at, std::move(message), std::move(notes)});
+    diagnostic_blocks_.push_back(-1);
   }
+  // An error of block b: dropped at flush() if it is a consequence of an error upstream.
+  void block_error(int b, std::string message, std::vector<std::string> notes = {}) {
+    error(entry(b).info.location, std::move(message), std::move(notes));
+    diagnostic_blocks_.back() = b;
+  }
+  // The independent errors, in the order of the files: an error of a block that a block with
+  // an error of its own feeds (the sum after a failed product) is that error's consequence.
   void flush() {
-    if (!diagnostics_.empty()) throw DiagramError(std::move(diagnostics_));
+    if (diagnostics_.empty()) return;
+    std::vector<int> reached_from(d().size(), -1);  // the failed block whose consumers reached it
+    std::vector<std::vector<int>> consumers(d().size());
+    for (int c = 0; c < d().size(); ++c)
+      for (const auto& input : entry(c).inputs)
+        if (input) consumers[input->block].push_back(c);
+    std::vector<std::pair<int, int>> frontier;  // (block, the failed block it was reached from)
+    for (int b : diagnostic_blocks_)
+      if (b >= 0) frontier.push_back({b, b});
+    while (!frontier.empty()) {
+      auto [b, from] = frontier.back();
+      frontier.pop_back();
+      for (int c : consumers[b])
+        if (reached_from[c] < 0 && c != from) {
+          reached_from[c] = from;
+          frontier.push_back({c, from});
+        }
+    }
+    std::vector<size_t> kept;
+    for (size_t i = 0; i < diagnostics_.size(); ++i)
+      if (diagnostic_blocks_[i] < 0 || reached_from[diagnostic_blocks_[i]] < 0) kept.push_back(i);
+    // Files in the order their first error appears, then line and column.
+    std::vector<const SourceFile*> files;
+    auto file_rank = [&](const Diagnostic& g) {
+      const SourceFile* f = g.location.file.get();
+      auto it = std::find(files.begin(), files.end(), f);
+      if (it == files.end()) return (files.push_back(f), files.size() - 1);
+      return static_cast<size_t>(it - files.begin());
+    };
+    std::vector<std::tuple<size_t, int, int, size_t>> order;
+    for (size_t i : kept) order.push_back({file_rank(diagnostics_[i]), diagnostics_[i].location.line, diagnostics_[i].location.column, i});
+    std::sort(order.begin(), order.end());
+    std::vector<Diagnostic> independent;
+    for (const auto& o : order) independent.push_back(std::move(diagnostics_[std::get<3>(o)]));
+    diagnostics_.clear();
+    diagnostic_blocks_.clear();
+    throw DiagramError(std::move(independent));
   }
 
   // ---- connections -------------------------------------------------------
@@ -155,7 +200,7 @@ class Compiler {
         return false;
       } catch (const ShapeError& e) {
         failed[b] = 1;
-        error(entry(b).info.location, shape_error_text(b, e));
+        block_error(b, shape_error_text(b, e));
         return false;
       }
     };
@@ -180,7 +225,7 @@ class Compiler {
       for (const auto& s : output_shapes_[b]) known = known && s.has_value();
       for (const auto& s : state_shapes_[b]) known = known && s.has_value();
       if (!known) {
-        error(entry(b).info.location, "cannot infer the shape of " + describe(b),
+        block_error(b, "cannot infer the shape of " + describe(b),
               {"its shape depends on itself through a feedback loop; give the loop's integrator an explicit initial value"});
         continue;
       }
@@ -188,7 +233,7 @@ class Compiler {
         block(b).check_shapes(Query(*this, b));
         block(b).bind_sources(Query(*this, b));
       } catch (const ShapeError& e) {
-        error(entry(b).info.location, shape_error_text(b, e));
+        block_error(b, shape_error_text(b, e));
       } catch (const Pending&) {
         // an input's shape is unknown: already reported at its source
       }
@@ -445,6 +490,7 @@ class Compiler {
 
   std::unique_ptr<CompiledDiagram> result_;
   std::vector<Diagnostic> diagnostics_;
+  std::vector<int> diagnostic_blocks_;  // [diagnostic]: the block it is about, or -1
   std::vector<std::vector<std::optional<Shape>>> output_shapes_, state_shapes_;
   // Per node (block b, derivative order k < node_orders), at b * node_orders + k.
   static constexpr int node_orders = max_derivative_order + 2;

@@ -292,3 +292,31 @@ TEST(Faults, AFaultInsideASubsystemNamesTheInstanceAndItsCallSite) {
 }
 
 }  // namespace
+
+namespace {
+
+// Errors come in the order of the file, each independent one once: the product whose inner
+// dimensions disagree, not the sum it feeds; the sum on line 3 before the product on line 5
+// that the integrator on line 1 made the compiler meet first.
+TEST(Errors, IndependentErrorsInFileOrderWithoutTheirConsequences) {
+  auto consequence = run_cli("check " + diagram("cause.tdl", "A = ones(2, 3)\nB = ones(2, 3)\nC = A * B\nD = C + 1\nE = D' * 2\nlog E\n"));
+  EXPECT_EQ(consequence.exit_code, 2);
+  EXPECT_THAT(consequence.err, HasSubstr("cause.tdl:3:7: error: mtimes 'C': inner dimensions do not agree"));
+  EXPECT_EQ(consequence.err.find("cause.tdl:4"), std::string::npos) << consequence.err;
+  EXPECT_EQ(consequence.err.find("cause.tdl:5"), std::string::npos) << consequence.err;
+  EXPECT_EQ(consequence.err.find("feedback loop"), std::string::npos) << consequence.err;
+
+  auto ordered = run_cli("check " + diagram("order.tdl", "x = integrator(y, initial = zeros(2, 1))\nlog x\n"
+                                                         "q = ones(2, 2) + ones(3, 3)\nw = ones(3, 3)\ny = w * x\n"));
+  EXPECT_EQ(ordered.exit_code, 2);
+  const size_t sum = ordered.err.find("order.tdl:3:16: error: sum 'q'"), product = ordered.err.find("order.tdl:5:7: error: mtimes 'y'");
+  ASSERT_NE(sum, std::string::npos) << ordered.err;
+  ASSERT_NE(product, std::string::npos) << ordered.err;
+  EXPECT_LT(sum, product);
+
+  auto names = run_cli("check " + diagram("names.tdl", "a = foo + 1\nb = bar * 2\nlog a, b\n"));
+  EXPECT_THAT(names.err, HasSubstr("names.tdl:1:5: error: unknown name 'foo'"));
+  EXPECT_THAT(names.err, HasSubstr("names.tdl:2:5: error: unknown name 'bar'"));
+}
+
+}  // namespace
