@@ -3,6 +3,9 @@
 #include "linear/linear_solvers.hpp"
 #include "core/registry.hpp"
 
+#include <cmath>
+#include <limits>
+
 namespace terminus {
 namespace {
 
@@ -54,7 +57,41 @@ class Solve final : public Block {
     solver_->solve(rhs_, c.dout(x_, order));
   }
   int derivative_order() const override { return any_order; }
-  std::vector<BlockStatistic> statistics() const override { return solver_ ? solver_->statistics() : std::vector<BlockStatistic>{}; }
+  // At each accepted step the last factorisation was of M there: its conditioning is recorded.
+  bool observes_major_steps() const override { return true; }
+  void major_step(const Context& c) override {
+    if (!solver_) return;
+    if (solver_->rcond() < smallest_rcond_) {
+      smallest_rcond_ = solver_->rcond();
+      smallest_at_ = c.time();
+    }
+    const int sign = solver_->determinant_sign();
+    if (sign != 0 && sign_ != 0 && sign != sign_) {
+      ++crossings_;
+      crossing_ = {previous_time_, c.time()};
+    }
+    if (sign != 0) sign_ = sign;
+    previous_time_ = c.time();
+  }
+  void reset() override {
+    smallest_rcond_ = std::numeric_limits<double>::infinity();
+    sign_ = 0;
+    crossings_ = 0;
+  }
+  std::vector<BlockStatistic> statistics() const override {
+    if (!solver_) return {};
+    std::vector<BlockStatistic> s = solver_->statistics();
+    if (std::isfinite(smallest_rcond_)) {
+      s.push_back({conditioning_statistics::smallest_rcond, smallest_rcond_});
+      s.push_back({conditioning_statistics::time, smallest_at_});
+    }
+    if (crossings_ > 0) {
+      s.push_back({conditioning_statistics::singular_crossings, static_cast<double>(crossings_)});
+      s.push_back({conditioning_statistics::crossing_from, crossing_.first});
+      s.push_back({conditioning_statistics::crossing_to, crossing_.second});
+    }
+    return s;
+  }
 
  private:
   // The input M's signal (the Context gives dense or sparse views of it; the solvers take both).
@@ -62,6 +99,10 @@ class Solve final : public Block {
 
   std::string method_;
   double rcond_min_;
+  double smallest_rcond_ = std::numeric_limits<double>::infinity(), smallest_at_ = 0, previous_time_ = 0;
+  int sign_ = 0;  // of det M at the last accepted step (0: not known)
+  long crossings_ = 0;
+  std::pair<double, double> crossing_;
   std::unique_ptr<LinearSolver> solver_;
   Matrix rhs_;
   InputPort m_, b_;

@@ -151,6 +151,20 @@ inline constexpr const char* tolerance = "tolerance";
 inline constexpr const char* initial_max_abs = "initial_max_abs";
 }  // namespace settling_statistics
 
+// The conditioning that a block solving linear systems reports (solve): the smallest
+// reciprocal condition estimate at an accepted step, and when. The run summaries warn when it
+// falls below warn_below, about sqrt(eps): half the digits of the solution may be lost there.
+namespace conditioning_statistics {
+inline constexpr const char* smallest_rcond = "smallest_rcond";
+inline constexpr const char* time = "smallest_rcond_time";
+inline constexpr double warn_below = 1e-8;
+// det M changed sign between two accepted steps: M passed through a singular matrix, however
+// well conditioned it was at the steps themselves. The last such interval.
+inline constexpr const char* singular_crossings = "singular_crossings";
+inline constexpr const char* crossing_from = "singular_crossing_from";
+inline constexpr const char* crossing_to = "singular_crossing_to";
+}  // namespace conditioning_statistics
+
 class Block {
  public:
   // Blocks whose derivative rule holds at every order (linear blocks, polynomials in t).

@@ -26,8 +26,8 @@ class PivotedLu final : public DenseLu {
     if constexpr (N == Eigen::Dynamic) lu_.compute(m);
     else lu_.compute(Eigen::Map<const Square>(m.data()));
     if (n_ == 0) return;
-    const double rcond = reciprocal_condition(lu_);
-    if (!(rcond >= rcond_min_)) throw BlockFault(singular_message(rcond));
+    rcond_ = reciprocal_condition(lu_);
+    if (!(rcond_ >= rcond_min_)) throw BlockFault(singular_message(rcond_));
   }
   void solve(const Matrix& rhs, Matrix& x) const override {
     if constexpr (N == Eigen::Dynamic) {
@@ -39,11 +39,22 @@ class PivotedLu final : public DenseLu {
     }
   }
   void inverse(Matrix& x) const override { x = lu_.inverse(); }
+  double rcond() const override { return rcond_; }
+  int determinant_sign() const override {
+    if (n_ == 0) return 1;
+    int sign = static_cast<int>(lu_.permutationP().determinant());
+    for (Index i = 0; i < n_; ++i) {
+      const double p = lu_.matrixLU()(i, i);
+      if (p == 0) return 0;
+      if (p < 0) sign = -sign;
+    }
+    return sign;
+  }
 
  private:
   Eigen::PartialPivLU<Square> lu_;
   Index n_;
-  double rcond_min_;
+  double rcond_min_, rcond_ = 1;
 };
 
 }  // namespace

@@ -45,6 +45,10 @@ class DenseLu {
   virtual void solve(const Matrix& rhs, Matrix& x) const = 0;
   // x = M^-1
   virtual void inverse(Matrix& x) const = 0;
+  // The reciprocal condition of the last factorisation (reciprocal_condition()).
+  virtual double rcond() const = 0;
+  // The sign of det M (-1, 0 or 1), from the pivots and the permutation.
+  virtual int determinant_sign() const = 0;
 };
 
 // For matrices of order n (n >= 0).

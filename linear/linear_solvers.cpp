@@ -26,9 +26,11 @@ class DenseLuSolver final : public LinearSolver {
   void factor(const Signal& m) override {
     if (m.shape.sparse) dense_ = m.sparse;
     lu_->factor(m.shape.sparse ? dense_ : m.dense);
+    rcond_ = lu_->rcond();
     ++factorisations_;
   }
   void solve(const Matrix& rhs, Matrix& x) override { lu_->solve(rhs, x); }
+  int determinant_sign() const override { return lu_ ? lu_->determinant_sign() : 0; }
   std::vector<BlockStatistic> statistics() const override { return {{"factorisations", static_cast<double>(factorisations_)}}; }
 
  private:
@@ -83,6 +85,7 @@ class Klu final : public LinearSolver {
       if (!numeric_) throw BlockFault(singular_message(0.0));
       klu_rcond(symbolic_, numeric_, &common_);
     }
+    rcond_ = common_.rcond;
     if (!(common_.rcond >= rcond_min_)) throw BlockFault(singular_message(common_.rcond));
   }
   void solve(const Matrix& rhs, Matrix& x) override {
@@ -138,6 +141,7 @@ class Cholmod final : public LinearSolver {
                        "); use method = \"klu\" for a matrix that is not SPD");
     if (common_.status < CHOLMOD_OK) throw BlockFault("CHOLMOD failed (status " + std::to_string(common_.status) + ")");
     const double rcond = cholmod_rcond(factor_, &common_);
+    rcond_ = rcond;
     if (!(rcond >= rcond_min_)) throw BlockFault(singular_message(rcond));
   }
   void solve(const Matrix& rhs, Matrix& x) override {

@@ -24,6 +24,13 @@ class LinearSolver {
   // x = M \ rhs with the last factorisation; rhs and x are n x p and distinct.
   virtual void solve(const Matrix& rhs, Matrix& x) = 0;
   virtual std::vector<BlockStatistic> statistics() const = 0;
+  // The reciprocal condition estimate of the last factorisation (1 before the first).
+  double rcond() const { return rcond_; }
+  // The sign of det M at the last factorisation, 0 when the factorisation does not give it.
+  virtual int determinant_sign() const { return 0; }
+
+ protected:
+  double rcond_ = 1;
 };
 
 std::unique_ptr<LinearSolver> make_dense_lu_solver(double rcond_min);

@@ -138,6 +138,29 @@ void print_summary(const std::string& file, const SimulationSettings& s, const R
   if (out.empty() && !log.channels.empty()) std::printf("  (only the final values were kept: --out FILE.csv or FILE.mat writes every sample)\n");
 }
 
+// A linear system solved badly conditioned at some accepted step is said, with when.
+void warn_conditioning(const CompiledDiagram& compiled) {
+  const Diagram& d = compiled.diagram();
+  namespace names = conditioning_statistics;
+  for (int b = 0; b < d.size(); ++b) {
+    double rcond = 1, time = 0, crossings = 0, from = 0, to = 0;
+    for (const auto& s : d.block(b).block->statistics()) {
+      if (s.name == names::smallest_rcond) rcond = s.value;
+      if (s.name == names::time) time = s.value;
+      if (s.name == names::singular_crossings) crossings = s.value;
+      if (s.name == names::crossing_from) from = s.value;
+      if (s.name == names::crossing_to) to = s.value;
+    }
+    if (crossings > 0)
+      std::fprintf(stderr, "warning: %s: the matrix passed through a singular one between t = %.6g and %.6g (its determinant "
+                   "changed sign%s): the solution there is not to be trusted\n", compiled.describe_block(b).c_str(), from, to,
+                   crossings > 1 ? (", " + format_number(crossings) + " times in all").c_str() : "");
+    if (rcond < names::warn_below)
+      std::fprintf(stderr, "warning: %s: reciprocal condition number down to %.3g at t = %.6g (below %g): the solution may be inaccurate there\n",
+                   compiled.describe_block(b).c_str(), rcond, time, names::warn_below);
+  }
+}
+
 // A diagram without blocks has nothing to simulate: an error for run and sweep.
 void require_blocks(const CompiledDiagram& compiled, const std::string& file) {
   if (compiled.diagram().size() == 0)
@@ -220,6 +243,7 @@ int run(const DiagramOptions& d, const RunOptions& o) {
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 
+  warn_conditioning(*compiled);
   // The outputs hold what was logged in every case: a failed or interrupted run keeps what it computed.
   if (!o.plot.empty()) {
     PlotOptions p;

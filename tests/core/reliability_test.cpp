@@ -320,3 +320,32 @@ TEST(Errors, IndependentErrorsInFileOrderWithoutTheirConsequences) {
 }
 
 }  // namespace
+
+namespace {
+
+// M = diag(1, cos t) is singular at t = pi/2. Solved across it with ode4, no step lands on the
+// singular point, but det M changes sign between two steps: said, with the interval. The
+// JSON summary reports the smallest reciprocal condition seen, here |cos t| at the step nearest
+// pi/2 (the pivot ratio of the diagonal matrix).
+TEST(Conditioning, ASolveAcrossASingularMatrixIsSaidWithWhere) {
+  const std::string file = diagram("cond.tdl", "M = [1, 0; 0, cos(t)]\nx = integrator(solve(M, [1; 1]), initial = zeros(2, 1))\nlog x\n"
+                                               "simulate stop = 3, solver = ode4, step = 0.001\n");
+  auto r = run_cli("run " + file + " --json");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_THAT(r.err, HasSubstr("warning: solve 'solve(M, [1; 1])' (" + file + ":2): the matrix passed through a singular one "
+                               "between t = 1.57 and 1.571"));
+  const auto blocks = nlohmann::json::parse(r.out)["blocks"];
+  ASSERT_EQ(blocks.size(), 1u);
+  const auto& solve = blocks.begin().value();
+  EXPECT_NEAR(solve["smallest_rcond"].get<double>(), std::abs(std::cos(1.571)), 1e-12);
+  EXPECT_NEAR(solve["smallest_rcond_time"].get<double>(), 1.571, 1e-12);
+  EXPECT_EQ(solve["singular_crossings"].get<double>(), 1);
+  // A well-conditioned network says nothing.
+  auto quiet = run_cli("run " + source_path("diagrams/inverse_terminal.tdl") + " --stop 1 -q");
+  EXPECT_EQ(quiet.err, "");
+  // Closer to the singular point than the threshold: the smallest rcond is said.
+  auto close = run_cli("run " + file + " -q --solver ode45");
+  EXPECT_THAT(close.err, ::testing::ContainsRegex("reciprocal condition number down to [0-9.e-]+ at t = 1.5708 \\(below 1e-08\\)"));
+}
+
+}  // namespace
