@@ -349,3 +349,28 @@ TEST(Conditioning, ASolveAcrossASingularMatrixIsSaidWithWhere) {
 }
 
 }  // namespace
+
+namespace {
+
+// A 2000 x 2000 state, logged to a MAT file: runs (the log streams), and the file holds the
+// closed form X(t) = t at the stop time.
+TEST(Logging, AWideStateLoggedToAMatFileRuns) {
+  const std::string file = diagram("wide_log.tdl", "X = integrator(ones(2000, 2000), initial = zeros(2000, 2000))\nlog X\n"
+                                                   "simulate stop = 0.01, solver = ode45\n");
+  const std::string mat = (scratch_directory("reliability-out") / "wide.mat").string();
+  auto r = run_cli("run " + file + " -q --out " + mat);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string out = (scratch_directory("reliability-out") / "wide.octave").string();
+  std::system(("octave --no-gui --norc -q --eval \"d = load('" + mat + "'); printf('%d %d %d %.17g %.3g\\n', size(d.X), d.t(end), "
+               "max(abs(reshape(d.X(end, :, :), [], 1) - d.t(end))));\" >" + out + " 2>&1").c_str());
+  std::istringstream values(slurp(out));
+  double samples = 0, rows = 0, cols = 0, t = 0, error = 1;
+  values >> samples >> rows >> cols >> t >> error;
+  EXPECT_GE(samples, 2);
+  EXPECT_EQ(rows, 2000);
+  EXPECT_EQ(cols, 2000);
+  EXPECT_EQ(t, 0.01);
+  EXPECT_LT(error, 1e-15);
+}
+
+}  // namespace
