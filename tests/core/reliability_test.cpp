@@ -152,9 +152,6 @@ TEST(Input, BinaryAndEmptyFilesAreLocatedErrors) {
   EXPECT_THAT(directory.err, HasSubstr("is a directory"));
 }
 
-}  // namespace
-
-namespace {
 
 TEST(Logging, TheStopTimeIsLoggedWhateverTheLogStep) {
   // x follows cos(t) closely (x' = -50 (x - cos t)); y = t.
@@ -212,9 +209,6 @@ TEST(Options, AnOptionTheSolverDoesNotReadIsAWarningThatSaysWhatItReads) {
   EXPECT_EQ(read.err, "");
 }
 
-}  // namespace
-
-namespace {
 
 // x = exp(-100 t) and q = (1 - exp(-50 t)) / 50: near ode45's stability limit its trial stages
 // overshoot x below 0, where sqrt is NaN; those trials are rejected, the accepted steps are not.
@@ -238,9 +232,6 @@ TEST(Faults, ANaNInATrialStageOfAnAdaptiveSolverRejectsTheTrial) {
   EXPECT_NEAR(nlohmann::json::parse(r.out)["signals"]["x"]["final"][0][0].get<double>(), 2.0 / 3.0, 1e-6);  // the integral to t = 1
 }
 
-}  // namespace
-
-namespace {
 
 // Sizes are checked against the documented limits before memory is taken: at once, located,
 // with the size the result would have had.
@@ -273,9 +264,6 @@ TEST(Limits, Radau5RefusesNewtonMatricesTheMachineCannotHold) {
   EXPECT_THAT(r.err, HasSubstr("use an explicit solver"));
 }
 
-}  // namespace
-
-namespace {
 
 // A fault inside a subsystem used twice names the instance, where the user's file called it,
 // then the line in the library.
@@ -291,9 +279,6 @@ TEST(Faults, AFaultInsideASubsystemNamesTheInstanceAndItsCallSite) {
                                (dir / "lib" / "net.tdl").string() + ":3): matrix is singular"));
 }
 
-}  // namespace
-
-namespace {
 
 // Errors come in the order of the file, each independent one once: the product whose inner
 // dimensions disagree, not the sum it feeds; the sum on line 3 before the product on line 5
@@ -319,9 +304,6 @@ TEST(Errors, IndependentErrorsInFileOrderWithoutTheirConsequences) {
   EXPECT_THAT(names.err, HasSubstr("names.tdl:2:5: error: unknown name 'bar'"));
 }
 
-}  // namespace
-
-namespace {
 
 // M = diag(1, cos t) is singular at t = pi/2. Solved across it with ode4, no step lands on the
 // singular point, but det M changes sign between two steps: said, with the interval. The
@@ -348,9 +330,6 @@ TEST(Conditioning, ASolveAcrossASingularMatrixIsSaidWithWhere) {
   EXPECT_THAT(close.err, ::testing::ContainsRegex("reciprocal condition number down to [0-9.e-]+ at t = 1.5708 \\(below 1e-08\\)"));
 }
 
-}  // namespace
-
-namespace {
 
 // A 2000 x 2000 state, logged to a MAT file: runs (the log streams), and the file holds the
 // closed form X(t) = t at the stop time.
