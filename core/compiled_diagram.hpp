@@ -44,8 +44,8 @@ class CompiledDiagram {
   // Clears what blocks recorded in earlier runs.
   void reset();
   // Lets observing blocks overwrite their states in x (external resets); true if any did.
-  // True when some block observes major steps (and so may reset its states there).
-  bool has_major_step_observers() const { return !observers_.empty(); }
+  // True when a block that observes major steps has states, which it may reset there.
+  bool may_reset_states() const { return may_reset_states_; }
   bool apply_state_resets(Vector& x);
 
   const Diagram& diagram() const { return diagram_; }
@@ -117,6 +117,7 @@ class CompiledDiagram {
   double time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // t of the time-only nodes' values
   std::vector<int> stateful_blocks_;
   std::vector<int> observers_;
+  bool may_reset_states_ = false;
   std::vector<Index> state_offset_;
   std::vector<char> constant_block_;
   Index state_size_ = 0;

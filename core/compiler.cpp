@@ -396,6 +396,7 @@ class Compiler {
       }
       if (block(b).state_count() > 0) r.stateful_blocks_.push_back(b);
       if (block(b).observes_major_steps()) r.observers_.push_back(b);
+      if (block(b).observes_major_steps() && block(b).state_count() > 0) r.may_reset_states_ = true;
     }
     for (const auto& l : d().logs()) signal_for(l.signal.block, l.signal.port, l.signal.order);
     classify_nodes();

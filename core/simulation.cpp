@@ -187,7 +187,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
       diagram_.complete_outputs();  // the solver's last evaluation was at its new point
       diagram_.major_step();
       bool reset = false;
-      if (diagram_.has_major_step_observers()) {
+      if (diagram_.may_reset_states()) {
         x_reset_ = solver->state();
         reset = diagram_.apply_state_resets(x_reset_);
       }
