@@ -165,13 +165,17 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   }
 
   reserve_log(*solver);
-  for (LogSink* sink : sinks_) sink->begin(log_.channels);
 
   double t_reached = settings_.start;
+  bool sinks_begun = false;
   try {
     diagram_.reset();
     start(settings_.start, x0);
     x0 = Vector();  // the solver holds its own copy
+    // The outputs are created once the run has started: a run refused at its start (radau5
+    // without the memory it needs, a fault at t0) leaves no file behind.
+    for (LogSink* sink : sinks_) sink->begin(log_.channels);
+    sinks_begun = true;
     diagram_.complete_outputs();
     diagram_.major_step();
     record(settings_.start);
@@ -223,7 +227,8 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   summary.logged_samples = logged_samples_;
   summary.jacobian = solver->jacobian_method();
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
-  for (LogSink* sink : sinks_) sink->finish(summary);
+  if (sinks_begun)
+    for (LogSink* sink : sinks_) sink->finish(summary);
   return summary;
 }
 

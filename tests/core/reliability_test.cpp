@@ -258,8 +258,10 @@ TEST(Limits, Radau5RefusesNewtonMatricesTheMachineCannotHold) {
   const std::string file = diagram("wide.tdl", "A = (4 + sin(t)) * eye(100) + cos(t) * ones(100, 100) / 100\n"
                                                "X = integrator(solve(A, -der(A) * X - 5 * terminal(A * X - eye(100))), initial = zeros(100, 100))\n"
                                                "log X\nsimulate stop = 1, solver = radau5\n");
-  auto r = run_cli("run " + file);
+  const std::string out = (scratch_directory("reliability-out") / "refused.csv").string();
+  auto r = run_cli("run " + file + " --out " + out);
   EXPECT_EQ(r.exit_code, 2);
+  EXPECT_FALSE(std::filesystem::exists(out));  // refused before the run: no output file
   EXPECT_THAT(r.err, HasSubstr("radau5 would need 109 GB for its dense Newton matrices (20000 unknowns), and this machine has"));
   EXPECT_THAT(r.err, HasSubstr("use an explicit solver"));
 }
