@@ -245,7 +245,7 @@ int run(const DiagramOptions& d, const RunOptions& o) {
 
   warn_conditioning(*compiled);
   // The outputs hold what was logged in every case: a failed or interrupted run keeps what it computed.
-  if (!o.plot.empty()) {
+  if (!o.plot.empty() && r.logged_samples > 0) {  // a run that failed at its start logged nothing to plot
     PlotOptions p;
     p.log_y = o.log_y;
     p.title = d.file;

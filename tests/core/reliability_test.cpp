@@ -54,6 +54,17 @@ TEST(Faults, SingularMatrixHalfwayLeavesACompleteCsvOfTheFirstHalfAndAFailedSumm
   EXPECT_EQ(complete_rows(csv, 3), 200u);  // t = 0 .. 1.99: every step before the singular one
 }
 
+// A fault at the start time: no output file, no plot, and the fault's own message.
+TEST(Faults, AFaultAtTheStartLeavesNoOutputAndSaysWhy) {
+  const std::string dir = scratch_directory("reliability-start").string();
+  auto r = run_cli("run " + diagram("t0.tdl", "y = sqrt(t - 1)\nx = integrator(y, initial = 0)\nlog x\n") + " --plot " + dir +
+                   "/t0.png --out " + dir + "/t0.csv");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("error: at t = 0: sqrt 'y'"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/t0.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/t0.png"));
+}
+
 TEST(Faults, NaNInASignalNamesTheBlockTheTimeAndTheValue) {
   auto r = run_cli("run " + diagram("nan.tdl", "y = sqrt(1 - t)\nx = integrator(y, initial = 0)\nlog x\nsimulate stop = 2, solver = ode1, step = 0.5\n"));
   EXPECT_EQ(r.exit_code, 1);
