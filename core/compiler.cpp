@@ -88,17 +88,18 @@ class Compiler {
       if (diagnostic_blocks_[i] < 0 || reached_from[diagnostic_blocks_[i]] < 0) kept.push_back(i);
     // Files in the order their first error appears, then line and column.
     std::vector<const SourceFile*> files;
-    auto file_rank = [&](const Diagnostic& g) {
-      const SourceFile* f = g.location.file.get();
-      auto it = std::find(files.begin(), files.end(), f);
-      if (it == files.end()) return (files.push_back(f), files.size() - 1);
-      return static_cast<size_t>(it - files.begin());
+    std::vector<size_t> file_rank(diagnostics_.size());
+    for (size_t i : kept) {
+      const SourceFile* f = diagnostics_[i].location.file.get();
+      file_rank[i] = static_cast<size_t>(std::find(files.begin(), files.end(), f) - files.begin());
+      if (file_rank[i] == files.size()) files.push_back(f);
+    }
+    auto position = [&](size_t i) {
+      return std::tuple(file_rank[i], diagnostics_[i].location.line, diagnostics_[i].location.column);
     };
-    std::vector<std::tuple<size_t, int, int, size_t>> order;
-    for (size_t i : kept) order.push_back({file_rank(diagnostics_[i]), diagnostics_[i].location.line, diagnostics_[i].location.column, i});
-    std::sort(order.begin(), order.end());
+    std::stable_sort(kept.begin(), kept.end(), [&](size_t a, size_t b) { return position(a) < position(b); });
     std::vector<Diagnostic> independent;
-    for (const auto& o : order) independent.push_back(std::move(diagnostics_[std::get<3>(o)]));
+    for (size_t i : kept) independent.push_back(std::move(diagnostics_[i]));
     diagnostics_.clear();
     diagnostic_blocks_.clear();
     throw DiagramError(std::move(independent));

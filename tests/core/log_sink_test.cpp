@@ -32,20 +32,6 @@ double exact(Index i, Index j, double t) {  // 0-based i, j
   return -static_cast<double>(i + j + 2) + t * static_cast<double>((i + 1) + 10 * (j + 1));
 }
 
-std::vector<std::vector<double>> parse_csv(const std::string& text) {
-  std::istringstream in(text);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::istringstream cells(line);
-    for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 std::string octave(const std::string& script) {
   const std::string out = (scratch_directory("log-sink") / "octave.out").string();
   std::system(("octave --no-gui --norc -q --eval \"" + script + "\" >" + out + " 2>&1").c_str());
@@ -71,7 +57,7 @@ TEST(LogSinks, TheCsvStreamHoldsEverySampleOfTheClosedForm) {
   ASSERT_EQ(sim.run().status, RunStatus::completed);
   const std::string text = slurp(path);
   EXPECT_EQ(text.substr(0, text.find('\n')), "t,\"X(1,1)\",\"X(2,1)\",\"X(3,1)\",\"X(1,2)\",\"X(2,2)\",\"X(3,2)\",s");
-  const auto rows = parse_csv(text);
+  const auto rows = csv_rows(text);
   ASSERT_EQ(rows.size(), 51u);
   for (size_t k = 0; k < rows.size(); ++k) {
     ASSERT_EQ(rows[k].size(), 8u);

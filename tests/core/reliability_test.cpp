@@ -172,16 +172,7 @@ TEST(Logging, TheStopTimeIsLoggedWhateverTheLogStep) {
     const std::string out = (scratch_directory("reliability-out") / "grid.csv").string();
     auto r = run_cli("run " + file + " -q --log-step " + log_step + " --out " + out);
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    std::istringstream csv(slurp(out));
-    std::vector<std::vector<double>> rows;
-    std::string line;
-    std::getline(csv, line);
-    while (std::getline(csv, line)) {
-      std::vector<double> row;
-      std::istringstream cells(line);
-      for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
-      rows.push_back(row);
-    }
+    const auto rows = csv_rows(slurp(out));
     const size_t expected_rows = log_step == "7" ? 53 : 2;  // 0, 7, ..., 357, and 360
     ASSERT_EQ(rows.size(), expected_rows) << log_step;
     const double t = rows.back()[0], steady = (2500 * std::cos(t) + 50 * std::sin(t)) / 2501;  // the closed form, transient gone

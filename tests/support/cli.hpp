@@ -8,6 +8,7 @@
 #include <string>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <vector>
 
 namespace terminus::testing {
 
@@ -40,6 +41,21 @@ inline CliResult run_cli(const std::string& args, const std::string& input_file 
   r.out = slurp(out);
   r.err = slurp(err);
   return r;
+}
+
+// The rows of a CSV without its header, each cell read as a number.
+inline std::vector<std::vector<double>> csv_rows(const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::istringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 inline std::string write_file(const std::filesystem::path& path, const std::string& text) {
