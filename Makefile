@@ -13,7 +13,7 @@ FUZZ_SECONDS ?= 600
 PROPERTY_SECONDS ?= 600
 PROPERTY_SEED ?= 1
 
-.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build test-sanitize sanitize-build property-cli benchmark
+.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build test-sanitize sanitize-build property-cli benchmark bench-interrupt
 
 # Installs only what is missing; does nothing when everything is present.
 deps:
@@ -46,6 +46,10 @@ BENCHMARK_LARGE = BareFactorisation/spd_cholmod Network/spd_cholmod BareFactoris
 benchmark: build
 	$(BUILD)/tests/benchmarks/terminus_benchmarks --benchmark_filter='-/1000/'
 	for f in $(BENCHMARK_LARGE); do $(BUILD)/tests/benchmarks/terminus_benchmarks --benchmark_filter="^$$f/1000/" || exit 1; done
+
+# Seconds from SIGTERM to exit inside long steps and factorisations (about 4 minutes).
+bench-interrupt: build
+	python3 tests/benchmarks/interrupt_latency.py $(BUILD)/terminus .
 
 # The whole test suite again, built with AddressSanitizer and UBSan in build-asan/.
 SANITIZE_OPTIONS = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

@@ -40,7 +40,7 @@ class RightSolve final : public Block {
       return;
     }
     mt_ = m.transpose();
-    lu_->factor(mt_);
+    lu_->factor(mt_, [&c] { c.check_interrupt(); });
     solve_transposed(c.in(b_), c.out(x_));
   }
   // X M = B: d^k X = (d^k B - sum_{j>=1} C(k, j) d^(k-j) X d^j M) / M
@@ -178,7 +178,7 @@ class Inverse final : public Block {
     work_.resize(n, n);
   }
   void output(const Context& c) override {
-    lu_->factor(c.in(u_));
+    lu_->factor(c.in(u_), [&c] { c.check_interrupt(); });
     lu_->inverse(c.out(x_));
   }
   // X U = I: d^k X = -(sum_{j=1..k} C(k, j) d^(k-j) X d^j U) X

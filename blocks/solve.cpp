@@ -41,7 +41,7 @@ class Solve final : public Block {
     rhs_.resize(c.input_shape(b_).rows, c.input_shape(b_).cols);
   }
   void output(const Context& c) override {
-    solver_->factor(*signal_of(c));
+    solver_->factor(*signal_of(c), [&c] { c.check_interrupt(); });
     solver_->solve(c.in(b_), c.out(x_));
   }
   // d^k X = M \ (d^k B - sum_{j=1..k} C(k, j) d^j M d^(k-j) X), with M's factorisation

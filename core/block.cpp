@@ -47,4 +47,8 @@ ShapeRule dense_like(InputPort u) {
 }
 }  // namespace shape_rules
 
+void Context::check_interrupt() const {
+  if (point_->interrupt && point_->interrupt->load(std::memory_order_relaxed)) throw RunInterrupted(point_->time);
+}
+
 }  // namespace terminus

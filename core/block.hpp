@@ -8,6 +8,7 @@
 
 #include "core/value.hpp"
 
+#include <atomic>
 #include <functional>
 #include <limits>
 #include <stdexcept>
@@ -58,6 +59,7 @@ class ShapeError : public std::runtime_error {
 // The instant being evaluated, shared by every block's Context.
 struct EvaluationPoint {
   double time = 0.0;
+  const std::atomic<bool>* interrupt = nullptr;  // the run's stop request, while it is watched
   const double* state = nullptr;     // the whole diagram's continuous state
   double* state_derivative = nullptr;
   double* initial_state = nullptr;   // only while initial values, or reset values, are written
@@ -68,6 +70,9 @@ struct EvaluationPoint {
 class Context {
  public:
   double time() const { return point_->time; }
+  // Throws RunInterrupted once the run has been asked to stop: for a block whose one
+  // evaluation takes long (a large factorisation), to call now and then inside it.
+  void check_interrupt() const;
 
   const Matrix& in(InputPort u) const { return input(u, 0)->dense; }
   const SparseMatrix& in_sparse(InputPort u) const { return input(u, 0)->sparse; }

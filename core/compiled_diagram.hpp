@@ -90,9 +90,9 @@ class CompiledDiagram {
   const EvaluationPoint* point() const { return &point_; }
   // While flag is set (nullptr: none), every evaluation starts by reading it and, once it is
   // true, throws RunInterrupted: a run stops inside a long step, not only between steps.
-  void watch_interrupt(const std::atomic<bool>* flag) { interrupt_ = flag; }
+  void watch_interrupt(const std::atomic<bool>* flag) { point_.interrupt = flag; }
   void check_interrupt() const {
-    if (interrupt_ && interrupt_->load(std::memory_order_relaxed)) throw RunInterrupted(point_.time);
+    if (point_.interrupt && point_.interrupt->load(std::memory_order_relaxed)) throw RunInterrupted(point_.time);
   }
   const std::vector<int>& stateful_blocks() const { return stateful_blocks_; }
 
@@ -108,7 +108,6 @@ class CompiledDiagram {
   std::vector<std::vector<std::vector<Signal*>>> signals_;  // [block][port][order]
   std::vector<Context> contexts_;                           // [block]
   EvaluationPoint point_;
-  const std::atomic<bool>* interrupt_ = nullptr;
   std::vector<Node> order_, constants_;
   std::vector<Step> steps_;             // every node, in evaluation order
   std::vector<Step> derivative_steps_;  // the nodes dx/dt needs: those on t alone, then the others

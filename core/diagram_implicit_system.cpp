@@ -267,6 +267,7 @@ void DiagramImplicitSystem::tangent_jacobian(const double* w, Matrix& j) {
   const Index n = state_size(), size = n + im.size;
   j.resize(size, size);
   im.point.time = diagram_.point()->time;
+  im.point.interrupt = diagram_.point()->interrupt;
   int current = -1;
   try {
     for (Index column = 0; column < size; ++column) {

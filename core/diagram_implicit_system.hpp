@@ -28,6 +28,7 @@ class DiagramImplicitSystem final : public ImplicitSystem {
   void coordinate_slopes(const Vector& y, Vector& slopes) override;
   Cost jacobian(double t, const Vector& y, const Vector& f, Matrix& j) override;
   std::string jacobian_method() const override;
+  void check_interrupt() const override { diagram_.check_interrupt(); }
 
   // Whether jacobian() is exact; if not, why it differences.
   bool exact_jacobian() const;

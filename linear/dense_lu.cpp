@@ -1,6 +1,7 @@
 #include "linear/dense_lu.hpp"
 
 #include "core/error.hpp"
+#include "linear/blocked_lu.hpp"
 
 #include <cstdio>
 
@@ -22,7 +23,7 @@ class PivotedLu final : public DenseLu {
 
  public:
   PivotedLu(Index n, double rcond_min) : lu_(n), n_(n), rcond_min_(rcond_min) {}
-  void factor(const Matrix& m) override {
+  void factor(const Matrix& m, const std::function<void()>& = {}) override {
     if constexpr (N == Eigen::Dynamic) lu_.compute(m);
     else lu_.compute(Eigen::Map<const Square>(m.data()));
     if (n_ == 0) return;
@@ -57,6 +58,52 @@ class PivotedLu final : public DenseLu {
   double rcond_min_, rcond_ = 1;
 };
 
+// From order 256 on, where one factorisation takes milliseconds to seconds: the blocked LU,
+// which pauses for an interrupt, and Higham's estimate of the condition.
+class InterruptibleLu final : public DenseLu {
+ public:
+  explicit InterruptibleLu(double rcond_min) : rcond_min_(rcond_min) {}
+  void factor(const Matrix& m, const std::function<void()>& pause = {}) override {
+    lu_.compute(m, pause);
+    rcond_ = pivot_ratio();
+    if (rcond_ > 0 && rcond_ < 1e-6) rcond_ = lu_.reciprocal_condition(m.cwiseAbs().colwise().sum().maxCoeff());
+    if (!(rcond_ >= rcond_min_)) throw BlockFault(singular_message(rcond_));
+  }
+  void solve(const Matrix& rhs, Matrix& x) const override {
+    x = rhs;
+    lu_.solve_in_place(x);
+  }
+  void inverse(Matrix& x) const override {
+    x.setIdentity(lu_.size(), lu_.size());
+    lu_.solve_in_place(x);
+  }
+  double rcond() const override { return rcond_; }
+  int determinant_sign() const override {
+    int sign = 1;
+    for (Index i = 0; i < lu_.size(); ++i) {
+      const double p = lu_.packed()(i, i);
+      if (p == 0) return 0;
+      if ((p < 0) != (lu_.transpositions()[static_cast<size_t>(i)] != i)) sign = -sign;
+    }
+    return sign;
+  }
+
+ private:
+  // As reciprocal_condition(): min |u_ii| / max |u_ii|, 0 for a zero or non-finite pivot.
+  double pivot_ratio() const {
+    double smallest = std::numeric_limits<double>::infinity(), largest = 0;
+    for (Index i = 0; i < lu_.size(); ++i) {
+      const double p = std::abs(lu_.packed()(i, i));
+      if (p == 0.0 || !std::isfinite(p)) return 0.0;
+      smallest = std::min(smallest, p);
+      largest = std::max(largest, p);
+    }
+    return std::min(1.0, smallest / largest);
+  }
+  BlockedLu<double> lu_;
+  double rcond_min_, rcond_ = 1;
+};
+
 }  // namespace
 
 std::unique_ptr<DenseLu> make_dense_lu(Index n, double rcond_min) {
@@ -67,7 +114,8 @@ std::unique_ptr<DenseLu> make_dense_lu(Index n, double rcond_min) {
     case 4: return std::make_unique<PivotedLu<4>>(n, rcond_min);
     case 5: return std::make_unique<PivotedLu<5>>(n, rcond_min);
     case 6: return std::make_unique<PivotedLu<6>>(n, rcond_min);
-    default: return std::make_unique<PivotedLu<Eigen::Dynamic>>(n, rcond_min);
+    default: return n < 256 ? std::unique_ptr<DenseLu>(std::make_unique<PivotedLu<Eigen::Dynamic>>(n, rcond_min))
+                            : std::make_unique<InterruptibleLu>(rcond_min);
   }
 }
 

@@ -2,12 +2,14 @@
 // library uses it: solve(M, B), B / M and inv. Orders 1 to 6 (the networks of the paper,
 // a 6-joint arm's Jacobian) use Eigen's fixed-size LU, whose loops are unrolled at compile
 // time; for a 2x2 the blocked kernels of the dynamic-size LU cost more than the arithmetic.
+// From order 256 on the LU is linear/blocked_lu's, which an interrupt can stop.
 #pragma once
 
 #include "core/value.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -39,8 +41,9 @@ class DenseLu {
  public:
   virtual ~DenseLu() = default;
   // Factors m (n x n); throws BlockFault with singular_message() when the reciprocal
-  // condition is below rcond_min.
-  virtual void factor(const Matrix& m) = 0;
+  // condition is below rcond_min. A large factorisation calls pause now and then (an
+  // interrupt check that may throw); a small one does not.
+  virtual void factor(const Matrix& m, const std::function<void()>& pause = {}) = 0;
   // x = M \ rhs, rhs and x n x p and distinct.
   virtual void solve(const Matrix& rhs, Matrix& x) const = 0;
   // x = M^-1

@@ -23,9 +23,9 @@ class DenseLuSolver final : public LinearSolver {
     lu_ = make_dense_lu(m.shape.rows, rcond_min_);
     if (m.shape.sparse) dense_.resize(m.shape.rows, m.shape.cols);
   }
-  void factor(const Signal& m) override {
+  void factor(const Signal& m, const std::function<void()>& pause) override {
     if (m.shape.sparse) dense_ = m.sparse;
-    lu_->factor(m.shape.sparse ? dense_ : m.dense);
+    lu_->factor(m.shape.sparse ? dense_ : m.dense, pause);
     rcond_ = lu_->rcond();
     ++factorisations_;
   }
@@ -57,7 +57,7 @@ class Klu final : public LinearSolver {
     if (!symbolic_) throw BlockFault("KLU could not analyse the matrix (status " + std::to_string(common_.status) + ")");
     ++analyses_;
   }
-  void factor(const Signal& m) override {
+  void factor(const Signal& m, const std::function<void()>&) override {
     const SparseMatrix& a = m.sparse;
     int* p = const_cast<int*>(a.outerIndexPtr());
     int* i = const_cast<int*>(a.innerIndexPtr());
@@ -132,7 +132,7 @@ class Cholmod final : public LinearSolver {
     if (!factor_) throw BlockFault("CHOLMOD could not analyse the matrix (status " + std::to_string(common_.status) + ")");
     ++analyses_;
   }
-  void factor(const Signal& m) override {
+  void factor(const Signal& m, const std::function<void()>&) override {
     wrap(m.sparse);
     cholmod_factorize(&a_, factor_, &common_);
     ++factorisations_;

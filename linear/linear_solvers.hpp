@@ -7,6 +7,7 @@
 #include "core/block.hpp"
 #include "core/value.hpp"
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,8 +20,10 @@ class LinearSolver {
   // Once, when the pattern of M is known (the compiler's prepare step).
   virtual void analyse(const Signal& m) = 0;
   // Numeric factorisation of M's current values; throws BlockFault when M is singular,
-  // badly conditioned (reciprocal condition below rcond_min) or, for CHOLMOD, not positive definite.
-  virtual void factor(const Signal& m) = 0;
+  // badly conditioned (reciprocal condition below rcond_min) or, for CHOLMOD, not positive
+  // definite. A large dense factorisation calls pause now and then (Context::check_interrupt);
+  // KLU's and CHOLMOD's run to their end.
+  virtual void factor(const Signal& m, const std::function<void()>& pause = {}) = 0;
   // x = M \ rhs with the last factorisation; rhs and x are n x p and distinct.
   virtual void solve(const Matrix& rhs, Matrix& x) = 0;
   virtual std::vector<BlockStatistic> statistics() const = 0;

@@ -5,6 +5,7 @@
 #include "core/error.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <cmath>
@@ -101,6 +102,7 @@ void Radau5Solver::check_memory(const ImplicitSystem& system) const {
 void Radau5Solver::start(ImplicitSystem& system, double t0, const Vector& x0, double t_end) {
   check_memory(system);
   implicit_ = &system;
+  pause_ = [&system] { system.check_interrupt(); };
   begin(t0, x0, t_end);
   count(system.start(t0, x0, y_, f0_, jacobian_));  // y0, F there and J there
   n_ = system.state_size();
@@ -175,11 +177,11 @@ void Radau5Solver::factor(double h) {
   const Coefficients& k = coefficients();
   e1_ = -jacobian_;
   for (Index i = 0; i < n_; ++i) e1_(i, i) += k.gamma / h;
-  lu1_.compute(e1_);
+  lu1_.compute(e1_, pause_);
   ++stats_.factorisations;
   e2_ = (-jacobian_).cast<std::complex<double>>();
   for (Index i = 0; i < n_; ++i) e2_(i, i) += std::complex<double>(k.alpha / h, k.beta / h);
-  lu2_.compute(e2_);
+  lu2_.compute(e2_, pause_);
   ++stats_.factorisations;
 }
 
@@ -258,9 +260,10 @@ Radau5Solver::Outcome Radau5Solver::simplified_stages(double h, int iterations) 
     r1.head(n_) -= g_h * w_[0].head(n_);
     work_.head(n_) += -a_h * w_[1].head(n_) + b_h * w_[2].head(n_);
     y_new_.head(n_) += -b_h * w_[1].head(n_) - a_h * w_[2].head(n_);
-    f_stage_[0] = lu1_.solve(r1);
+    f_stage_[0] = r1;
+    lu1_.solve_in_place(f_stage_[0]);
     for (Index i = 0; i < size_; ++i) complex_rhs_[i] = {work_[i], y_new_[i]};
-    complex_rhs_ = lu2_.solve(complex_rhs_).eval();
+    lu2_.solve_in_place(complex_rhs_);
     f_stage_[1] = complex_rhs_.real();
     f_stage_[2] = complex_rhs_.imag();
     if (!f_stage_[0].allFinite() || !f_stage_[1].allFinite() || !f_stage_[2].allFinite()) return Outcome::failed;
@@ -323,10 +326,10 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
       for (int j = 0; j < 3; ++j) r.head(n_) -= (k.a_inverse(i, j) / h) * z_[j].head(n_);
     }
     if (refactor) {
-      coupled_lu_.compute(coupled_);
+      coupled_lu_.compute(coupled_, pause_);
       ++stats_.factorisations;
     }
-    coupled_rhs_ = coupled_lu_.solve(coupled_rhs_).eval();
+    coupled_lu_.solve_in_place(coupled_rhs_);
     if (!coupled_rhs_.allFinite()) return Outcome::failed;
     double sum = 0, largest_update = 0, largest = 1;
     for (int i = 0; i < 3; ++i) {
@@ -354,13 +357,15 @@ double Radau5Solver::error_estimate(double h) {
   set_scale(y_, y_new_, h);
   work_ = (k.error[0] * z_[0] + k.error[1] * z_[1] + k.error[2] * z_[2]) / h;
   work_.tail(m_).setZero();
-  error_ = lu1_.solve(f0_ + work_);
+  error_ = f0_ + work_;
+  lu1_.solve_in_place(error_);
   double err = std::max(scaled_norm(error_, size_), 1e-10);
   if (err >= 1 && (first_step_ || rejected_last_)) {
     // A second estimate, from f at y0 + err, filters stiff components out of the first.
     y_stage_ = y_ + error_;
     residual(t_, y_stage_, f_stage_[0]);
-    error_ = lu1_.solve(f_stage_[0] + work_);
+    error_ = f_stage_[0] + work_;
+    lu1_.solve_in_place(error_);
     err = std::max(scaled_norm(error_, size_), 1e-10);
   }
   return std::isfinite(err) ? err : std::numeric_limits<double>::infinity();

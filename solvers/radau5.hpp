@@ -3,11 +3,11 @@
 #pragma once
 
 #include "core/solvers/implicit_system.hpp"
-
-#include <Eigen/LU>
+#include "linear/blocked_lu.hpp"
 
 #include <array>
 #include <complex>
+#include <functional>
 #include <vector>
 
 namespace terminus {
@@ -60,11 +60,13 @@ class Radau5Solver : public ImplicitSolver {
   std::array<Vector, 3> z_, w_, f_stage_, z_accepted_, z_start_;
   Matrix jacobian_, e1_;
   Eigen::MatrixXcd e2_;
-  Eigen::PartialPivLU<Matrix> lu1_;
-  Eigen::PartialPivLU<Eigen::MatrixXcd> lu2_;
+  // The Newton matrices' LU, interruptible: at a few thousand unknowns one takes seconds.
+  BlockedLu<double> lu1_;
+  BlockedLu<std::complex<double>> lu2_;
+  std::function<void()> pause_;
   Eigen::VectorXcd complex_rhs_;
   Matrix coupled_base_, coupled_;  // the three stages' Newton matrix, with square-root coordinates
-  Eigen::PartialPivLU<Matrix> coupled_lu_;
+  BlockedLu<double> coupled_lu_;
   Vector coupled_rhs_;
   bool jacobian_current_ = false, have_previous_step_ = false, rejected_last_ = false;
   bool first_step_ = true;

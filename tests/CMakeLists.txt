@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Unit tests of the engine's parts and of the block families, and whole-diagram tests.
-file(GLOB TERMINUS_TEST_SOURCES CONFIGURE_DEPENDS core/*_test.cpp blocks/*_test.cpp diagrams/*_test.cpp)
+file(GLOB TERMINUS_TEST_SOURCES CONFIGURE_DEPENDS core/*_test.cpp blocks/*_test.cpp diagrams/*_test.cpp linear/*_test.cpp)
 list(FILTER TERMINUS_TEST_SOURCES EXCLUDE REGEX "allocation_test.cpp$")
 add_executable(terminus_tests ${TERMINUS_TEST_SOURCES})
 target_link_libraries(terminus_tests PRIVATE terminus GTest::gtest_main)

@@ -51,6 +51,9 @@ class ImplicitSystem {
   virtual Cost jacobian(double t, const Vector& y, const Vector& f, Matrix& j) = 0;
   // "exact", or "finite differences: why", and whatever the system chose at start().
   virtual std::string jacobian_method() const = 0;
+  // Throws RunInterrupted when the run has been asked to stop. The solver calls it inside
+  // work that takes long without evaluating the system (factorising its Newton matrices).
+  virtual void check_interrupt() const {}
 
  protected:
   // Forward differences of F about (t, y), where F = f: one Jacobian, one evaluation per column.

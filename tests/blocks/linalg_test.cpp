@@ -4,6 +4,10 @@
 #include "tests/support/block_harness.hpp"
 #include "tests/support/derivative_samples.hpp"
 #include "tests/support/diagram_helpers.hpp"
+#include "linear/dense_lu.hpp"
+
+#include <Eigen/LU>
+#include <Eigen/QR>
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
@@ -12,6 +16,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 
 using namespace terminus;
@@ -247,6 +252,80 @@ TEST(Inverse, TimesTheMatrixIsTheIdentity) {
   Matrix expected(2, 2);
   expected << 3.0 / 5, -1.0 / 5, -1.0 / 5, 2.0 / 5;
   EXPECT_LT((x - expected).norm(), 1e-15);
+}
+
+// From order 256 on the dense solves factor with the interruptible LU (linear/blocked_lu).
+// Against Eigen's full-pivoting LU, a different algorithm: solve with two derivatives,
+// right solve and inverse of a well-conditioned random matrix of order 300.
+TEST(Solve, LargeDenseOrdersMatchFullPivotLu) {
+  const Index n = 300;
+  std::srand(3);
+  const Matrix m = Matrix::Random(n, n) + 20 * Matrix::Identity(n, n), dm = Matrix::Random(n, n), b = Matrix::Random(n, 2);
+  const Matrix db = Matrix::Random(n, 2);
+  BlockHarness solve("solve");
+  solve.input("M", m, {dm}).input("B", b, {db});
+  const Eigen::FullPivLU<Matrix> reference(m);
+  const Matrix x = reference.solve(b);
+  EXPECT_LT((solve.output("X") - x).norm() / x.norm(), 1e-13);
+  // M dX + dM X = dB
+  EXPECT_LT((solve.output("X", 1) - reference.solve(db - dm * x)).norm() / x.norm(), 1e-13);
+
+  BlockHarness right("mrdivide");
+  const Matrix bt = b.transpose();
+  right.input(0, bt).input(1, m);
+  const Matrix xt = Eigen::FullPivLU<Matrix>(m.transpose()).solve(b).transpose();  // X M = B'
+  EXPECT_LT((right.output() - xt).norm() / xt.norm(), 1e-13);
+
+  BlockHarness inverse("inv");
+  inverse.input(0, m);
+  EXPECT_LT((inverse.output() - reference.inverse()).norm() / reference.inverse().norm(), 1e-13);
+}
+
+// A factorisation long enough to need it stops for an interrupt inside the block's
+// evaluation, which would otherwise run to its end.
+TEST(Solve, ALargeDenseFactorisationStopsForAnInterrupt) {
+  const Index n = 600;
+  const std::atomic<bool> stop{true};
+  BlockHarness solve("solve");
+  solve.input("M", Matrix::Random(n, n) + 20 * Matrix::Identity(n, n)).input("B", Matrix::Ones(n, 1)).interrupt(&stop);
+  EXPECT_THROW(solve.output("X"), RunInterrupted);
+  BlockHarness inverse("inv");
+  inverse.input(0, Matrix::Random(n, n) + 20 * Matrix::Identity(n, n)).interrupt(&stop);
+  EXPECT_THROW(inverse.output(), RunInterrupted);
+}
+
+// Singular and nearly singular at order 300: a zero row gives rcond 0; a matrix with
+// singular values 1 and 1e-10 has its estimated rcond
+// within a factor of 10 of the true one (Higham's estimate is a lower bound of ||M^-1||_1);
+// at 1e-18 it is refused.
+TEST(Solve, LargeDenseSingularAndNearlySingularMatrices) {
+  const Index n = 300;
+  Matrix m = Matrix::Random(n, n) + 20 * Matrix::Identity(n, n);
+  m.row(123).setZero();
+  BlockHarness singular("solve");
+  singular.input("M", m).input("B", Matrix::Ones(n, 1));
+  try {
+    singular.output("X");
+    FAIL();
+  } catch (const BlockFault& e) {
+    EXPECT_STREQ(e.what(), "matrix is singular (rcond 0)");
+  }
+  std::srand(11);
+  const Eigen::HouseholderQR<Matrix> q1(Matrix::Random(n, n)), q2(Matrix::Random(n, n));
+  Vector sigma = Vector::Ones(n);
+  sigma[200] = 1e-10;
+  const Matrix u = q1.householderQ(), v = q2.householderQ();
+  const Matrix near = u * sigma.asDiagonal() * v.transpose();
+  const double exact = 1 / (near.cwiseAbs().colwise().sum().maxCoeff() * near.inverse().cwiseAbs().colwise().sum().maxCoeff());
+  auto lu = make_dense_lu(n, 0.0);
+  lu->factor(near);
+  EXPECT_LE(lu->rcond(), 10 * exact);
+  EXPECT_GE(lu->rcond(), exact * (1 - 1e-3));  // to the rounding of the explicit inverse
+  EXPECT_EQ(lu->determinant_sign(), Eigen::FullPivLU<Matrix>(near).determinant() > 0 ? 1 : -1);
+  sigma[200] = 1e-18;  // rcond near 1e-18, below the default rcond_min of 1e-14
+  BlockHarness refused("solve");
+  refused.input("M", Matrix(u * sigma.asDiagonal() * v.transpose())).input("B", Matrix::Ones(n, 1));
+  EXPECT_THROW(refused.output("X"), BlockFault);
 }
 
 TEST(Trace, DenseAndSparse) {

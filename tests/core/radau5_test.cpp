@@ -2,10 +2,12 @@
 // matrix, a nonlinear problem with a known solution (order 5), and two stiff problems
 // with known asymptotics (Van der Pol, mu = 10^6) and conservation (Robertson).
 #include "solvers/radau5.hpp"
+#include "core/error.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 using namespace terminus;
 
@@ -170,6 +172,62 @@ TEST(Radau5, FixedStepReportsANewtonFailure) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("Newton"), std::string::npos) << e.what();
   }
+}
+
+// x' = -A x with a dense A of order 300, whose interrupt check counts its calls and, from
+// the call `stop_at` on, says the run was interrupted.
+class CountingInterrupts final : public ImplicitSystem {
+ public:
+  explicit CountingInterrupts(Index n) : a_(Matrix::Random(n, n) * 0.1 + 2 * Matrix::Identity(n, n)) {}
+  Index state_size() const override { return a_.rows(); }
+  Index coordinate_size() const override { return 0; }
+  Cost start(double t, const Vector& x, Vector& y, Vector& f, Matrix& j) override {
+    consistent_point(t, x, y, f);
+    j = -a_;
+    return {1, 1};
+  }
+  void consistent_point(double t, const Vector& x, Vector& y, Vector& f) override {
+    y = x;
+    residual(t, y, f);
+  }
+  void residual(double, const Vector& y, Vector& f) override { f.noalias() = -a_ * y; }
+  void coordinate_slopes(const Vector&, Vector& slopes) override { slopes.resize(0); }
+  Cost jacobian(double, const Vector&, const Vector&, Matrix& j) override {
+    j = -a_;
+    return {0, 1};
+  }
+  std::string jacobian_method() const override { return "exact"; }
+  void check_interrupt() const override {
+    if (++calls_ >= stop_at_) throw RunInterrupted(0);
+  }
+  long calls() const { return calls_; }
+  void stop_at(long call) { stop_at_ = call; }
+
+ private:
+  Matrix a_;
+  mutable long calls_ = 0;
+  long stop_at_ = std::numeric_limits<long>::max();
+};
+
+// The Newton matrices' factorisations pause for the interrupt check (linear/blocked_lu), so
+// a run stops inside one rather than after it.
+TEST(Radau5, FactorisationsCheckForAnInterruptAndStopInside) {
+  CountingInterrupts system(300);
+  SolverOptions o;
+  o.step = 0.01;
+  auto s = make_solver("radau5_fixed", o);
+  auto& radau = dynamic_cast<ImplicitSolver&>(*s);
+  radau.start(system, 0.0, Vector::Ones(300), 1.0);
+  s->step();
+  const long per_step = system.calls();
+  // two factorisations (real and complex) of three 128-column panels each, at least
+  EXPECT_GE(per_step, 2 * 3);
+  EXPECT_EQ(s->stats().factorisations, 2);
+  system.stop_at(per_step + 2);  // inside the next step's first factorisation
+  EXPECT_THROW(s->step(), RunInterrupted);
+  EXPECT_EQ(system.calls(), per_step + 2);
+  EXPECT_DOUBLE_EQ(s->time(), 0.01);  // the last accepted point
+  EXPECT_EQ(s->stats().steps, 1);
 }
 
 }  // namespace

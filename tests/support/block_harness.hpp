@@ -50,6 +50,11 @@ class BlockHarness {
     point_.time = t;
     return *this;
   }
+  // The run's stop request, as the engine passes it while a run is watched.
+  BlockHarness& interrupt(const std::atomic<bool>* flag) {
+    point_.interrupt = flag;
+    return *this;
+  }
   // The continuous state x (all of the block's states, stacked as the engine stacks them);
   // without one, the block's own initial state.
   BlockHarness& state(const Vector& x) {
