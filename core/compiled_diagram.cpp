@@ -36,6 +36,7 @@ void CompiledDiagram::evaluate_derivatives(double t, const double* x, double* xd
 
 void CompiledDiagram::begin_derivatives(double t, const double* x, double* xdot) {
   check_interrupt();
+  ++evaluations_;
   point_.time = t;
   point_.state = x;
   point_.state_derivative = xdot;

@@ -88,6 +88,9 @@ class CompiledDiagram {
   Signal& buffer(SignalRef s) { return *signals_[s.block][s.port][s.order]; }
   Context& context(int block) { return contexts_[block]; }
   const EvaluationPoint* point() const { return &point_; }
+  // How many evaluations have begun: a reader of the signals (the tangent Jacobian) can tell
+  // whether someone else (an observer at a log point) has evaluated since it last did.
+  unsigned long evaluation_count() const { return evaluations_; }
   // While flag is set (nullptr: none), every evaluation starts by reading it and, once it is
   // true, throws RunInterrupted: a run stops inside a long step, not only between steps.
   void watch_interrupt(const std::atomic<bool>* flag) { point_.interrupt = flag; }
@@ -108,6 +111,7 @@ class CompiledDiagram {
   std::vector<std::vector<std::vector<Signal*>>> signals_;  // [block][port][order]
   std::vector<Context> contexts_;                           // [block]
   EvaluationPoint point_;
+  unsigned long evaluations_ = 0;
   std::vector<Node> order_, constants_;
   std::vector<Step> steps_;             // every node, in evaluation order
   std::vector<Step> derivative_steps_;  // the nodes dx/dt needs: those on t alone, then the others

@@ -222,6 +222,7 @@ void DiagramImplicitSystem::consistent_point(double t, const Vector& x, Vector& 
   y.resize(size());
   f.resize(size());
   diagram_.evaluate_derivatives(t, x.data(), f.data());
+  consistent_evaluation_ = diagram_.evaluation_count();
   if (!f.head(n).allFinite()) diagram_.non_finite_fault(t);
   y.head(n) = x;
   for (const Parts::Coordinates& r : parts_->coordinates)
@@ -256,8 +257,18 @@ void DiagramImplicitSystem::coordinate_slopes(const Vector& y, Vector& slopes) {
 
 ImplicitSystem::Cost DiagramImplicitSystem::jacobian(double t, const Vector& y, const Vector& f, Matrix& j) {
   if (!parts_->exact) return difference_jacobian(t, y, f, j);
+  // The tangents read the signals of the consistent point; an observer that evaluated the
+  // diagram since (a log point inside the last step) left others, which are restored first,
+  // so that what is logged never changes the Jacobian.
+  Cost cost{0, 1};
+  if (diagram_.evaluation_count() != consistent_evaluation_) {
+    restore_.resize(state_size());
+    diagram_.evaluate_derivatives(t, y.data(), restore_.data());
+    consistent_evaluation_ = diagram_.evaluation_count();
+    cost.evaluations = 1;
+  }
   tangent_jacobian(y.data() + state_size(), j);
-  return {0, 1};
+  return cost;
 }
 
 // J = d(xdot, g)/d(x, w) at the last evaluation's x and at w, one column per direction.

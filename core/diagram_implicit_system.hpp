@@ -45,6 +45,8 @@ class DiagramImplicitSystem final : public ImplicitSystem {
   std::vector<int> own_coordinates_;  // activations kept in their own coordinates (index 3 at 0)
   std::string kept_;                  // and how the run summary names them
   std::unique_ptr<Parts> parts_;
+  unsigned long consistent_evaluation_ = 0;  // the diagram's evaluation count after consistent_point()
+  Vector restore_;                           // dx/dt of the evaluation that restores it
 };
 
 }  // namespace terminus

@@ -19,12 +19,15 @@ constexpr double eps = std::numeric_limits<double>::epsilon();
 constexpr double safety = 0.9;           // Hairer & Wanner's safety factor
 constexpr double largest_growth = 8.0;   // h_new <= 8 h
 constexpr double largest_shrink = 5.0;   // h_new >= h / 5
+constexpr double reuse_jacobian_below = 0.001;  // RADAU5's THET: keep J after a step whose Newton rate was below it
+constexpr double keep_step_low = 1.0, keep_step_high = 1.2;  // RADAU5's QUOT1, QUOT2: keep h and the LUs for h_new / h in it
 
 // Hairer & Wanner's rate monitor for the Newton iteration: theta from successive update
 // norms, and the contraction theta / (1 - theta). False when the iteration diverges or,
-// with step control, is predicted not to converge within the allowed iterations.
+// with step control, is predicted not to converge within the allowed iterations; `shrink` is
+// then the factor for the step (RADAU5: 1/2 on divergence, else from the predicted rate).
 struct NewtonRate {
-  double previous_norm = 0, previous_ratio = 0, theta = 1;
+  double previous_norm = 0, previous_ratio = 0, theta = 1, shrink = 0.5;
   bool update(double norm, int iteration, int max_iterations, bool adaptive, double tolerance, double& contraction) {
     if (iteration >= 1) {
       const double ratio = norm / previous_norm;
@@ -32,8 +35,14 @@ struct NewtonRate {
       previous_ratio = ratio;
       if (theta < 0.99) {
         contraction = theta / (1 - theta);
-        if (adaptive && contraction * norm * std::pow(theta, max_iterations - 1 - iteration) / tolerance >= 1) return false;
+        const int left = max_iterations - 1 - iteration;
+        const double predicted = contraction * norm * std::pow(theta, left) / tolerance;  // RADAU5's DYTH
+        if (adaptive && predicted >= 1) {
+          shrink = 0.8 * std::pow(std::clamp(predicted, 1e-4, 20.0), -1.0 / (4 + left));
+          return false;
+        }
       } else if (adaptive) {
+        shrink = 0.5;
         return false;
       }
     }
@@ -111,7 +120,8 @@ void Radau5Solver::start(ImplicitSystem& system, double t0, const Vector& x0, do
   index_.resize(size_);
   for (Index i = 0; i < size_; ++i) index_[i] = system.index(i);
   set_up();
-  jacobian_current_ = true;
+  jacobian_usable_ = jacobian_fresh_ = true;
+  factored_h_ = 0;
 }
 
 void Radau5Solver::count(const ImplicitSystem::Cost& cost) {
@@ -169,7 +179,7 @@ bool Radau5Solver::stage_residual(double t, const Vector& y, Vector& f) {
 // system's signals at that consistent point).
 void Radau5Solver::form_jacobian() {
   count(implicit_->jacobian(t_, y_, f0_, jacobian_));
-  jacobian_current_ = true;
+  jacobian_usable_ = jacobian_fresh_ = true;
 }
 
 // E1 = gamma/h M - J (real) and E2 = (alpha + i beta)/h M - J (complex), M = diag(I, 0).
@@ -183,6 +193,7 @@ void Radau5Solver::factor(double h) {
   for (Index i = 0; i < n_; ++i) e2_(i, i) += std::complex<double>(k.alpha / h, k.beta / h);
   lu2_.compute(e2_, pause_);
   ++stats_.factorisations;
+  factored_h_ = h;
 }
 
 // atol + rtol |y|, divided by h for the index-2 unknowns as RADAU5 does: a square-root
@@ -249,7 +260,7 @@ Radau5Solver::Outcome Radau5Solver::simplified_stages(double h, int iterations) 
   for (newton_used_ = 0; newton_used_ < iterations; ++newton_used_) {
     for (int i = 0; i < 3; ++i) {
       y_stage_ = y_ + z_[i];
-      if (!stage_residual(t_ + k.c[i] * h, y_stage_, f_stage_[i])) return Outcome::failed;
+      if (!stage_residual(t_ + k.c[i] * h, y_stage_, f_stage_[i])) return failed(0.5);
     }
     ++stats_.newton_iterations;
     // Right-hand sides (T^-1 x I) F - (h^-1 Lambda x M) W, then the real and the complex solve.
@@ -266,27 +277,46 @@ Radau5Solver::Outcome Radau5Solver::simplified_stages(double h, int iterations) 
     lu2_.solve_in_place(complex_rhs_);
     f_stage_[1] = complex_rhs_.real();
     f_stage_[2] = complex_rhs_.imag();
-    if (!f_stage_[0].allFinite() || !f_stage_[1].allFinite() || !f_stage_[2].allFinite()) return Outcome::failed;
+    if (!f_stage_[0].allFinite() || !f_stage_[1].allFinite() || !f_stage_[2].allFinite()) return failed(0.5);
     const double n1 = scaled_norm(f_stage_[0], size_), n2 = scaled_norm(f_stage_[1], size_), n3 = scaled_norm(f_stage_[2], size_);
     const double norm = std::sqrt((n1 * n1 + n2 * n2 + n3 * n3) / 3);
-    if (!rate.update(norm, newton_used_, iterations, adaptive(), newton_tolerance_, contraction_)) return Outcome::failed;
-    for (int i = 0; i < 3; ++i) w_[i] += f_stage_[i];
-    for (int i = 0; i < 3; ++i) z_[i] = k.t(i, 0) * w_[0] + k.t(i, 1) * w_[1] + k.t(i, 2) * w_[2];
-    double largest_update = 0, largest = 1;
+    if (!rate.update(norm, newton_used_, iterations, adaptive(), newton_tolerance_, contraction_)) return failed(rate.shrink);
+    bool rounding = true;
     for (int i = 0; i < 3; ++i) {
-      largest_update = std::max(largest_update, f_stage_[i].lpNorm<Eigen::Infinity>());
-      largest = std::max(largest, w_[i].lpNorm<Eigen::Infinity>());
+      w_[i] += f_stage_[i];
+      rounding = rounding && at_rounding(f_stage_[i], w_[i]);
     }
-    // Converged: to the tolerance, or to rounding (the updates no longer above it).
-    // With square-root coordinates the constraints must hold at the new point: never on a first update.
-    if (((m_ == 0 || newton_used_ >= 1) && contraction_ * norm <= newton_tolerance_) || largest_update <= 100 * eps * largest) {
+    for (int i = 0; i < 3; ++i) z_[i] = k.t(i, 0) * w_[0] + k.t(i, 1) * w_[1] + k.t(i, 2) * w_[2];
+    // Converged: to the tolerance, or to rounding. With square-root coordinates the
+    // constraints must hold at the new point: never on a first update.
+    if (((m_ == 0 || newton_used_ >= 1) && contraction_ * norm <= newton_tolerance_) || rounding) {
+      theta_ = newton_used_ == 0 ? reuse_jacobian_below : rate.theta;  // RADAU5 starts THETA at THET
       ++newton_used_;
       return Outcome::converged;
     }
   }
+  return failed(0.5);
+}
+
+// A Newton iteration that failed; the step is retried with h * shrink.
+Radau5Solver::Outcome Radau5Solver::failed(double shrink) {
+  newton_shrink_ = shrink;
   return Outcome::failed;
 }
 
+// Converged to rounding: every component of the update within 100 eps of what it is formed
+// from, where a tolerance below the rounding of the stages (rtol 1e-12 with the index-2
+// scale 1/h) cannot be met. A state unknown is measured against its own value, so that E5's
+// unknowns of 1e-22 are not declared converged by the rounding of one of 1e-3; a coordinate
+// w against the state's largest entry, since its constraint e(x) - phi(w) is formed from x.
+bool Radau5Solver::at_rounding(const Eigen::Ref<const Vector>& update, const Vector& value) const {
+  const double state = std::max(1.0, y_.head(n_).lpNorm<Eigen::Infinity>());
+  for (Index q = 0; q < size_; ++q) {
+    const double own = q < n_ ? std::max(std::abs(y_[q]), std::abs(y_[q] + value[q])) : state;
+    if (std::abs(update[q]) > 100 * eps * own) return false;
+  }
+  return true;
+}
 // With square-root coordinates: Newton on all three stages at once. The slope of each
 // constraint in its own unknown, -phi'(w), is taken at every stage's current w (it is
 // 2|w| for the terminal map, and its change inside a step is what the frozen Jacobian
@@ -311,7 +341,7 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
     if (refactor) coupled_ = coupled_base_;
     for (int i = 0; i < 3; ++i) {
       y_stage_ = y_ + z_[i];
-      if (!stage_residual(t_ + k.c[i] * h, y_stage_, f_stage_[i])) return Outcome::failed;
+      if (!stage_residual(t_ + k.c[i] * h, y_stage_, f_stage_[i])) return failed(0.5);
       if (!refactor) continue;
       implicit_->coordinate_slopes(y_stage_, slopes_);
       for (Index q = 0; q < m_; ++q) {
@@ -330,25 +360,26 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
       ++stats_.factorisations;
     }
     coupled_lu_.solve_in_place(coupled_rhs_);
-    if (!coupled_rhs_.allFinite()) return Outcome::failed;
-    double sum = 0, largest_update = 0, largest = 1;
+    if (!coupled_rhs_.allFinite()) return failed(0.5);
+    double sum = 0;
+    bool rounding = true;
     for (int i = 0; i < 3; ++i) {
       const auto dz = coupled_rhs_.segment(i * s, s);
       for (Index q = 0; q < s; ++q) sum += (dz[q] / scale_[q]) * (dz[q] / scale_[q]);
       z_[i] += dz;
-      largest_update = std::max(largest_update, dz.lpNorm<Eigen::Infinity>());
-      largest = std::max(largest, z_[i].lpNorm<Eigen::Infinity>() + y_.lpNorm<Eigen::Infinity>());
+      rounding = rounding && at_rounding(dz, z_[i]);
     }
     const double norm = std::sqrt(sum / static_cast<double>(3 * std::max<Index>(s, 1)));
-    if (!rate.update(norm, newton_used_, max_newton_, adaptive(), newton_tolerance_, contraction_)) return Outcome::failed;
-    // Converged: to the tolerance, or to rounding (the updates no longer above it). The
-    // constraints must hold at every accepted point, so the first update never suffices.
-    if ((newton_used_ >= 1 && contraction_ * norm <= newton_tolerance_) || largest_update <= 100 * eps * largest) {
+    if (!rate.update(norm, newton_used_, max_newton_, adaptive(), newton_tolerance_, contraction_)) return failed(rate.shrink);
+    // Converged: to the tolerance, or to rounding. The constraints must hold at every
+    // accepted point, so the first update never suffices.
+    if ((newton_used_ >= 1 && contraction_ * norm <= newton_tolerance_) || rounding) {
+      theta_ = newton_used_ == 0 ? reuse_jacobian_below : rate.theta;
       ++newton_used_;
       return Outcome::converged;
     }
   }
-  return Outcome::failed;
+  return failed(0.5);
 }
 
 // err = E1^-1 (f0 + M sum_i e_i Z_i / h), in the scaled RMS norm (Hairer & Wanner IV.8, (8.20)).
@@ -371,6 +402,26 @@ double Radau5Solver::error_estimate(double h) {
   return std::isfinite(err) ? err : std::numeric_limits<double>::infinity();
 }
 
+// J and the two LUs are reused as RADAU5 reuses them (Hairer & Wanner IV.8, "Some
+// details"): J is kept after a step whose Newton rate theta was below reuse_jacobian_below, and
+// then, while h_new / h stays within [keep_step_low, keep_step_high], h and the LUs are kept
+// too. A step rejected with a J from an earlier step forms a fresh one; with a fresh one it
+// only refactors. With square-root coordinates J is formed at every step: its constraint
+// slopes -phi'(w) = -2|w| change as fast as w near the settling time, and a kept J there
+// costs more failed simplified iterations (and coupled ones) than it saves (on the seed
+// network at rtol 1e-6: 8,650 evaluations with a J per step, 9,061 with reuse).
+void Radau5Solver::prepare_newton(double h) {
+  if (!jacobian_usable_) {
+    form_jacobian();
+    factored_h_ = 0;
+  }
+  if (h != factored_h_) factor(h);
+}
+
+void Radau5Solver::reject_with_jacobian() {
+  if (!jacobian_fresh_) jacobian_usable_ = false;
+}
+
 void Radau5Solver::step() {
   if (done()) return;
   check_step_budget();
@@ -378,9 +429,14 @@ void Radau5Solver::step() {
   if (!adaptive()) {
     t_new = next_grid_time();
     h = t_new - t_;
-    if (!jacobian_current_) form_jacobian();
-    factor(h);
-    if (solve_stages(h) != Outcome::converged) {
+    prepare_newton(h);
+    bool converged = solve_stages(h) == Outcome::converged;
+    if (!converged && !jacobian_fresh_) {
+      jacobian_usable_ = false;  // once more, with J at this step's start
+      prepare_newton(h);
+      converged = solve_stages(h) == Outcome::converged;
+    }
+    if (!converged) {
       char buf[200];
       std::snprintf(buf, sizeof buf, "radau5: the Newton iteration did not converge in %d iterations with step %.3g; try a smaller step",
                     max_newton_, h);
@@ -393,12 +449,12 @@ void Radau5Solver::step() {
       const Trial trial = trial_step(h_, last_fault_.empty() ? std::string() : "; the last failed iteration: " + last_fault_);
       h = trial.h;
       const bool last = trial.last;
-      if (!jacobian_current_) form_jacobian();
-      factor(h);
+      prepare_newton(h);
       if (solve_stages(h) != Outcome::converged) {
         ++stats_.rejected_steps;
         rejected_last_ = true;
-        h_ = h / 2;
+        h_ = h * newton_shrink_;
+        reject_with_jacobian();
         continue;
       }
       y_new_ = y_ + z_[2];
@@ -414,12 +470,14 @@ void Radau5Solver::step() {
         if (rejected_last_) h_next = std::min(h_next, h);
         error_accepted_ = std::max(1e-2, err);
         t_new = last ? t_end_ : t_ + h;
+        if (m_ == 0 && theta_ <= reuse_jacobian_below && h_next / h >= keep_step_low && h_next / h <= keep_step_high) h_next = h;
         h_ = h_next;
         break;
       }
       ++stats_.rejected_steps;
       h_ = first_step_ ? h / 10 : h / quot;
       rejected_last_ = true;
+      reject_with_jacobian();
       check_step_budget();
     }
   }
@@ -437,7 +495,8 @@ void Radau5Solver::step() {
   t_ = t_new;
   ++stats_.derivative_evaluations;
   implicit_->consistent_point(t_, x_, y_, f0_);
-  jacobian_current_ = false;
+  jacobian_fresh_ = false;
+  if (m_ > 0 || theta_ > reuse_jacobian_below) jacobian_usable_ = false;
   accepted();
 }
 

@@ -41,6 +41,10 @@ class Radau5Solver : public ImplicitSolver {
   Outcome solve_stages(double h);
   Outcome solve_coupled_stages(double h);
   Outcome simplified_stages(double h, int iterations);
+  Outcome failed(double shrink);
+  bool at_rounding(const Eigen::Ref<const Vector>& update, const Vector& value) const;
+  void prepare_newton(double h);
+  void reject_with_jacobian();
   void starting_values(double h);
   void set_up();
   void check_memory(const ImplicitSystem& system) const;
@@ -68,7 +72,12 @@ class Radau5Solver : public ImplicitSolver {
   Matrix coupled_base_, coupled_;  // the three stages' Newton matrix, with square-root coordinates
   BlockedLu<double> coupled_lu_;
   Vector coupled_rhs_;
-  bool jacobian_current_ = false, have_previous_step_ = false, rejected_last_ = false;
+  // J usable for this step (possibly kept from an earlier one), and whether it was formed at
+  // this step's start (RADAU5's CALJAC); the h the LUs were made for (0: none).
+  bool jacobian_usable_ = false, jacobian_fresh_ = false;
+  double factored_h_ = 0;
+  double theta_ = 1, newton_shrink_ = 0.5;  // the last converged iteration's rate; a failed one's factor for h
+  bool have_previous_step_ = false, rejected_last_ = false;
   bool first_step_ = true;
   std::string last_fault_;
   double h_ = 0, h_accepted_ = 0, error_accepted_ = 1e-2, contraction_ = 0, newton_tolerance_ = 0;

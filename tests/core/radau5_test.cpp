@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <utility>
 
 using namespace terminus;
 
@@ -174,6 +176,64 @@ TEST(Radau5, FixedStepReportsANewtonFailure) {
   }
 }
 
+// E5 of the Test Set for IVP Solvers (Mazzia & Magherini; stiff DETEST): a pyrolysis whose
+// components differ by 20 orders of magnitude, with the test set's exact Jacobian and its
+// absolute tolerance of 1.11e-24.
+class E5 : public OdeSystem {
+ public:
+  static constexpr double a = 7.89e-10, b = 1.1e7, cm = 1.13e9, c = 1.13e3;
+  void derivatives(double, const Vector& y, Vector& f) override {
+    const double p1 = a * y[0], p2 = b * y[0] * y[2], p3 = cm * y[1] * y[2], p4 = c * y[3];
+    f[0] = -p1 - p2;
+    f[1] = p1 - p3;
+    f[3] = p2 - p4;
+    f[2] = f[1] - f[3];
+  }
+  bool jacobian(const Vector& y, Matrix& j) override {
+    j.resize(4, 4);
+    j << -a - b * y[2], 0, -b * y[0], 0,  //
+        a, -cm * y[2], -cm * y[1], 0,      //
+        a - b * y[2], -cm * y[2], -b * y[0] - cm * y[1], c,  //
+        b * y[2], 0, b * y[0], -c;
+    return true;
+  }
+};
+
+// The test set's reference at t = 1e13 (RADAU in quadruple precision); y1 = 1.15e-291 and
+// y4 = 0 are below atol, so the correct digits are those of y2 and y3.
+double e5_correct_digits(const Vector& y) {
+  const double y2 = 0.8867655517642120e-22, y3 = 0.8854814626268838e-22;
+  return -std::log10(std::max(std::abs(y[1] - y2) / y2, std::abs(y[2] - y3) / y3));
+}
+
+// It used to return 0.8 correct digits at rtol 1e-4 and collapse its step at 1e-7 and 1e-10:
+// Newton stopped on an unscaled update of 1e-20 after one iteration. The digits are limited by
+// atol, which is 1.2% of y2 (and RADAU5's mapping of the tolerances, 0.1 rtol^(2/3) and atol in
+// proportion, makes it 2.4e-22 at rtol 1e-10); the bounds are below what it reaches (1.38,
+// 2.97, 3.12 digits), which is short of the 2 and 3 asked at 1e-4 and 1e-7.
+TEST(Radau5, E5CompletesWithTheTestSetsTolerances) {
+  const std::pair<double, double> cases[] = {{1e-4, 1}, {1e-7, 2.5}, {1e-10, 3}};  // rtol, digits at least
+  for (const auto& [rtol, digits] : cases) {
+    E5 f;
+    SolverOptions o;
+    o.rtol = rtol;
+    o.atol = 1.11e-24;
+    o.initial_step = 1e-6;
+    auto s = make_solver("radau5", o);
+    Vector y0(4);
+    y0 << 1.76e-3, 0, 0, 0;
+    s->start(f, 0.0, y0, 1e13);
+    while (!s->done()) s->step();
+    const double scd = e5_correct_digits(s->state());
+    std::printf("E5 rtol %g: %.2f correct digits; %ld steps, %ld rejected, %ld evaluations, %ld Jacobians, %ld factorisations\n", rtol,
+                scd, s->stats().steps, s->stats().rejected_steps, s->stats().derivative_evaluations, s->stats().jacobian_evaluations,
+                s->stats().factorisations);
+    EXPECT_GE(scd, digits) << rtol;
+    EXPECT_LT(std::abs(s->state()[0]), 1e-24);
+    EXPECT_LT(std::abs(s->state()[3]), 1e-24);
+  }
+}
+
 // x' = -A x with a dense A of order 300, whose interrupt check counts its calls and, from
 // the call `stop_at` on, says the run was interrupted.
 class CountingInterrupts final : public ImplicitSystem {
@@ -212,22 +272,24 @@ class CountingInterrupts final : public ImplicitSystem {
 // The Newton matrices' factorisations pause for the interrupt check (linear/blocked_lu), so
 // a run stops inside one rather than after it.
 TEST(Radau5, FactorisationsCheckForAnInterruptAndStopInside) {
-  CountingInterrupts system(300);
   SolverOptions o;
   o.step = 0.01;
+  CountingInterrupts counted(300);
   auto s = make_solver("radau5_fixed", o);
-  auto& radau = dynamic_cast<ImplicitSolver&>(*s);
-  radau.start(system, 0.0, Vector::Ones(300), 1.0);
+  dynamic_cast<ImplicitSolver&>(*s).start(counted, 0.0, Vector::Ones(300), 1.0);
   s->step();
-  const long per_step = system.calls();
   // two factorisations (real and complex) of three 128-column panels each, at least
-  EXPECT_GE(per_step, 2 * 3);
   EXPECT_EQ(s->stats().factorisations, 2);
-  system.stop_at(per_step + 2);  // inside the next step's first factorisation
-  EXPECT_THROW(s->step(), RunInterrupted);
-  EXPECT_EQ(system.calls(), per_step + 2);
-  EXPECT_DOUBLE_EQ(s->time(), 0.01);  // the last accepted point
-  EXPECT_EQ(s->stats().steps, 1);
+  EXPECT_GE(counted.calls(), 2 * 3);
+
+  CountingInterrupts stopped(300);
+  stopped.stop_at(2);  // inside the first step's first factorisation
+  auto t = make_solver("radau5_fixed", o);
+  dynamic_cast<ImplicitSolver&>(*t).start(stopped, 0.0, Vector::Ones(300), 1.0);
+  EXPECT_THROW(t->step(), RunInterrupted);
+  EXPECT_EQ(stopped.calls(), 2);
+  EXPECT_EQ(t->time(), 0.0);  // the last accepted point
+  EXPECT_EQ(t->stats().steps, 0);
 }
 
 }  // namespace
