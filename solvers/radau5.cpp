@@ -19,7 +19,6 @@ constexpr double eps = std::numeric_limits<double>::epsilon();
 constexpr double safety = 0.9;           // Hairer & Wanner's safety factor
 constexpr double largest_growth = 8.0;   // h_new <= 8 h
 constexpr double largest_shrink = 5.0;   // h_new >= h / 5
-constexpr double reuse_jacobian_below = 0.001;  // RADAU5's THET: keep J after a step whose Newton rate was below it
 constexpr double keep_step_low = 1.0, keep_step_high = 1.2;  // RADAU5's QUOT1, QUOT2: keep h and the LUs for h_new / h in it
 
 // Hairer & Wanner's rate monitor for the Newton iteration: theta from successive update
@@ -290,7 +289,7 @@ Radau5Solver::Outcome Radau5Solver::simplified_stages(double h, int iterations) 
     // Converged: to the tolerance, or to rounding. With square-root coordinates the
     // constraints must hold at the new point: never on a first update.
     if (((m_ == 0 || newton_used_ >= 1) && contraction_ * norm <= newton_tolerance_) || rounding) {
-      theta_ = newton_used_ == 0 ? reuse_jacobian_below : rate.theta;  // RADAU5 starts THETA at THET
+      theta_ = newton_used_ == 0 ? 0 : rate.theta;  // converged at once: as fast as it gets
       ++newton_used_;
       return Outcome::converged;
     }
@@ -374,7 +373,7 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
     // Converged: to the tolerance, or to rounding. The constraints must hold at every
     // accepted point, so the first update never suffices.
     if ((newton_used_ >= 1 && contraction_ * norm <= newton_tolerance_) || rounding) {
-      theta_ = newton_used_ == 0 ? reuse_jacobian_below : rate.theta;
+      theta_ = newton_used_ == 0 ? 0 : rate.theta;
       ++newton_used_;
       return Outcome::converged;
     }
@@ -403,7 +402,9 @@ double Radau5Solver::error_estimate(double h) {
 }
 
 // J and the two LUs are reused as RADAU5 reuses them (Hairer & Wanner IV.8, "Some
-// details"): J is kept after a step whose Newton rate theta was below reuse_jacobian_below, and
+// details"): J is kept after a step whose Newton rate theta was below options.jacobian_rate
+// (RADAU5's THET; its default of 0.1 is Hairer's advice for a costly J, and an exact J of a
+// diagram costs a tangent sweep per unknown, a differenced one an evaluation per unknown), and
 // then, while h_new / h stays within [keep_step_low, keep_step_high], h and the LUs are kept
 // too. A step rejected with a J from an earlier step forms a fresh one; with a fresh one it
 // only refactors. With square-root coordinates J is formed at every step: its constraint
@@ -417,6 +418,8 @@ void Radau5Solver::prepare_newton(double h) {
   }
   if (h != factored_h_) factor(h);
 }
+
+bool Radau5Solver::keeps_jacobian() const { return m_ == 0 && options_.jacobian_rate > 0 && theta_ < options_.jacobian_rate; }
 
 void Radau5Solver::reject_with_jacobian() {
   if (!jacobian_fresh_) jacobian_usable_ = false;
@@ -470,7 +473,7 @@ void Radau5Solver::step() {
         if (rejected_last_) h_next = std::min(h_next, h);
         error_accepted_ = std::max(1e-2, err);
         t_new = last ? t_end_ : t_ + h;
-        if (m_ == 0 && theta_ <= reuse_jacobian_below && h_next / h >= keep_step_low && h_next / h <= keep_step_high) h_next = h;
+        if (keeps_jacobian() && h_next / h >= keep_step_low && h_next / h <= keep_step_high) h_next = h;
         h_ = h_next;
         break;
       }
@@ -496,7 +499,7 @@ void Radau5Solver::step() {
   ++stats_.derivative_evaluations;
   implicit_->consistent_point(t_, x_, y_, f0_);
   jacobian_fresh_ = false;
-  if (m_ > 0 || theta_ > reuse_jacobian_below) jacobian_usable_ = false;
+  if (!keeps_jacobian()) jacobian_usable_ = false;
   accepted();
 }
 
@@ -532,7 +535,7 @@ TERMINUS_REGISTER_SOLVER(SolverInfo{
     .adaptive = true,
     .implicit = true,
     .order = 5,
-    .settings = {"rtol", "atol", "initial_step", "max_step", "min_step", "max_steps"},
+    .settings = {"rtol", "atol", "initial_step", "max_step", "min_step", "max_steps", "jacobian_rate"},
     .create = make_radau5});
 TERMINUS_REGISTER_SOLVER(SolverInfo{
     .name = "radau5_fixed",
@@ -540,7 +543,7 @@ TERMINUS_REGISTER_SOLVER(SolverInfo{
     .adaptive = false,
     .implicit = true,
     .order = 5,
-    .settings = {"step", "rtol", "atol", "max_steps"},
+    .settings = {"step", "rtol", "atol", "max_steps", "jacobian_rate"},
     .create = make_radau5});
 
 }  // namespace

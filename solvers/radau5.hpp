@@ -45,6 +45,7 @@ class Radau5Solver : public ImplicitSolver {
   bool at_rounding(const Eigen::Ref<const Vector>& update, const Vector& value) const;
   void prepare_newton(double h);
   void reject_with_jacobian();
+  bool keeps_jacobian() const;
   void starting_values(double h);
   void set_up();
   void check_memory(const ImplicitSystem& system) const;

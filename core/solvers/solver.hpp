@@ -30,6 +30,7 @@ struct SolverOptions {
   double max_step = 0.0;      // 0: a tenth of the interval, as MATLAB does
   double min_step = 0.0;      // 0: 16 eps |t|; a step collapsing below it stops the run
   long max_steps = 0;         // 0: no limit
+  double jacobian_rate = 0.1; // implicit methods: keep J after a step whose Newton rate was below it (0: never)
 };
 
 struct SolverStats {

@@ -209,10 +209,11 @@ double e5_correct_digits(const Vector& y) {
 // It used to return 0.8 correct digits at rtol 1e-4 and collapse its step at 1e-7 and 1e-10:
 // Newton stopped on an unscaled update of 1e-20 after one iteration. The digits are limited by
 // atol, which is 1.2% of y2 (and RADAU5's mapping of the tolerances, 0.1 rtol^(2/3) and atol in
-// proportion, makes it 2.4e-22 at rtol 1e-10); the bounds are below what it reaches (1.38,
-// 2.97, 3.12 digits), which is short of the 2 and 3 asked at 1e-4 and 1e-7.
+// proportion, makes it 2.4e-22 at rtol 1e-10), so they hardly grow with rtol: it reaches 2.23,
+// 2.93 and 2.84 (scipy's Radau, in BENCHMARKS.md: 1.85, 3.05, 2.83). Jacobians are kept
+// (jacobian_rate 0.1): at most a quarter as many as steps.
 TEST(Radau5, E5CompletesWithTheTestSetsTolerances) {
-  const std::pair<double, double> cases[] = {{1e-4, 1}, {1e-7, 2.5}, {1e-10, 3}};  // rtol, digits at least
+  const std::pair<double, double> cases[] = {{1e-4, 2}, {1e-7, 2.5}, {1e-10, 2.5}};  // rtol, digits at least
   for (const auto& [rtol, digits] : cases) {
     E5 f;
     SolverOptions o;
@@ -229,6 +230,7 @@ TEST(Radau5, E5CompletesWithTheTestSetsTolerances) {
                 scd, s->stats().steps, s->stats().rejected_steps, s->stats().derivative_evaluations, s->stats().jacobian_evaluations,
                 s->stats().factorisations);
     EXPECT_GE(scd, digits) << rtol;
+    EXPECT_LE(4 * s->stats().jacobian_evaluations, s->stats().steps) << rtol;
     EXPECT_LT(std::abs(s->state()[0]), 1e-24);
     EXPECT_LT(std::abs(s->state()[3]), 1e-24);
   }
