@@ -7,13 +7,13 @@ SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 PACKAGES = cmake make g++ pkg-config clang libclang-rt-14-dev \
   libeigen3-dev libsuitesparse-dev libopenblas0-pthread \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox \
-  liborocos-kdl-dev libmatio-dev libjemalloc-dev graphviz octave
+  liborocos-kdl-dev libmatio-dev libjemalloc-dev graphviz octave python3-scipy python3-numpy
 
 FUZZ_SECONDS ?= 600
 PROPERTY_SECONDS ?= 600
 PROPERTY_SEED ?= 1
 
-.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build test-sanitize sanitize-build property-cli benchmark bench-interrupt
+.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build test-sanitize sanitize-build property-cli benchmark bench-interrupt bench-stiff
 
 # Installs only what is missing; does nothing when everything is present.
 deps:
@@ -46,6 +46,11 @@ BENCHMARK_LARGE = BareFactorisation/spd_cholmod Network/spd_cholmod BareFactoris
 benchmark: build
 	$(BUILD)/tests/benchmarks/terminus_benchmarks --benchmark_filter='-/1000/'
 	for f in $(BENCHMARK_LARGE); do $(BUILD)/tests/benchmarks/terminus_benchmarks --benchmark_filter="^$$f/1000/" || exit 1; done
+
+# The stiff test problems of examples/stiff/ under radau5 and scipy's Radau (Debian's
+# python3-scipy, so the system's python3), a table for BENCHMARKS.md (about 15 s).
+bench-stiff: build
+	/usr/bin/python3 tests/benchmarks/stiff_test_set.py $(BUILD)/terminus .
 
 # Seconds from SIGTERM to exit inside long steps and factorisations (about 4 minutes).
 bench-interrupt: build

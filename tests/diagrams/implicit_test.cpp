@@ -47,6 +47,26 @@ TEST(Jacobian, FromTangentRulesMatchesDifferencesOnTheFigure2Network) {
   EXPECT_EQ(DiagramImplicitSystem(*c).coordinate_size(), 4);  // one square-root coordinate per element of E
 }
 
+// E5 of the stiff test set as a diagram (examples/stiff/e5.tdl): the tangent Jacobian against
+// the test set's own jeval, at a state with E5's magnitudes.
+TEST(Jacobian, OfTheE5DiagramIsTheTestSetsJacobian) {
+  auto c = compile(language::load_diagram_file(source_path("examples/stiff/e5.tdl")).diagram);
+  DiagramImplicitSystem system(*c);
+  ASSERT_TRUE(system.exact_jacobian()) << system.jacobian_note();
+  Vector x(4), y, f;
+  x << 1.7e-3, 8.9e-23, 8.8e-23, 1.2e-26;
+  Matrix exact;
+  system.start(0.0, x, y, f, exact);
+  const double a = 7.89e-10, b = 1.1e7, cm = 1.13e9, k = 1.13e3;
+  Matrix reference(4, 4);
+  reference << -a - b * x[2], 0, -b * x[0], 0,  //
+      a, -cm * x[2], -cm * x[1], 0,            //
+      a - b * x[2], -cm * x[2], -b * x[0] - cm * x[1], k,  //
+      b * x[2], 0, b * x[0], -k;
+  for (Index i = 0; i < 4; ++i)
+    for (Index j = 0; j < 4; ++j) EXPECT_NEAR(exact(i, j), reference(i, j), 1e-13 * std::abs(reference(i, j))) << i << ", " << j;
+}
+
 TEST(Jacobian, ThroughStateSpaceLimitedIntegratorsSolvesAndElementwiseFunctions) {
   auto c = compile_text(
       "x = integrator(-sin(x) + A \\ [u(1); 1], initial = [0.2; -0.1], lower = -5, upper = 5)\n"
