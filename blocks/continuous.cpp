@@ -17,8 +17,10 @@ class Integrator final : public Block {
       : initial_(p.matrix("initial", Matrix::Zero(1, 1))),
         lower_(p.limit("lower", -std::numeric_limits<double>::infinity())),
         upper_(p.limit("upper", std::numeric_limits<double>::infinity())),
-        reset_mode_(p.choice("reset", "none", {"none", "rising", "falling", "either"})) {
+        reset_mode_(p.choice("reset", "none", {"none", "rising", "falling", "either"})),
+        atol_(p.matrix("atol", Matrix())) {
     if (!(lower_ < upper_)) throw ParameterError("upper", "parameter 'upper' must be greater than 'lower'");
+    if (atol_.size() > 0 && !(atol_.minCoeff() > 0)) throw ParameterError("atol", "parameter 'atol' must be positive");
     if (initial_.size() > 0 && (initial_.minCoeff() < lower_ || initial_.maxCoeff() > upper_))
       throw ParameterError("initial", "the initial value lies outside [lower, upper]");
     limited_ = std::isfinite(lower_) || std::isfinite(upper_);
@@ -40,6 +42,15 @@ class Integrator final : public Block {
     Shape y = q.output(y_);
     if (!u.same_size(y)) throw ShapeError("the input does not match the integrator's state, which is " + y.str(), {u_});
     if (reset_mode_ != "none" && !q[reset_].is_scalar()) throw ShapeError("the reset input must be 1x1", {reset_});
+    if (atol_.size() > 1 && (atol_.rows() != y.rows || atol_.cols() != y.cols))
+      throw ShapeError("parameter 'atol' is " + Shape::dense(atol_.rows(), atol_.cols()).str() + "; it must be a scalar or " + y.str() +
+                           ", the integrator's state");
+  }
+  bool absolute_tolerance(const Context& c) override {
+    if (atol_.size() == 0) return false;
+    auto atol = c.state_tolerance(x_);
+    if (atol_.size() == 1) atol.setConstant(atol_(0, 0)); else atol = atol_;
+    return true;
   }
   bool observes_major_steps() const override { return reset_mode_ != "none"; }
   void reset() override { has_previous_ = pending_ = false; }
@@ -123,6 +134,7 @@ class Integrator final : public Block {
   Matrix initial_;
   double lower_, upper_;
   std::string reset_mode_;
+  Matrix atol_;  // empty: the run's
   bool limited_ = false;
   bool has_previous_ = false, pending_ = false;
   double previous_ = 0;
@@ -141,7 +153,8 @@ TERMINUS_REGISTER_BLOCK(Integrator, {.name = "integrator",
                                      .params = {{"initial", "0", "x(0): a matrix, or a scalar for every element"},
                                                 {"lower", "-inf", "lower limit of the state"},
                                                 {"upper", "inf", "upper limit of the state"},
-                                                {"reset", "\"none\"", "reset to initial when the reset input crosses zero: \"rising\", \"falling\", \"either\""}},
+                                                {"reset", "\"none\"", "reset to initial when the reset input crosses zero: \"rising\", \"falling\", \"either\""},
+                                                {"atol", "the run's atol", "absolute tolerance of this state for the adaptive solvers: a scalar, or a matrix of its shape (Simulink's per-block absolute tolerance)"}},
                                      .family = "continuous"});
 
 // state_space — x' = A x + B u, y = C x + D u. u feeds through only if D is non-zero.

@@ -63,6 +63,7 @@ struct EvaluationPoint {
   const double* state = nullptr;     // the whole diagram's continuous state
   double* state_derivative = nullptr;
   double* initial_state = nullptr;   // only while initial values, or reset values, are written
+  double* state_tolerance = nullptr; // only while the states' absolute tolerances are written
 };
 
 // A block's view of its buffers during evaluation. order 0 is the value,
@@ -106,6 +107,10 @@ class Context {
   }
   // In Block::reset_states: the state to overwrite.
   Eigen::Map<Matrix> reset_state(StatePort s) const { return initial_state(s); }
+  Eigen::Map<Matrix> state_tolerance(StatePort s) const {
+    const Slot& k = states_[s.index];
+    return {point_->state_tolerance + k.offset, k.rows, k.cols};
+  }
 
  private:
   friend class ContextWiring;
@@ -195,6 +200,9 @@ class Block {
   virtual bool reset_states(const Context&) { return false; }
   // x(0), written through c.initial_state().
   virtual void initial_state(const Context&) {}
+  // Absolute tolerances of its own for its states (an integrator's atol), written through
+  // c.state_tolerance(); false, writing nothing, where the run's atol applies.
+  virtual bool absolute_tolerance(const Context&) { return false; }
   // Called once after shapes are known and buffers are allocated, in evaluation
   // order: size work buffers, fix sparse output patterns, do symbolic analyses.
   virtual void prepare(const Context&) {}

@@ -16,6 +16,16 @@ void CompiledDiagram::initial_state(Vector& x0) {
   point_.initial_state = nullptr;
 }
 
+bool CompiledDiagram::absolute_tolerances(double fallback, Vector& atol) {
+  atol.setConstant(state_size_, fallback);
+  point_.state_tolerance = atol.data();
+  bool own = false;
+  for (int b : stateful_blocks_) own = diagram_.block(b).block->absolute_tolerance(contexts_[b]) || own;
+  point_.state_tolerance = nullptr;
+  if (!own) atol.resize(0);
+  return own;
+}
+
 void CompiledDiagram::run(const Step& s) {
   if (s.order == 0)
     s.block->output(*s.context);

@@ -29,6 +29,9 @@ class CompiledDiagram {
 
   Index state_size() const { return state_size_; }
   void initial_state(Vector& x0);
+  // Each state's absolute tolerance: the block's own where it has one, else `fallback`.
+  // False, leaving atol empty, when no block has its own.
+  bool absolute_tolerances(double fallback, Vector& atol);
   // Computes every signal at (t, x) and writes dx/dt. Allocates nothing.
   // Throws SimulationError naming the block and the time when a block faults.
   void evaluate(double t, const double* x, double* xdot);

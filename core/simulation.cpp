@@ -145,7 +145,9 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   next_grid_index_ = 1;
   restarted_ = {};
 
-  std::unique_ptr<Solver> solver = make_solver(settings_.solver, settings_.solver_options);
+  SolverOptions options = settings_.solver_options;
+  diagram_.absolute_tolerances(options.atol, options.state_atol);  // an integrator's own atol, per state
+  std::unique_ptr<Solver> solver = make_solver(settings_.solver, options);
   DiagramSystem system(diagram_);
   // An implicit solver integrates the diagram's implicit system, built once for the run.
   auto* implicit_solver = dynamic_cast<ImplicitSolver*>(solver.get());

@@ -200,7 +200,9 @@ void Radau5Solver::factor(double h) {
 // through h S'(w) dw.
 void Radau5Solver::set_scale(const Vector& a, const Vector& b, double h) {
   for (Index i = 0; i < size_; ++i) {
-    scale_[i] = atol_ + rtol_ * std::max(std::abs(a[i]), std::abs(b[i]));
+    // a state's own atol (an integrator's) is mapped as RADAU5 maps a vector ATOL: in proportion
+    const double atol = i < n_ && options_.state_atol.size() > 0 ? atol_ * (options_.state_atol[i] / options_.atol) : atol_;
+    scale_[i] = atol + rtol_ * std::max(std::abs(a[i]), std::abs(b[i]));
     if (index_[i] == 2) scale_[i] /= std::min(h, 1.0);
   }
 }

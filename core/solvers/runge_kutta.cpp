@@ -69,7 +69,7 @@ double RungeKuttaSolver::initial_step() {
   auto rms = [&](const Vector& v) {
     double s = 0;
     for (Index i = 0; i < n; ++i) {
-      double scale = options_.atol + options_.rtol * std::abs(x_[i]);
+      double scale = absolute_tolerance(i) + options_.rtol * std::abs(x_[i]);
       s += (v[i] / scale) * (v[i] / scale);
     }
     return std::sqrt(s / static_cast<double>(n));
@@ -91,7 +91,7 @@ double RungeKuttaSolver::error_norm(double h) {
     if (error_weights_[j] != 0.0) error_.noalias() += (h * error_weights_[j]) * k_[j];
   double worst = 0;
   for (Index i = 0; i < x_.size(); ++i) {
-    double scale = options_.atol + options_.rtol * std::max(std::abs(x_[i]), std::abs(x_new_[i]));
+    double scale = absolute_tolerance(i) + options_.rtol * std::max(std::abs(x_[i]), std::abs(x_new_[i]));
     worst = std::max(worst, std::abs(error_[i]) / scale);
   }
   return std::isfinite(worst) ? worst : std::numeric_limits<double>::infinity();

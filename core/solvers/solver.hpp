@@ -31,6 +31,7 @@ struct SolverOptions {
   double min_step = 0.0;      // 0: 16 eps |t|; a step collapsing below it stops the run
   long max_steps = 0;         // 0: no limit
   double jacobian_rate = 0.1; // implicit methods: keep J after a step whose Newton rate was below it (0: never)
+  Vector state_atol;          // per state, where blocks have their own (an integrator's atol); empty: atol for all
 };
 
 struct SolverStats {
@@ -95,6 +96,8 @@ class Solver {
   double next_grid_time() const;
   // Adaptive methods: the largest step, options_.max_step or a tenth of the interval (MATLAB).
   double largest_step() const;
+  // The absolute tolerance of state i: its block's own, or options_.atol.
+  double absolute_tolerance(Index i) const { return options_.state_atol.size() > 0 ? options_.state_atol[i] : options_.atol; }
   // The step to try when h is wanted: at most largest_step(), stretched to land on t_end
   // when within 10% of it (as MATLAB does). Throws SimulationError when it falls below the
   // minimum step (options_.min_step, at least 16 eps |t|), with `why` appended.

@@ -6,6 +6,7 @@
 #include "core/language/front_end.hpp"
 #include "tests/support/diagram_helpers.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -57,6 +58,58 @@ TEST(Observers, StepsAndStatesAreTheSameWhateverIsLoggedForEverySolver) {
       EXPECT_EQ(logged.logged, grid == 0.01 ? 101 : 4) << solver;  // 0, 0.37, 0.74 and the stop time
     }
   }
+}
+
+}  // namespace
+
+// An integrator's own atol, per state: with the second state scaled by s = 2^-20 (exact in
+// floating point) and its atol scaled with it, an explicit solver's error norms are those of
+// the unscaled system to the last bit, so it takes the same steps; with the run's atol for
+// both it takes others. radau5 maps each state's atol as RADAU5 maps a vector ATOL.
+namespace {
+
+std::vector<double> steps_of(const std::string& text, const std::string& solver, Matrix& final_value) {
+  auto loaded = language::load_diagram_text("test.tdl", text);
+  loaded.settings.solver = solver;
+  loaded.settings.stop = 5;
+  loaded.settings.solver_options.rtol = 1e-6;
+  loaded.settings.solver_options.atol = 1e-6;
+  auto compiled = compile(std::move(loaded.diagram));
+  Simulation sim(*compiled, loaded.settings);
+  std::vector<double> times;
+  const RunSummary r = sim.run(nullptr, [&](double t) { times.push_back(t); });
+  EXPECT_EQ(r.status, RunStatus::completed) << r.message;
+  const LogChannel& y = sim.log().channels.front();
+  final_value = y.sample(y.samples() - 1);
+  return times;
+}
+
+TEST(AbsoluteTolerance, AnIntegratorsOwnPerStateAtolScalesWithItsState) {
+  const std::string plain = "y = integrator([y(2); (1 - y(1)^2)*y(2) - y(1)], initial = [2; 0])\nlog y\n";
+  const std::string scaled_body = "param s = 9.5367431640625e-07\nz = integrator([z(2)/s; s*((1 - z(1)^2)*(z(2)/s) - z(1))], initial = [2; 0]";
+  for (const char* solver : {"ode23", "ode45"}) {
+    Matrix y, z, z_run;
+    const auto reference = steps_of(plain, solver, y);
+    const auto own = steps_of(scaled_body + ", atol = [1e-6; 1e-6*s])\nlog z\n", solver, z);
+    const auto run_atol = steps_of(scaled_body + ")\nlog z\n", solver, z_run);
+    EXPECT_EQ(own, reference) << solver;
+    EXPECT_EQ(z(0, 0), y(0, 0)) << solver;
+    EXPECT_EQ(z(1, 0) / 9.5367431640625e-07, y(1, 0)) << solver;
+    EXPECT_NE(run_atol, reference) << solver;  // atol 1e-6 for z2 is 2^20 times looser
+  }
+  // radau5's LU pivots on the scaled rows differently, so only nearly the same steps.
+  Matrix y, z;
+  const auto reference = steps_of(plain, "radau5", y);
+  const auto own = steps_of(scaled_body + ", atol = [1e-6; 1e-6*s])\nlog z\n", "radau5", z);
+  EXPECT_NEAR(static_cast<double>(own.size()), static_cast<double>(reference.size()), 0.05 * static_cast<double>(reference.size()));
+  EXPECT_NEAR(z(0, 0), y(0, 0), 1e-5);
+  EXPECT_NEAR(z(1, 0) / 9.5367431640625e-07, y(1, 0), 1e-5);
+}
+
+TEST(AbsoluteTolerance, AWrongShapeOrANonPositiveAtolIsALocatedError) {
+  EXPECT_THAT(compile_error("y = integrator(-y, initial = [1; 2], atol = [1e-6; 1e-6; 1e-6])\n"),
+              ::testing::HasSubstr("test.tdl:1:5: error: integrator 'y': parameter 'atol' is 3x1; it must be a scalar or 2x1"));
+  EXPECT_THAT(compile_error("y = integrator(-y, initial = 1, atol = 0)\n"), ::testing::HasSubstr("parameter 'atol' must be positive"));
 }
 
 }  // namespace
