@@ -299,7 +299,10 @@ Radau5Solver::Outcome Radau5Solver::simplified_stages(double h, int iterations) 
   return failed(0.5);
 }
 
-// A Newton iteration that failed; the step is retried with h * shrink.
+// A Newton iteration that failed; the step is retried with h * shrink. With square-root
+// coordinates the iteration fails because the constraints' slopes move inside the step, which
+// the observed rate does not measure, and h is halved instead: the rate's milder factor
+// tripled the robot's evaluations (diagrams/puma560_rmp.tdl, 66,005 to 207,773 to t = 0.01).
 Radau5Solver::Outcome Radau5Solver::failed(double shrink) {
   newton_shrink_ = shrink;
   return Outcome::failed;
@@ -458,7 +461,7 @@ void Radau5Solver::step() {
       if (solve_stages(h) != Outcome::converged) {
         ++stats_.rejected_steps;
         rejected_last_ = true;
-        h_ = h * newton_shrink_;
+        h_ = h * (m_ == 0 ? newton_shrink_ : 0.5);
         reject_with_jacobian();
         continue;
       }
