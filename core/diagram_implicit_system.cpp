@@ -91,6 +91,7 @@ void DiagramImplicitSystem::build() {
   auto buffer = [&](SignalRef r) { return &diagram_.buffer(r); };
 
   std::vector<int> coordinates_of(nodes, -1);
+  singular_.clear();
   for (int i = 0; i < nodes; ++i) {
     const auto& s = schedule[i];
     if (s.time_only) continue;
@@ -105,6 +106,7 @@ void DiagramImplicitSystem::build() {
         not_exact(diagram_.describe_block(s.block_id) + " has a sparse output that depends on the state");
     const SquareRootCoordinates* map = b.square_root_coordinates();
     const bool own = std::find(own_coordinates_.begin(), own_coordinates_.end(), s.block_id) != own_coordinates_.end();
+    if (map && highest_order[s.block_id] > 0) singular_ += (singular_.empty() ? "" : ", ") + diagram_.describe_block(s.block_id);
     if (map && !own && b.input_count() == 1 && b.output_count() == 1 && highest_order[s.block_id] == 0) {
       Parts::Coordinates r{map, buffer(*e.inputs[0]), buffer({s.block_id, 0, 0}), nullptr, nullptr};
       r.offset = im.size;

@@ -35,6 +35,10 @@ class DiagramImplicitSystem final : public ImplicitSystem {
   const std::string& jacobian_note() const;
   // The block whose coordinates hold unknown q of w.
   int coordinate_owner(Index q) const;
+  // The activations that are not Lipschitz at 0 yet get no square-root coordinates, because
+  // der() of their output is needed: their sqrt|e| singularity stays, and an implicit solver
+  // takes very small steps where e = 0. "" when there are none; else how they are named.
+  const std::string& singular_activations() const { return singular_; }
 
  private:
   struct Parts;  // the coordinates and the tangent contexts, for one choice of coordinates
@@ -44,6 +48,7 @@ class DiagramImplicitSystem final : public ImplicitSystem {
   CompiledDiagram& diagram_;
   std::vector<int> own_coordinates_;  // activations kept in their own coordinates (index 3 at 0)
   std::string kept_;                  // and how the run summary names them
+  std::string singular_;              // activations left singular (der() of their output needed)
   std::unique_ptr<Parts> parts_;
   unsigned long consistent_evaluation_ = 0;  // the diagram's evaluation count after consistent_point()
   Vector restore_;                           // dx/dt of the evaluation that restores it

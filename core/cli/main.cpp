@@ -1,6 +1,7 @@
 // The terminus command: run, check, graph and blocks.
 #include "core/compiled_diagram.hpp"
 #include "core/describe.hpp"
+#include "core/diagram_implicit_system.hpp"
 #include "core/error.hpp"
 #include "core/language/front_end.hpp"
 #include "core/output/atomic_file.hpp"
@@ -181,6 +182,19 @@ void warn_unread_options(const RunOptions& o, const std::string& solver) {
   }
 }
 
+// An implicit solver on a diagram whose non-Lipschitz activation keeps its singularity (der()
+// of its output is needed, so it gets no square-root coordinates) takes tiny steps where its
+// input is 0: said before the run rather than after minutes of it.
+void warn_singular_activations(CompiledDiagram& compiled, const std::string& solver) {
+  if (!solver_info(solver).implicit) return;
+  const std::string singular = DiagramImplicitSystem(compiled).singular_activations();
+  if (singular.empty()) return;
+  std::fprintf(stderr,
+               "warning: %s: %s keeps its sqrt|e| singularity (der() of its output is needed, so it gets no square-root coordinates); "
+               "expect very small steps where its input is 0: an explicit fixed-step solver (ode4 with --step) is faster here\n",
+               solver.c_str(), singular.c_str());
+}
+
 int run(const DiagramOptions& d, const RunOptions& o) {
   language::LoadedDiagram loaded;
   auto compiled = load_and_compile(d, &loaded);
@@ -211,6 +225,7 @@ int run(const DiagramOptions& d, const RunOptions& o) {
 
   require_blocks(*compiled, d.file);
   warn_unread_options(o, s.solver);
+  warn_singular_activations(*compiled, s.solver);
 
   // The log streams to the output file as the run goes (and, for a plot without a CSV
   // output, to a temporary CSV for gnuplot); memory keeps only the final values.

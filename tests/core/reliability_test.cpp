@@ -200,6 +200,20 @@ TEST(Logging, ARunKilledHalfWayLeavesACsvOfCompleteRows) {
   }
 }
 
+// The robot's terminal activation feeds der(v), so radau5 cannot give it square-root
+// coordinates: said before the run (it took 480,480 steps and minutes), and only for an
+// implicit solver; the figure-2 network's activations all get coordinates.
+TEST(Options, AnImplicitSolverOnASingularActivationSaysSoBeforeTheRun) {
+  auto robot = run_cli("run " + source_path("diagrams/puma560_rmp.tdl") + " --stop 1e-6 -q --solver radau5");
+  EXPECT_EQ(robot.exit_code, 0);
+  EXPECT_THAT(robot.err, HasSubstr("warning: radau5: terminal 'terminal(theta - theta_star, delta = delta)' (" +
+                                   source_path("diagrams/puma560_rmp.tdl") + ":26) keeps its sqrt|e| singularity"));
+  auto explicit_solver = run_cli("run " + source_path("diagrams/puma560_rmp.tdl") + " --stop 1e-3 -q --solver ode4 --step 1e-4");
+  EXPECT_EQ(explicit_solver.err, "");
+  auto network = run_cli("run " + source_path("diagrams/inverse_terminal.tdl") + " --stop 0.1 -q --solver radau5");
+  EXPECT_EQ(network.err, "");
+}
+
 TEST(Options, AnOptionTheSolverDoesNotReadIsAWarningThatSaysWhatItReads) {
   auto r = run_cli("run " + source_path("diagrams/inverse_terminal.tdl") + " --stop 0.1 -q --solver ode45 --step 1e-3");
   EXPECT_EQ(r.exit_code, 0);
