@@ -158,21 +158,33 @@ TEST(Radau5, RobertsonToT40) {
   EXPECT_NE(s->jacobian_method().find("finite differences"), std::string::npos);
 }
 
+// x' = x^2 from x(0) = 1 blows up at t = 1, so the collocation equations of one step of
+// h = 2 have no solution near the real axis: Newton cannot converge, and the fixed-step solver
+// stops with a message that says so and what to do.
+class BlowUp : public OdeSystem {
+ public:
+  void derivatives(double, const Vector& x, Vector& f) override { f[0] = x[0] * x[0]; }
+  bool jacobian(const Vector& x, Matrix& j) override {
+    j.resize(1, 1);
+    j(0, 0) = 2 * x[0];
+    return true;
+  }
+};
+
 TEST(Radau5, FixedStepReportsANewtonFailure) {
-  Robertson f;
+  BlowUp f;
   SolverOptions o;
-  o.step = 1e4;  // far too large for Newton from a cold start
-  o.rtol = 1e-14;
-  o.atol = 1e-20;
+  o.step = 2;
   auto s = make_solver("radau5_fixed", o);
-  Vector y0(3);
-  y0 << 1, 0, 0;
-  s->start(f, 0.0, y0, 4e4);
+  s->start(f, 0.0, Vector::Ones(1), 4.0);
   try {
-    while (!s->done()) s->step();
-    SUCCEED() << "converged anyway";
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("Newton"), std::string::npos) << e.what();
+    s->step();
+    FAIL() << "a step across the blow-up converged to " << s->state()[0];
+  } catch (const SimulationError& e) {
+    EXPECT_NE(std::string(e.what()).find("the Newton iteration did not converge in 50 iterations with step 2; try a smaller step"),
+              std::string::npos)
+        << e.what();
+    EXPECT_EQ(e.time(), 0.0);
   }
 }
 
