@@ -60,13 +60,14 @@ class PivotedLu final : public DenseLu {
 
 // From order 256 on, where one factorisation takes milliseconds to seconds: the blocked LU,
 // which pauses for an interrupt, and Higham's estimate of the condition.
+constexpr Index interruptible_from = 256;
 class InterruptibleLu final : public DenseLu {
  public:
   explicit InterruptibleLu(double rcond_min) : rcond_min_(rcond_min) {}
   void factor(const Matrix& m, const std::function<void()>& pause = {}) override {
     lu_.compute(m, pause);
-    rcond_ = pivot_ratio();
-    if (rcond_ > 0 && rcond_ < 1e-6) rcond_ = lu_.reciprocal_condition(m.cwiseAbs().colwise().sum().maxCoeff());
+    rcond_ = pivot_ratio(lu_.packed().diagonal());
+    if (rcond_ > 0 && rcond_ < estimate_condition_below) rcond_ = lu_.reciprocal_condition(m.cwiseAbs().colwise().sum().maxCoeff());
     if (!(rcond_ >= rcond_min_)) throw BlockFault(singular_message(rcond_));
   }
   void solve(const Matrix& rhs, Matrix& x) const override {
@@ -89,17 +90,6 @@ class InterruptibleLu final : public DenseLu {
   }
 
  private:
-  // As reciprocal_condition(): min |u_ii| / max |u_ii|, 0 for a zero or non-finite pivot.
-  double pivot_ratio() const {
-    double smallest = std::numeric_limits<double>::infinity(), largest = 0;
-    for (Index i = 0; i < lu_.size(); ++i) {
-      const double p = std::abs(lu_.packed()(i, i));
-      if (p == 0.0 || !std::isfinite(p)) return 0.0;
-      smallest = std::min(smallest, p);
-      largest = std::max(largest, p);
-    }
-    return std::min(1.0, smallest / largest);
-  }
   BlockedLu<double> lu_;
   double rcond_min_, rcond_ = 1;
 };
@@ -114,7 +104,7 @@ std::unique_ptr<DenseLu> make_dense_lu(Index n, double rcond_min) {
     case 4: return std::make_unique<PivotedLu<4>>(n, rcond_min);
     case 5: return std::make_unique<PivotedLu<5>>(n, rcond_min);
     case 6: return std::make_unique<PivotedLu<6>>(n, rcond_min);
-    default: return n < 256 ? std::unique_ptr<DenseLu>(std::make_unique<PivotedLu<Eigen::Dynamic>>(n, rcond_min))
+    default: return n < interruptible_from ? std::unique_ptr<DenseLu>(std::make_unique<PivotedLu<Eigen::Dynamic>>(n, rcond_min))
                             : std::make_unique<InterruptibleLu>(rcond_min);
   }
 }

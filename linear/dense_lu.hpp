@@ -19,13 +19,13 @@ namespace terminus {
 // "matrix is singular (rcond 2.3e-17)"
 std::string singular_message(double rcond);
 
-// The reciprocal condition of an LU-factorised matrix: 0 for a zero pivot (Eigen's estimate
-// reports 1 for an exactly singular matrix), the pivot ratio min|u_ii| / max|u_ii| when it is
-// at least 1e-6 (free), Eigen's rcond estimate below that (it costs more than the
-// factorisation of a small matrix, so it is computed only when the ratio raises a doubt).
-template <class Lu>
-double reciprocal_condition(const Lu& lu) {
-  const auto pivots = lu.matrixLU().diagonal();
+// Below this pivot ratio the reciprocal condition is estimated instead.
+constexpr double estimate_condition_below = 1e-6;
+
+// The pivot ratio min|u_ii| / max|u_ii| of an LU factorisation's U (at most 1; 1 for an empty
+// one), 0 for a zero or non-finite pivot.
+template <class Pivots>
+double pivot_ratio(const Pivots& pivots) {
   double smallest = std::numeric_limits<double>::infinity(), largest = 0;
   for (Index i = 0; i < pivots.size(); ++i) {
     const double p = std::abs(pivots[i]);
@@ -33,8 +33,17 @@ double reciprocal_condition(const Lu& lu) {
     smallest = std::min(smallest, p);
     largest = std::max(largest, p);
   }
-  if (pivots.size() == 0 || smallest >= 1e-6 * largest) return std::min(1.0, smallest / largest);
-  return lu.rcond();
+  return pivots.size() == 0 ? 1.0 : std::min(1.0, smallest / largest);
+}
+
+// The reciprocal condition of an LU-factorised matrix: 0 for a zero pivot (Eigen's estimate
+// reports 1 for an exactly singular matrix), the pivot ratio when it is at least
+// estimate_condition_below (free), Eigen's rcond estimate below that (it costs more than the
+// factorisation of a small matrix, so it is computed only when the ratio raises a doubt).
+template <class Lu>
+double reciprocal_condition(const Lu& lu) {
+  const double ratio = pivot_ratio(lu.matrixLU().diagonal());
+  return ratio == 0.0 || ratio >= estimate_condition_below ? ratio : lu.rcond();
 }
 
 class DenseLu {

@@ -144,13 +144,17 @@ void Radau5Solver::set_up() {
   contraction_ = 1;  // RADAU5's FACCON: no convergence on a first iterate until a rate is known
   last_fault_.clear();
   // RADAU5's tolerances: the estimate is of third order, so rtol is mapped to 0.1 rtol^(2/3).
+  double atol = options_.atol;
   if (adaptive()) {
     rtol_ = 0.1 * std::pow(options_.rtol, 2.0 / 3.0);
-    atol_ = rtol_ * (options_.atol / options_.rtol);
+    atol = rtol_ * (options_.atol / options_.rtol);
   } else {
     rtol_ = options_.rtol;
-    atol_ = options_.atol;
   }
+  // A state's own atol (an integrator's) is mapped as RADAU5 maps a vector ATOL: in proportion.
+  atol_.setConstant(size_, atol);
+  if (options_.state_atol.size() > 0)
+    for (Index i = 0; i < n_; ++i) atol_[i] = atol * (options_.state_atol[i] / options_.atol);
   newton_tolerance_ = std::max(10 * eps / rtol_, std::min(0.03, std::sqrt(rtol_)));
   max_newton_ = adaptive() ? 10 : 50;
 }
@@ -200,9 +204,7 @@ void Radau5Solver::factor(double h) {
 // through h S'(w) dw.
 void Radau5Solver::set_scale(const Vector& a, const Vector& b, double h) {
   for (Index i = 0; i < size_; ++i) {
-    // a state's own atol (an integrator's) is mapped as RADAU5 maps a vector ATOL: in proportion
-    const double atol = i < n_ && options_.state_atol.size() > 0 ? atol_ * (options_.state_atol[i] / options_.atol) : atol_;
-    scale_[i] = atol + rtol_ * std::max(std::abs(a[i]), std::abs(b[i]));
+    scale_[i] = atol_[i] + rtol_ * std::max(std::abs(a[i]), std::abs(b[i]));
     if (index_[i] == 2) scale_[i] /= std::min(h, 1.0);
   }
 }

@@ -82,7 +82,8 @@ class Radau5Solver : public ImplicitSolver {
   bool first_step_ = true;
   std::string last_fault_;
   double h_ = 0, h_accepted_ = 0, error_accepted_ = 1e-2, contraction_ = 0, newton_tolerance_ = 0;
-  double rtol_ = 0, atol_ = 0;
+  double rtol_ = 0;
+  Vector atol_;  // per unknown, mapped from options_ at start
   int max_newton_ = 7, newton_used_ = 0;
 };
 

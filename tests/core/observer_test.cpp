@@ -17,29 +17,39 @@ using namespace terminus::testing;
 
 namespace {
 
+// A run's accepted steps (their end times), its first logged channel's last sample, and
+// what it logged.
 struct Steps {
   std::vector<double> times;
   Matrix final_x;
   long logged = 0;
+  double last_logged = 0;
+  RunSummary summary;
 };
 
+Steps run_collecting(language::LoadedDiagram loaded) {
+  auto compiled = compile(std::move(loaded.diagram));
+  Simulation sim(*compiled, loaded.settings);
+  Steps s;
+  s.summary = sim.run(nullptr, [&](double t) { s.times.push_back(t); });
+  const LogChannel& x = sim.log().channels.front();
+  s.final_x = x.sample(x.samples() - 1);
+  s.logged = static_cast<long>(sim.log().times.size());
+  s.last_logged = sim.log().times.back();
+  return s;
+}
+
 Steps run_logging(const std::string& solver, double log_step) {
-  auto loaded = language::load_diagram_file(source_path("diagrams/inverse_terminal.tdl"));
+  auto loaded = language::load_diagram_file(source_path("diagrams/inverse_terminal.tdl"));  // X is logged first
   loaded.settings.solver = solver;
   loaded.settings.stop = 1;
   loaded.settings.solver_options.step = 1e-3;
   loaded.settings.solver_options.rtol = 1e-6;
   loaded.settings.solver_options.atol = 1e-8;
   loaded.settings.log_step = log_step;
-  auto compiled = compile(std::move(loaded.diagram));
-  Simulation sim(*compiled, loaded.settings);
-  Steps s;
-  const RunSummary r = sim.run(nullptr, [&](double t) { s.times.push_back(t); });
-  EXPECT_EQ(r.status, RunStatus::completed) << solver << ": " << r.message;
-  const LogChannel& x = *sim.log().find("X");
-  s.final_x = x.sample(x.samples() - 1);
-  s.logged = static_cast<long>(sim.log().times.size());
-  EXPECT_EQ(sim.log().times.back(), 1.0) << solver;
+  Steps s = run_collecting(std::move(loaded));
+  EXPECT_EQ(s.summary.status, RunStatus::completed) << solver << ": " << s.summary.message;
+  EXPECT_EQ(s.last_logged, 1.0) << solver;
   return s;
 }
 
@@ -74,14 +84,10 @@ std::vector<double> steps_of(const std::string& text, const std::string& solver,
   loaded.settings.stop = 5;
   loaded.settings.solver_options.rtol = 1e-6;
   loaded.settings.solver_options.atol = 1e-6;
-  auto compiled = compile(std::move(loaded.diagram));
-  Simulation sim(*compiled, loaded.settings);
-  std::vector<double> times;
-  const RunSummary r = sim.run(nullptr, [&](double t) { times.push_back(t); });
-  EXPECT_EQ(r.status, RunStatus::completed) << r.message;
-  const LogChannel& y = sim.log().channels.front();
-  final_value = y.sample(y.samples() - 1);
-  return times;
+  Steps s = run_collecting(std::move(loaded));
+  EXPECT_EQ(s.summary.status, RunStatus::completed) << s.summary.message;
+  final_value = s.final_x;
+  return s.times;
 }
 
 TEST(AbsoluteTolerance, AnIntegratorsOwnPerStateAtolScalesWithItsState) {
