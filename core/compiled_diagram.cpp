@@ -17,9 +17,9 @@ void CompiledDiagram::initial_state(Vector& x0) {
 }
 
 bool CompiledDiagram::absolute_tolerances(double fallback, Vector& atol) {
-  atol.setConstant(state_size_, fallback);
+  bool own = atol.size() == state_size_ && state_size_ > 0;
+  if (!own) atol.setConstant(state_size_, fallback);
   point_.state_tolerance = atol.data();
-  bool own = false;
   for (int b : stateful_blocks_) own = diagram_.block(b).block->absolute_tolerance(contexts_[b]) || own;
   point_.state_tolerance = nullptr;
   if (!own) atol.resize(0);

@@ -29,8 +29,9 @@ class CompiledDiagram {
 
   Index state_size() const { return state_size_; }
   void initial_state(Vector& x0);
-  // Each state's absolute tolerance: the block's own where it has one, else `fallback`.
-  // False, leaving atol empty, when no block has its own.
+  // Each state's absolute tolerance: the block's own where it has one, else the run's: atol
+  // as given (one per state element) or, when it is empty, `fallback`. False, leaving atol
+  // empty, when neither a block nor the run gives one per state.
   bool absolute_tolerances(double fallback, Vector& atol);
   // Computes every signal at (t, x) and writes dx/dt. Allocates nothing.
   // Throws SimulationError naming the block and the time when a block faults.

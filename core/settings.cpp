@@ -1,8 +1,11 @@
 // The settings table and the checks it drives.
 #include "core/settings.hpp"
 
+#include "core/error.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace terminus {
@@ -27,7 +30,9 @@ const std::vector<Setting>& settings_table() {
       {"solver", "the solver, by its Simulink name", SettingKind::solver, finite, false, nullptr, nullptr},
       {"step", "the step of fixed-step solvers", SettingKind::number, Range::positive(), true, TERMINUS_SETTING_FIELD(solver_options.step)},
       {"rtol", "relative tolerance", SettingKind::number, Range::positive(), true, TERMINUS_SETTING_FIELD(solver_options.rtol)},
-      {"atol", "absolute tolerance", SettingKind::number, Range::positive(), true, TERMINUS_SETTING_FIELD(solver_options.atol)},
+      {"atol", "absolute tolerance: one number, or, where one integrator holds every state, one per state element",
+       SettingKind::number, Range::positive(), true, TERMINUS_SETTING_FIELD(solver_options.atol),
+       [](SimulationSettings& s) -> Vector& { return s.solver_options.state_atol; }},
       {"initial_step", "the first step of adaptive solvers (0: chosen from the problem)", SettingKind::number,
        Range::non_negative(), true, TERMINUS_SETTING_FIELD(solver_options.initial_step)},
       {"max_step", "the largest step of adaptive solvers (0: a tenth of the interval)", SettingKind::number,
@@ -88,17 +93,75 @@ std::vector<const Setting*> settings_used(const SimulationSettings& s) {
   return used;
 }
 
-std::vector<std::pair<const Setting*, double>> solver_settings(const SimulationSettings& s) {
-  std::vector<std::pair<const Setting*, double>> out;
+std::vector<std::pair<const Setting*, Vector>> solver_settings(const SimulationSettings& s) {
+  std::vector<std::pair<const Setting*, Vector>> out;
   for (const Setting* setting : settings_used(s))
-    if (setting->solver_option) out.emplace_back(setting, setting->get(s));
+    if (setting->solver_option) out.emplace_back(setting, setting->value(s));
   return out;
+}
+
+Vector Setting::value(const SimulationSettings& s) const {
+  if (per_state) {
+    const Vector& v = per_state(const_cast<SimulationSettings&>(s));
+    if (v.size() > 0) return v;
+  }
+  return Vector::Constant(1, get ? get(s) : 0.0);
+}
+
+void Setting::assign(SimulationSettings& s, const Vector& v) const {
+  if (v.size() == 1) {
+    set(s, v[0]);
+    if (per_state) per_state(s).resize(0);
+    return;
+  }
+  per_state(s) = v;
+  set(s, v.maxCoeff());  // where one number is read (a solver's scale), the largest
+}
+
+std::string setting_violation(const Setting& setting, const Vector& value) {
+  if (value.size() == 1) return setting_violation(setting, value[0]);
+  if (!setting.per_state) return "must be a number";
+  if (value.size() == 0) return "must not be empty";
+  for (Index i = 0; i < value.size(); ++i) {
+    const std::string why = setting_violation(setting, value[i]);
+    if (!why.empty()) return "entry " + std::to_string(i + 1) + " " + why;
+  }
+  return "";
+}
+
+std::string setting_text(const Vector& value) {
+  char text[96];
+  if (value.size() == 1) std::snprintf(text, sizeof text, "%g", value[0]);
+  else std::snprintf(text, sizeof text, "%ld values from %g to %g", static_cast<long>(value.size()), value.minCoeff(), value.maxCoeff());
+  return text;
+}
+
+void check_per_state_sizes(const SimulationSettings& s, Index state_size, const std::vector<std::string>& stateful_blocks) {
+  for (const Setting* setting : settings_used(s)) {
+    if (!setting->per_state) continue;
+    const Vector v = setting->value(s);
+    if (v.size() == 1) continue;
+    std::string why;
+    if (stateful_blocks.size() > 1) {
+      std::string names;
+      for (const auto& b : stateful_blocks) names += (names.empty() ? "" : ", ") + b;
+      why = std::string(setting->name) + " is one per state element only where one block holds every state; here " +
+            std::to_string(stateful_blocks.size()) + " do (" + names + "): give each integrator its own " + setting->name + " = ...";
+    } else if (v.size() != state_size) {
+      why = std::string(setting->name) + " has " + std::to_string(v.size()) + " entries, and the state vector has " +
+            std::to_string(state_size) + " elements: give one number, or one per state element";
+    } else {
+      continue;
+    }
+    if (s.per_state_location.known()) throw DiagramError(s.per_state_location, "setting " + why);
+    throw UsageError(why);
+  }
 }
 
 void validate(const SimulationSettings& s) {
   for (const Setting* setting : settings_used(s)) {
     if (setting->kind == SettingKind::solver) continue;
-    const std::string why = setting_violation(*setting, setting->get(s));
+    const std::string why = setting_violation(*setting, setting->value(s));
     if (!why.empty()) throw std::invalid_argument(std::string(setting->name) + " " + why);
   }
   if (!(s.stop > s.start)) throw std::invalid_argument("stop time must be greater than the start time");

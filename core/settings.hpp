@@ -3,6 +3,7 @@
 #pragma once
 
 #include "core/params.hpp"
+#include "core/source_location.hpp"
 #include "core/solvers/solver.hpp"
 
 #include <string>
@@ -14,7 +15,8 @@ struct SimulationSettings {
   double start = 0.0;
   double stop = 10.0;
   std::string solver = "ode45";
-  SolverOptions solver_options;
+  SolverOptions solver_options;  // state_atol: the per-state atol, where one is given
+  SourceLocation per_state_location;  // where the file's simulate statement gave a per-state setting
   double log_step = 0.0;  // 0: log every accepted step; otherwise a grid start + i*log_step (and stop)
 };
 
@@ -34,6 +36,14 @@ struct Setting {
   bool solver_option;
   double (*get)(const SimulationSettings&);
   void (*set)(SimulationSettings&, double);
+  // A setting that also takes one value per element of the state vector (atol, as MATLAB's
+  // AbsTol and RADAU5's ITOL = 1 take it): that vector, empty while one value holds for all.
+  Vector& (*per_state)(SimulationSettings&) = nullptr;
+
+  // Its value in `s`: one number, or the per-state vector where one is given.
+  Vector value(const SimulationSettings& s) const;
+  // Sets a value that is one number (any setting) or, for a per-state one, a vector.
+  void assign(SimulationSettings& s, const Vector& v) const;
 };
 
 // Every setting, in the order the help and the summaries list them.
@@ -45,6 +55,11 @@ std::vector<std::string> setting_names();
 std::string option_name(const Setting& setting);
 // "" when value is allowed, else what is wrong: "must be positive", "must be a whole number".
 std::string setting_violation(const Setting& setting, double value);
+// The same for a value of one or more numbers: "must be a number" where a vector is not
+// allowed, and the first entry's fault ("entry 3 must be positive") where it is.
+std::string setting_violation(const Setting& setting, const Vector& value);
+// "1e-06", or "3 values from 1.11e-24 to 1" for a per-state vector.
+std::string setting_text(const Vector& value);
 
 // The settings a run with `s` reads: the run's own, then its solver's, in table order.
 // Throws std::invalid_argument for an unknown solver.
@@ -52,7 +67,13 @@ std::vector<const Setting*> settings_used(const SimulationSettings& s);
 
 // The chosen solver's own settings with their values, in table order: what every summary
 // (text, JSON, MAT) reports of the solver. Throws std::invalid_argument for an unknown solver.
-std::vector<std::pair<const Setting*, double>> solver_settings(const SimulationSettings& s);
+std::vector<std::pair<const Setting*, Vector>> solver_settings(const SimulationSettings& s);
+
+// Checks that a per-state setting has one entry per state element, and that one block holds
+// every state (`stateful_blocks` names them), so that the order of the entries is the state's
+// own: with several integrators each takes its own. Throws a DiagramError at the file's
+// simulate statement, or a UsageError for the command line's.
+void check_per_state_sizes(const SimulationSettings& s, Index state_size, const std::vector<std::string>& stateful_blocks);
 
 // Checks the solver's name, every setting the run reads against its range, and stop > start, without
 // constructing a solver. Throws std::invalid_argument that names the setting.

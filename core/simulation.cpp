@@ -53,6 +53,9 @@ const char* to_string(RunStatus s) {
 Simulation::Simulation(CompiledDiagram& diagram, SimulationSettings settings)
     : diagram_(diagram), settings_(std::move(settings)) {
   validate(settings_);
+  std::vector<std::string> stateful;
+  for (int b : diagram_.stateful_blocks()) stateful.push_back(diagram_.describe_block(b));
+  check_per_state_sizes(settings_, diagram_.state_size(), stateful);
   for (const auto& l : diagram_.diagram().logs()) {
     log_.channels.push_back({l.name, diagram_.shape(l.signal), l.signal, {}});
     sources_.push_back(&diagram_.signal(l.signal));
@@ -146,7 +149,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   restarted_ = {};
 
   SolverOptions options = settings_.solver_options;
-  diagram_.absolute_tolerances(options.atol, options.state_atol);  // an integrator's own atol, per state
+  diagram_.absolute_tolerances(options.atol, options.state_atol);  // the run's per state, and an integrator's own
   std::unique_ptr<Solver> solver = make_solver(settings_.solver, options);
   DiagramSystem system(diagram_);
   // An implicit solver integrates the diagram's implicit system, built once for the run.

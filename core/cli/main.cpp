@@ -37,7 +37,8 @@ struct DiagramOptions {
 };
 
 struct RunOptions {
-  std::vector<std::optional<double>> settings = std::vector<std::optional<double>>(settings_table().size());  // [table row]
+  // [table row]: the value given, empty when none; several only for a per-state setting (--atol 1e-6,1e-20)
+  std::vector<std::vector<double>> settings = std::vector<std::vector<double>>(settings_table().size());
   std::optional<std::string> solver;
   std::string out, plot;
   bool json = false;
@@ -112,10 +113,8 @@ void print_summary(const std::string& file, const SimulationSettings& s, const R
   // The solver's settings; a 0 (chosen automatically, or no limit) is left out.
   std::string used;
   for (const auto& [setting, value] : solver_settings(s)) {
-    if (value == 0) continue;
-    char item[64];
-    std::snprintf(item, sizeof item, "%s%s %g", used.empty() ? "" : ", ", setting->name, value);
-    used += item;
+    if (value.size() == 1 && value[0] == 0) continue;
+    used += (used.empty() ? "" : ", ") + std::string(setting->name) + " " + setting_text(value);
   }
   std::printf("%s: %s, t = %g to %g, %s (%s)\n", file.c_str(), to_string(r.status), s.start, r.end_time, s.solver.c_str(), used.c_str());
   char faults[64] = "";
@@ -173,7 +172,7 @@ void warn_unread_options(const RunOptions& o, const std::string& solver) {
   const SolverInfo& info = solver_info(solver);
   for (size_t i = 0; i < settings_table().size(); ++i) {
     const Setting& setting = settings_table()[i];
-    if (!o.settings[i] || !setting.solver_option) continue;
+    if (o.settings[i].empty() || !setting.solver_option) continue;
     if (std::find(info.settings.begin(), info.settings.end(), setting.name) != info.settings.end()) continue;
     std::string reads;
     for (const auto& name : info.settings) reads += (reads.empty() ? "" : ", ") + option_name(*find_setting(name));
@@ -202,11 +201,17 @@ int run(const DiagramOptions& d, const RunOptions& o) {
   SimulationSettings s = loaded.settings;
   if (o.solver) s.solver = *o.solver;
   for (size_t i = 0; i < settings_table().size(); ++i)
-    if (o.settings[i]) {
+    if (!o.settings[i].empty()) {
       const Setting& setting = settings_table()[i];
-      const std::string why = setting_violation(setting, *o.settings[i]);
-      if (!why.empty()) throw UsageError(std::string(setting.name) + " " + why + " (" + option_name(setting) + " " + format_number(*o.settings[i]) + ")");
-      setting.set(s, *o.settings[i]);
+      const Vector v = Eigen::Map<const Vector>(o.settings[i].data(), static_cast<Index>(o.settings[i].size()));
+      const std::string why = setting_violation(setting, v);
+      if (!why.empty()) {
+        std::string given;
+        for (double x : o.settings[i]) given += (given.empty() ? "" : ",") + format_number(x);
+        throw UsageError(std::string(setting.name) + " " + why + " (" + option_name(setting) + " " + given + ")");
+      }
+      setting.assign(s, v);
+      if (v.size() > 1) s.per_state_location = {};  // given on the command line
     }
   try {
     validate(s);
@@ -489,7 +494,9 @@ int main(int argc, char** argv) {
     // The default, unless it is the 0 that the help explains.
     if (const double fallback = setting.get(SimulationSettings{}); fallback != 0 || help.find("(0:") == std::string::npos)
       help += " (default " + format_number(fallback) + ")";
-    run_cmd->add_option(option_name(setting), run_options.settings[i], help);
+    CLI::Option* option = run_cmd->add_option(option_name(setting), run_options.settings[i], help);
+    if (setting.per_state) option->delimiter(',')->type_name("NUMBER[,NUMBER...]");
+    else option->expected(1);
   }
   run_cmd->add_option("--out", run_options.out, "write the logged signals: FILE.csv, or FILE.mat for Octave/MATLAB");
   run_cmd->add_option("--plot", run_options.plot, "plot the logged signals through gnuplot: FILE.png or FILE.svg");

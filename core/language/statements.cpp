@@ -77,10 +77,12 @@ void Lowerer::settings(Scope& global, const Program& program, LoadedDiagram& out
         continue;
       }
       Matrix m = constant_matrix(*setting.value, global, ("setting '" + n + "'").c_str());
-      if (m.size() != 1) fail(setting.value->location, "setting '" + n + "' must be a number");
-      const std::string why = setting_violation(*known, m(0, 0));
+      if (m.rows() != 1 && m.cols() != 1) fail(setting.value->location, "setting '" + n + "' must be a number or a vector");
+      const Vector v = m.reshaped();
+      const std::string why = setting_violation(*known, v);
       if (!why.empty()) fail(setting.value->location, "setting '" + n + "' " + why);
-      known->set(s, m(0, 0));
+      known->assign(s, v);
+      if (v.size() > 1) s.per_state_location = setting.value->location;
     } catch (const Abort&) {
     }
   }

@@ -7,8 +7,9 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
   using nlohmann::json;
   json solver = {{"name", settings.solver}};
   for (const auto& [setting, value] : solver_settings(settings)) {
-    if (setting->kind == SettingKind::count) solver[setting->name] = static_cast<long>(value);
-    else solver[setting->name] = value;
+    if (value.size() > 1) solver[setting->name] = std::vector<double>(value.begin(), value.end());  // one per state
+    else if (setting->kind == SettingKind::count) solver[setting->name] = static_cast<long>(value[0]);
+    else solver[setting->name] = value[0];
   }
   json signals = json::object();
   for (const auto& c : log.channels) {

@@ -33,6 +33,12 @@ matvar_t* scalar(const char* name, double v) {
   return Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, &v, 0);  // copies the data
 }
 
+// n x 1, for a per-state setting
+matvar_t* column(const char* name, const Vector& v) {
+  size_t dims[2] = {static_cast<size_t>(v.size()), 1};
+  return Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, const_cast<double*>(v.data()), 0);
+}
+
 matvar_t* text(const char* name, const std::string& s) {
   size_t dims[2] = {1, s.size()};
   return Mat_VarCreate(name, MAT_C_CHAR, MAT_T_UINT8, 2, dims, const_cast<char*>(s.data()), 0);
@@ -58,7 +64,7 @@ void write_run_struct(mat_t* file, const SimulationSettings& settings, const Run
   Mat_VarSetStructFieldByName(run, "solver", 0, text("solver", settings.solver));
   Mat_VarSetStructFieldByName(run, "start", 0, scalar("start", settings.start));
   Mat_VarSetStructFieldByName(run, "stop", 0, scalar("stop", settings.stop));
-  for (const auto& [setting, value] : used) Mat_VarSetStructFieldByName(run, setting->name, 0, scalar(setting->name, value));
+  for (const auto& [setting, value] : used) Mat_VarSetStructFieldByName(run, setting->name, 0, column(setting->name, value));
   Mat_VarSetStructFieldByName(run, "status", 0, text("status", to_string(summary.status)));
   Mat_VarSetStructFieldByName(run, "message", 0, text("message", summary.message));
   Mat_VarSetStructFieldByName(run, "end_time", 0, scalar("end_time", summary.end_time));

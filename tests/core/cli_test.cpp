@@ -33,6 +33,25 @@ TEST(Cli, JsonSummaryAndOptionsOverrideTheFile) {
   EXPECT_NEAR(j["signals"]["x"]["final"][0][0].get<double>(), std::exp(-6.0), 1e-10);
 }
 
+// --atol takes one number per state element, comma-separated, as `simulate atol = [...]`
+// does; the summaries give the vector, and a wrong length is exit code 2.
+TEST(Cli, AtolTakesOnePerStateElement) {
+  const std::string rober = source_path("examples/stiff/rober.tdl");
+  auto r = run_cli("run " + rober + " --json --atol 1e-10,1e-16,1e-10");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["solver"]["atol"], nlohmann::json({1e-10, 1e-16, 1e-10}));
+  EXPECT_THAT(run_cli("run " + rober + " --atol 1e-10,1e-16,1e-10").out, HasSubstr("atol 3 values from 1e-16 to 1e-10"));
+  auto wrong = run_cli("run " + rober + " --atol 1e-10,1e-16");
+  EXPECT_EQ(wrong.exit_code, 2);
+  EXPECT_THAT(wrong.err, HasSubstr("error: atol has 2 entries, and the state vector has 3 elements"));
+  auto negative = run_cli("run " + rober + " --atol 1e-10,-1,1");
+  EXPECT_EQ(negative.exit_code, 2);
+  EXPECT_THAT(negative.err, HasSubstr("error: atol entry 2 must be positive (--atol 1e-10,-1,1)"));
+  auto scalar_only = run_cli("run " + rober + " --rtol 1e-6,1e-7");
+  EXPECT_EQ(scalar_only.exit_code, 2);
+}
+
 TEST(Cli, OutWritesTheCsv) {
   auto out = (scratch_directory("cli-out") / "run.csv").string();
   auto r = run_cli("run " + diagram("decay.tdl", decay) + " --quiet --log-step 0.5 --out " + out);

@@ -3,6 +3,7 @@
 // 0.01 or 0.37 (points inside steps, from the dense output), on the seed's terminal network
 // (square-root coordinates and an exact Jacobian under radau5).
 #include "core/simulation.hpp"
+#include "core/error.hpp"
 #include "core/language/front_end.hpp"
 #include "tests/support/diagram_helpers.hpp"
 
@@ -110,6 +111,45 @@ TEST(AbsoluteTolerance, AnIntegratorsOwnPerStateAtolScalesWithItsState) {
   EXPECT_NEAR(static_cast<double>(own.size()), static_cast<double>(reference.size()), 0.05 * static_cast<double>(reference.size()));
   EXPECT_NEAR(z(0, 0), y(0, 0), 1e-5);
   EXPECT_NEAR(z(1, 0) / 9.5367431640625e-07, y(1, 0), 1e-5);
+}
+
+// `simulate atol = [...]` is MATLAB's AbsTol vector: one entry per state element. Van der
+// Pol with y2 scaled by 2^-20 and its atol with it takes the unscaled problem's steps; the
+// entries swapped, it does not.
+TEST(AbsoluteTolerance, TheRunsPerStateAtolIsMatlabsAbsTolVector) {
+  const std::string plain = "y = integrator([y(2); (1 - y(1)^2)*y(2) - y(1)], initial = [2; 0])\nlog y\n";
+  const std::string scaled = "param s = 9.5367431640625e-07\nz = integrator([z(2)/s; s*((1 - z(1)^2)*(z(2)/s) - z(1))], initial = [2; 0])\nlog z\n";
+  for (const char* solver : {"ode23", "ode45"}) {
+    Matrix y, z, swapped;
+    const auto reference = steps_of(plain, solver, y);
+    EXPECT_EQ(steps_of(scaled + "simulate atol = [1e-6; 1e-6*s]\n", solver, z), reference) << solver;
+    EXPECT_NE(steps_of(scaled + "simulate atol = [1e-6*s, 1e-6]\n", solver, swapped), reference) << solver;
+    EXPECT_EQ(z(1, 0) / 9.5367431640625e-07, y(1, 0)) << solver;
+  }
+}
+
+TEST(AbsoluteTolerance, APerStateAtolOfTheWrongLengthIsALocatedError) {
+  auto loaded = language::load_diagram_text("test.tdl", "y = integrator(-y, initial = [1; 2])\nlog y\nsimulate atol = [1e-6; 1e-8; 1]\n");
+  auto compiled = compile(std::move(loaded.diagram));
+  try {
+    Simulation sim(*compiled, loaded.settings);
+    ADD_FAILURE() << "a 3-entry atol for 2 states was accepted";
+  } catch (const DiagramError& e) {
+    EXPECT_THAT(e.format(), ::testing::HasSubstr("test.tdl:3:17: error: setting atol has 3 entries, and the state vector has 2 elements"));
+  }
+  // With two integrators the order of the state is not the user's to know: each takes its own.
+  auto two = language::load_diagram_text("test.tdl", "p = integrator(q, initial = 2)\nq = integrator(-p, initial = 0)\nlog p\nsimulate atol = [1e-6; 1e-8]\n");
+  auto compiled_two = compile(std::move(two.diagram));
+  try {
+    Simulation sim(*compiled_two, two.settings);
+    ADD_FAILURE() << "a per-state atol over two integrators was accepted";
+  } catch (const DiagramError& e) {
+    EXPECT_THAT(e.format(), ::testing::HasSubstr("test.tdl:4:17: error: setting atol is one per state element only where one block holds every state; here 2 do"));
+  }
+  EXPECT_THAT(compile_error("y = integrator(-y, initial = 1)\nsimulate atol = [1e-6; 0]\n"),
+              ::testing::HasSubstr("test.tdl:2:17: error: setting 'atol' entry 2 must be positive"));
+  EXPECT_THAT(compile_error("y = integrator(-y, initial = 1)\nsimulate rtol = [1e-6; 1e-3]\n"),
+              ::testing::HasSubstr("setting 'rtol' must be a number"));
 }
 
 TEST(AbsoluteTolerance, AWrongShapeOrANonPositiveAtolIsALocatedError) {
