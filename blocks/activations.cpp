@@ -84,6 +84,8 @@ class ActivationBlock final : public Activation {
   void check_shapes(const ShapeQuery& q) const override {
     if (q[e_].sparse) throw ShapeError("activations take dense inputs", {e_});
   }
+  // Element i of the result from element i of each argument (Jacobian sparsity).
+  Dependence dependence(const Context&, PortRef, PortRef) const override { return Dependence::elementwise; }
   void output(const Context& c) override {
     const Matrix& e = c.in(e_);
     Matrix& y = c.out(y_);

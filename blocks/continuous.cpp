@@ -99,6 +99,11 @@ class Integrator final : public Block {
         if (held(c.state(x_)(i), c.in(u_)(i))) d(i) = 0;
   }
   int derivative_order() const override { return any_order; }
+  // y on x and dx/dt on u, element by element; nothing on the reset input or on x itself.
+  Dependence dependence(const Context&, PortRef of, PortRef on) const override {
+    if (of.kind == PortRef::Kind::output) return on.kind == PortRef::Kind::state ? Dependence::elementwise : Dependence::none;
+    return on == PortRef::input(u_) ? Dependence::elementwise : Dependence::none;
+  }
   // Along a direction v of the state: dy = v and dx' = du, both zero where a limit holds.
   bool has_tangent_rule() const override { return true; }
   void output_tangent(const Context& value, const Context& tangent) override {

@@ -79,6 +79,8 @@ class Elementwise final : public Block {
   void check_shapes(const ShapeQuery& q) const override {
     if (q[u_].sparse) throw ShapeError(std::string(f_.name) + " of a sparse matrix is not supported", {u_});
   }
+  // Element i of the result from element i of each argument (Jacobian sparsity).
+  Dependence dependence(const Context&, PortRef, PortRef) const override { return Dependence::elementwise; }
   void prepare(const Context& c) override {
     if (!f_.with_first) return;
     memo_input_.resize(c.input_shape(u_).rows, c.input_shape(u_).cols);

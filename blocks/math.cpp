@@ -50,6 +50,8 @@ class Sum final : public Block {
       if (!first) first = &u;
     }
   }
+  // Element i of the result from element i of each argument (Jacobian sparsity).
+  Dependence dependence(const Context&, PortRef, PortRef) const override { return Dependence::elementwise; }
 
   void prepare(const Context& c) override {
     if (!c.output_shape(y_).sparse) {
@@ -200,6 +202,22 @@ class MatrixProduct final : public Block {
                                                               : Kernel::eigen;
     small_ = kernel_ == Kernel::small ? small_product_for(inner_) : nullptr;
   }
+  // A scalar times a matrix: element-wise on both. A sparse A times a dense b: y(i, k) on
+  // b(j, k) where A(i, j) is stored (on A itself, all). Two dense matrices: all on all.
+  Dependence dependence(const Context& c, PortRef of, PortRef on) const override {
+    (void)of;
+    if (kernel_ == Kernel::scale_a || kernel_ == Kernel::scale_b) return Dependence::elementwise;
+    const bool sparse_times_dense = c.input_shape(a_).sparse && !c.input_shape(b_).sparse && !c.output_shape(y_).sparse;
+    return sparse_times_dense && on.index == b_.index ? Dependence::pattern : Dependence::all;
+  }
+  void dependence_pattern(const Context& c, PortRef, PortRef, std::vector<std::vector<Index>>& rows) const override {
+    const SparseMatrix& a = c.in_sparse(a_);
+    const Index cols = c.input_shape(b_).cols, b_rows = a.cols();
+    rows.assign(static_cast<size_t>(a.rows() * cols), {});
+    for (Index k = 0; k < cols; ++k)
+      for (Index j = 0; j < a.outerSize(); ++j)
+        for (SparseMatrix::InnerIterator it(a, j); it; ++it) rows[static_cast<size_t>(it.row() + a.rows() * k)].push_back(j + b_rows * k);
+  }
   void output(const Context& c) override {
     if (kernel_ == Kernel::small) return small_(c.in(a_).data(), c.in(b_).data(), c.out(y_).data(), rows_, cols_, 1.0, false);  // the hot case, one call deep
     if (kernel_ != Kernel::none) return dense_product(c.in(a_), c.in(b_), c.out(y_), 1.0, false);
@@ -319,6 +337,18 @@ class Gain final : public Block {
       return Shape::dense(k_.rows(), u.cols);
     });
   }
+  // A scalar k: element-wise; a matrix: y(i, j) on u(l, j) where k(i, l) is nonzero.
+  Dependence dependence(const Context&, PortRef, PortRef) const override {
+    return k_.size() == 1 ? Dependence::elementwise : Dependence::pattern;
+  }
+  void dependence_pattern(const Context& c, PortRef, PortRef, std::vector<std::vector<Index>>& rows) const override {
+    const Index u_rows = c.input_shape(u_).rows, cols = c.input_shape(u_).cols;
+    rows.assign(static_cast<size_t>(k_.rows() * cols), {});
+    for (Index j = 0; j < cols; ++j)
+      for (Index i = 0; i < k_.rows(); ++i)
+        for (Index l = 0; l < u_rows; ++l)
+          if (k_(i, l) != 0) rows[static_cast<size_t>(i + k_.rows() * j)].push_back(l + u_rows * j);
+  }
   void output(const Context& c) override { apply(c.in(u_), c.out(y_)); }
   void output_derivative(const Context& c, int order) override { apply(c.din(u_, order), c.dout(y_, order)); }
   int derivative_order() const override { return any_order; }
@@ -353,6 +383,8 @@ class Hadamard final : public Block {
       return Shape::dense(a.rows, a.cols);
     });
   }
+  // Element i of the result from element i of each argument (Jacobian sparsity).
+  Dependence dependence(const Context&, PortRef, PortRef) const override { return Dependence::elementwise; }
   void output(const Context& c) override {
     c.out(y_).setZero();
     accumulate(c.in(a_), c.in(b_), c.out(y_), 1.0);
@@ -716,6 +748,8 @@ class ElementwiseDivide final : public Block {
       return Shape::dense(a.rows, a.cols);
     });
   }
+  // Element i of the result from element i of each argument (Jacobian sparsity).
+  Dependence dependence(const Context&, PortRef, PortRef) const override { return Dependence::elementwise; }
   void output(const Context& c) override { divide(c.in(a_), c, c.out(y_)); }
   // y .* b = a, so d^k y = (d^k a - sum_{j>=1} C(k, j) d^j b .* d^(k-j) y) ./ b
   void output_derivative(const Context& c, int order) override {
@@ -763,6 +797,8 @@ class Power final : public Block {
     if (scalar_only_ && !q[u_].is_scalar())
       throw ShapeError("A ^ p with p not a whole number from 1 to 64 needs a scalar A (use .^ for element-wise powers)", {u_});
   }
+  // Element i of the result from element i of each argument (Jacobian sparsity).
+  Dependence dependence(const Context&, PortRef, PortRef) const override { return Dependence::elementwise; }
   void output(const Context& c) override { c.out(y_) = c.in(u_).array().pow(p_).matrix(); }
   // dy = p u^(p-1) du; d2y = p(p-1) u^(p-2) du^2 + p u^(p-1) d2u
   void output_derivative(const Context& c, int order) override {

@@ -144,6 +144,25 @@ class SquareRootCoordinates {
   virtual double dsmooth(double w) const = 0;  // d S(phi(w)) / dw
 };
 
+// A port as the dependence declarations name it: an input or an output, or a state (of a
+// result: the state's derivative).
+struct PortRef {
+  enum class Kind { input, output, state } kind;
+  int index;
+  static PortRef input(InputPort u) { return {Kind::input, u.index}; }
+  static PortRef output(OutputPort y) { return {Kind::output, y.index}; }
+  static PortRef state(StatePort s) { return {Kind::state, s.index}; }
+  bool operator==(const PortRef& o) const { return kind == o.kind && index == o.index; }
+};
+
+// How the elements of a result depend on the elements of an argument (Block::dependence).
+enum class Dependence {
+  all,          // any element on any element
+  elementwise,  // element i on element i; on a 1x1 argument, every element on its one
+  none,         // not at all (a reset input, a time-only parameter)
+  pattern,      // as Block::dependence_pattern gives
+};
+
 // A count a block keeps about its work (factorisations, saturations, ...), reported in
 // the run summary.
 struct BlockStatistic {
@@ -227,6 +246,13 @@ class Block {
   virtual bool has_tangent_rule() const { return false; }
   virtual void output_tangent(const Context& /*value*/, const Context& /*tangent*/) {}
   virtual void state_derivative_tangent(const Context& /*value*/, const Context& /*tangent*/) {}
+  // Which elements of a result (an output, or a state's derivative) may depend on which of
+  // an argument (an input, or a state): the sparsity of the Jacobians the implicit solvers
+  // colour and assemble. Dependence::all is always safe, and the default.
+  virtual Dependence dependence(const Context& /*c*/, PortRef /*of*/, PortRef /*on*/) const { return Dependence::all; }
+  // For Dependence::pattern: `rows` gets, per element of `of` (column-major), the elements
+  // of `on` it may depend on. Called once, after prepare().
+  virtual void dependence_pattern(const Context& /*c*/, PortRef /*of*/, PortRef /*on*/, std::vector<std::vector<Index>>& /*rows*/) const {}
   // An activation that is not Lipschitz at 0 returns its square-root coordinates (its one
   // input and one output have the same size); nullptr for every other block.
   virtual const SquareRootCoordinates* square_root_coordinates() const { return nullptr; }

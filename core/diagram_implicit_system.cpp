@@ -44,6 +44,16 @@ struct DiagramImplicitSystem::Parts {
   Index size = 0;  // of w
   bool exact = true;
   std::string note;
+  // J's sparsity (build_pattern), its columns' colours and, per colour, its unknowns and the
+  // entries (row, index into the values) that its sweep gives.
+  bool patterned = false;
+  RowPattern pattern;
+  SparseMatrix shape;
+  int colours = 0;
+  std::vector<std::vector<Index>> colour_unknowns;
+  std::vector<std::vector<std::pair<Index, Index>>> colour_entries;
+  std::vector<char> w_marked;  // [q]: w_q is in the current sweep's direction
+  Vector column;
 
   Signal* new_signal(const Shape& s) {
     storage.push_back(std::make_unique<Signal>());
@@ -188,22 +198,184 @@ void DiagramImplicitSystem::build() {
     im.steps.push_back(ts);
   }
   im.direction.setZero(diagram_.state_size());
+  im.w_marked.assign(static_cast<size_t>(im.size), 0);
+  build_pattern();
+}
+
+const RowPattern* DiagramImplicitSystem::jacobian_pattern() const { return parts_->patterned ? &parts_->pattern : nullptr; }
+int DiagramImplicitSystem::jacobian_colours() const { return parts_->colours; }
+
+// Which unknowns each state-dependent signal, each dx/dt and each constraint may depend on,
+// propagated through the tangent steps by the blocks' declared dependences; then the
+// colouring. Given up (J stays dense) where the pattern would be over a tenth full.
+void DiagramImplicitSystem::build_pattern() {
+  Parts& im = *parts_;
+  im.patterned = false;
+  const Diagram& diagram = diagram_.diagram();
+  const Index n = state_size(), size = n + im.size;
+  const double budget = 0.1 * static_cast<double>(size) * static_cast<double>(size) + static_cast<double>(size);
+  double total = 0;
+  std::map<std::pair<int, int>, RowPattern> of;  // (block, output port) -> its elements' unknowns
+  std::vector<std::vector<Index>> rows;          // the result being gathered
+  std::vector<Index> all;
+  auto identity = [](Index count, Index first) {
+    RowPattern p;
+    std::vector<Index> one;
+    for (Index i = 0; i < count; ++i) {
+      one.push_back(first + i);
+      p.append_row(one);
+    }
+    return p;
+  };
+  // rows += what the result depends on through `d` on an argument whose pattern is p.
+  auto gather = [&](const Block& b, const Context& c, PortRef result, PortRef argument, const RowPattern& p) {
+    const Index r = static_cast<Index>(rows.size()), a = p.rows();
+    Dependence d = b.dependence(c, result, argument);
+    if (d == Dependence::elementwise && a != 1 && a != r) d = Dependence::all;
+    if (d == Dependence::none) return true;
+    if (d == Dependence::elementwise) {
+      for (Index i = 0; i < r; ++i) rows[static_cast<size_t>(i)].insert(rows[static_cast<size_t>(i)].end(), p.begin(a == 1 ? 0 : i), p.end(a == 1 ? 0 : i));
+      return true;
+    }
+    if (d == Dependence::pattern) {
+      std::vector<std::vector<Index>> map;
+      b.dependence_pattern(c, result, argument, map);
+      if (static_cast<Index>(map.size()) != r) return false;
+      for (Index i = 0; i < r; ++i)
+        for (Index j : map[static_cast<size_t>(i)]) {
+          if (j < 0 || j >= a) return false;
+          rows[static_cast<size_t>(i)].insert(rows[static_cast<size_t>(i)].end(), p.begin(j), p.end(j));
+        }
+      return true;
+    }
+    all.assign(p.columns.begin(), p.columns.end());
+    std::sort(all.begin(), all.end());
+    all.erase(std::unique(all.begin(), all.end()), all.end());
+    total += static_cast<double>(r) * static_cast<double>(all.size());
+    if (total > budget) return false;
+    for (auto& row : rows) row.insert(row.end(), all.begin(), all.end());
+    return true;
+  };
+  auto finish = [&](RowPattern& p) {
+    for (auto& row : rows) {
+      total += static_cast<double>(row.size());
+      p.append_row(row);
+    }
+    return total <= budget;
+  };
+  auto inputs = [&](const DiagramBlock& e, const Context& c, PortRef result) {
+    for (int u = 0; u < e.block->input_count(); ++u) {
+      const SignalRef in = *e.inputs[static_cast<size_t>(u)];
+      auto source = of.find({in.block, in.port});
+      if (in.order != 0 || source == of.end()) continue;  // a zero tangent
+      if (!gather(*e.block, c, result, PortRef{PortRef::Kind::input, u}, source->second)) return false;
+    }
+    return true;
+  };
+  std::vector<RowPattern> state_rows(static_cast<size_t>(n));  // dx_i/dt, one row each
+  for (const Parts::TangentStep& step : im.steps) {
+    const DiagramBlock& e = diagram.block(step.block);
+    const Block& b = *e.block;
+    const Context& c = diagram_.context(step.block);
+    if (step.coordinates >= 0) {
+      const Parts::Coordinates& r = im.coordinates[static_cast<size_t>(step.coordinates)];
+      of[{step.block, 0}] = identity(r.size, n + r.offset);
+      continue;
+    }
+    std::vector<std::pair<Index, RowPattern>> states;  // each state's offset in x, and itself as an argument
+    for (int k = 0, offset = static_cast<int>(diagram_.state_offset(step.block)); step.stateful && k < b.state_count(); ++k) {
+      const Index count = c.state(StatePort{k}).size();
+      states.emplace_back(offset, identity(count, offset));
+      offset += static_cast<int>(count);
+    }
+    for (int p = 0; p < b.output_count(); ++p) {
+      const PortRef result{PortRef::Kind::output, p};
+      rows.assign(static_cast<size_t>(diagram_.shape({step.block, p, 0}).size()), {});
+      if (!inputs(e, c, result)) return;
+      for (int k = 0; k < static_cast<int>(states.size()); ++k)
+        if (!gather(b, c, result, PortRef{PortRef::Kind::state, k}, states[static_cast<size_t>(k)].second)) return;
+      if (!finish(of[{step.block, p}])) return;
+    }
+  }
+  // dx/dt of each stateful block, once every signal it reads has its pattern.
+  for (const auto& [block, tangent] : im.stateful) {
+    const DiagramBlock& e = diagram.block(block);
+    const Block& b = *e.block;
+    const Context& c = diagram_.context(block);
+    std::vector<std::pair<Index, RowPattern>> states;
+    for (int k = 0, offset = static_cast<int>(diagram_.state_offset(block)); k < b.state_count(); ++k) {
+      const Index count = c.state(StatePort{k}).size();
+      states.emplace_back(offset, identity(count, offset));
+      offset += static_cast<int>(count);
+    }
+    for (int k = 0; k < static_cast<int>(states.size()); ++k) {
+      const PortRef result{PortRef::Kind::state, k};
+      rows.assign(static_cast<size_t>(states[static_cast<size_t>(k)].second.rows()), {});
+      if (!inputs(e, c, result)) return;
+      for (int q = 0; q < static_cast<int>(states.size()); ++q)
+        if (!gather(b, c, result, PortRef{PortRef::Kind::state, q}, states[static_cast<size_t>(q)].second)) return;
+      RowPattern own;
+      if (!finish(own)) return;
+      for (Index i = 0; i < own.rows(); ++i)
+        state_rows[static_cast<size_t>(states[static_cast<size_t>(k)].first + i)].columns.assign(own.begin(i), own.end(i));
+    }
+  }
+  // J's rows: each dx_i/dt with its diagonal, then each constraint e_q(x) - phi(w_q).
+  RowPattern pattern;
+  std::vector<Index> row;
+  for (Index i = 0; i < n; ++i) {
+    row = state_rows[static_cast<size_t>(i)].columns;
+    row.push_back(i);
+    pattern.append_row(row);
+  }
+  for (const Parts::Coordinates& r : im.coordinates) {
+    const SignalRef in = *diagram.block(r.block).inputs[0];
+    auto source = of.find({in.block, in.port});
+    for (Index k = 0; k < r.size; ++k) {
+      if (source != of.end()) row.assign(source->second.begin(k), source->second.end(k));
+      row.push_back(n + r.offset + k);
+      pattern.append_row(row);
+    }
+  }
+  if (static_cast<double>(pattern.nonzeros()) > budget) return;
+
+  std::vector<int> colour;
+  im.colours = colour_columns(pattern, size, colour);
+  im.colour_unknowns.assign(static_cast<size_t>(im.colours), {});
+  for (Index c = 0; c < size; ++c) im.colour_unknowns[static_cast<size_t>(colour[static_cast<size_t>(c)])].push_back(c);
+  std::vector<Eigen::Triplet<double, int>> entries;
+  entries.reserve(static_cast<size_t>(pattern.nonzeros()));
+  for (Index r = 0; r < pattern.rows(); ++r)
+    for (const Index* c = pattern.begin(r); c != pattern.end(r); ++c) entries.emplace_back(static_cast<int>(r), static_cast<int>(*c), 0.0);
+  im.shape.resize(size, size);
+  im.shape.setFromTriplets(entries.begin(), entries.end());
+  im.shape.makeCompressed();
+  im.colour_entries.assign(static_cast<size_t>(im.colours), {});
+  for (Index c = 0; c < size; ++c)
+    for (Index k = im.shape.outerIndexPtr()[c]; k < im.shape.outerIndexPtr()[c + 1]; ++k)
+      im.colour_entries[static_cast<size_t>(colour[static_cast<size_t>(c)])].emplace_back(im.shape.innerIndexPtr()[k], k);
+  im.pattern = std::move(pattern);
+  im.column.setZero(size);
+  im.patterned = true;
 }
 
 // A coordinate whose activation reaches dx/dt only through a further integration has
 // (dg/dx)(df/dw) = 0: where w = 0 its constraint is then of index 3, and Newton fails.
 // Such activations stay in their own coordinates.
-ImplicitSystem::Cost DiagramImplicitSystem::start(double t, const Vector& x, Vector& y, Vector& f, Matrix& j) {
+ImplicitSystem::Cost DiagramImplicitSystem::start(double t, const Vector& x, Vector& y, Vector& f, Jacobian& j) {
+  auto choose_form = [&] {
+    j.sparse = j.chooses_sparse(size(), parts_->patterned);
+    j.colours = j.sparse ? parts_->colours : 0;
+    if (j.sparse) j.values = parts_->shape;
+    if (j.sparse) j.dense.resize(0, 0);
+  };
   Cost cost{1, 0};
   consistent_point(t, x, y, f);
+  choose_form();
   cost += jacobian(t, y, f, j);
-  const Index n = state_size(), m = coordinate_size();
   std::vector<int> kept;
-  for (Index q = 0; q < m; ++q) {
-    const auto row = j.row(n + q).head(n);
-    const auto column = j.col(n + q).head(n);
-    const double coupling = std::abs(row.dot(column)), size = row.norm() * column.norm();
-    if (coupling > 1e-7 * size) continue;  // nonzero, to the accuracy of a differenced Jacobian
+  for (Index q = 0; q < coordinate_size(); ++q) {
+    if (coupled(q, j)) continue;
     const int b = coordinate_owner(q);
     if (std::find(kept.begin(), kept.end(), b) == kept.end()) kept.push_back(b);
   }
@@ -215,8 +387,32 @@ ImplicitSystem::Cost DiagramImplicitSystem::start(double t, const Vector& x, Vec
   build();
   consistent_point(t, x, y, f);
   cost += Cost{1, 0};
+  choose_form();
   cost += jacobian(t, y, f, j);
   return cost;
+}
+
+// Whether coordinate q's constraint reaches dx/dt and back: (dg_q/dx)(df/dw_q) nonzero, to the
+// accuracy of a differenced Jacobian.
+bool DiagramImplicitSystem::coupled(Index q, const Jacobian& j) const {
+  const Index n = state_size();
+  double dot = 0, row_norm = 0, column_norm = 0;
+  if (j.sparse) {
+    for (SparseMatrix::InnerIterator it(j.values, n + q); it; ++it)
+      if (it.row() < n) {
+        dot += j.values.coeff(n + q, it.row()) * it.value();
+        column_norm += it.value() * it.value();
+      }
+    for (const Index* c = parts_->pattern.begin(n + q); c != parts_->pattern.end(n + q); ++c)
+      if (*c < n) row_norm += j.values.coeff(n + q, *c) * j.values.coeff(n + q, *c);
+  } else {
+    const auto row = j.dense.row(n + q).head(n);
+    const auto column = j.dense.col(n + q).head(n);
+    dot = row.dot(column);
+    row_norm = row.squaredNorm();
+    column_norm = column.squaredNorm();
+  }
+  return std::abs(dot) > 1e-7 * std::sqrt(row_norm) * std::sqrt(column_norm);
 }
 
 void DiagramImplicitSystem::consistent_point(double t, const Vector& x, Vector& y, Vector& f) {
@@ -257,8 +453,8 @@ void DiagramImplicitSystem::coordinate_slopes(const Vector& y, Vector& slopes) {
     for (Index k = 0; k < r.size; ++k) slopes[r.offset + k] = -r.map->dphi(w[r.offset + k]);
 }
 
-ImplicitSystem::Cost DiagramImplicitSystem::jacobian(double t, const Vector& y, const Vector& f, Matrix& j) {
-  if (!parts_->exact) return difference_jacobian(t, y, f, j);
+ImplicitSystem::Cost DiagramImplicitSystem::jacobian(double t, const Vector& y, const Vector& f, Jacobian& j) {
+  if (!parts_->exact) return difference_jacobian(t, y, f, j.dense);
   // The tangents read the signals of the consistent point; an observer that evaluated the
   // diagram since (a log point inside the last step) left others, which are restored first,
   // so that what is logged never changes the Jacobian.
@@ -269,50 +465,76 @@ ImplicitSystem::Cost DiagramImplicitSystem::jacobian(double t, const Vector& y, 
     consistent_evaluation_ = diagram_.evaluation_count();
     cost.evaluations = 1;
   }
-  tangent_jacobian(y.data() + state_size(), j);
+  if (j.sparse) coloured_jacobian(y.data() + state_size(), j.values);
+  else tangent_jacobian(y.data() + state_size(), j.dense);
   return cost;
 }
 
-// J = d(xdot, g)/d(x, w) at the last evaluation's x and at w, one column per direction.
-void DiagramImplicitSystem::tangent_jacobian(const double* w, Matrix& j) {
+// One tangent sweep of d(xdot, g) along the direction that is 1 at `unknowns` (of x and of w)
+// and 0 elsewhere, at the last evaluation's x and at w, into out (size() entries).
+void DiagramImplicitSystem::sweep(const double* w, const std::vector<Index>& unknowns, double* out) {
   Parts& im = *parts_;
   const Diagram& diagram = diagram_.diagram();
-  const Index n = state_size(), size = n + im.size;
-  j.resize(size, size);
+  const Index n = state_size();
+  std::fill(out, out + size(), 0.0);
+  for (Index u : unknowns)
+    if (u < n) im.direction[u] = 1;
+    else im.w_marked[static_cast<size_t>(u - n)] = 1;
   im.point.time = diagram_.point()->time;
   im.point.interrupt = diagram_.point()->interrupt;
+  im.point.state = im.direction.data();
+  im.point.state_derivative = out;
   int current = -1;
   try {
-    for (Index column = 0; column < size; ++column) {
-      diagram_.check_interrupt();
-      im.direction.setZero();
-      if (column < n) im.direction[column] = 1;
-      const Index dw = column - n;  // the direction's unknown in w, if it is one
-      im.point.state = im.direction.data();
-      im.point.state_derivative = j.col(column).data();
-      for (const Parts::TangentStep& s : im.steps) {
-        current = s.block;
-        Block& b = *diagram.block(s.block).block;
-        if (s.coordinates >= 0) {
-          const Parts::Coordinates& r = im.coordinates[s.coordinates];
-          r.output_tangent->dense.setZero();
-          if (dw >= r.offset && dw < r.offset + r.size) r.output_tangent->dense(dw - r.offset) = r.map->dsmooth(w[dw]);
-        } else if (s.stateful) {
-          b.output_tangent(diagram_.context(s.block), *s.tangent);
-        } else {
-          b.output_derivative(*s.tangent, 1);
-        }
-      }
-      for (const auto& [block, tangent] : im.stateful) {
-        current = block;
-        diagram.block(block).block->state_derivative_tangent(diagram_.context(block), *tangent);
-      }
-      for (const Parts::Coordinates& r : im.coordinates)
+    for (const Parts::TangentStep& s : im.steps) {
+      current = s.block;
+      Block& b = *diagram.block(s.block).block;
+      if (s.coordinates >= 0) {
+        const Parts::Coordinates& r = im.coordinates[static_cast<size_t>(s.coordinates)];
         for (Index k = 0; k < r.size; ++k)
-          j(n + r.offset + k, column) = r.input_tangent->dense(k) - (dw == r.offset + k ? r.map->dphi(w[dw]) : 0.0);
+          r.output_tangent->dense(k) = im.w_marked[static_cast<size_t>(r.offset + k)] ? r.map->dsmooth(w[r.offset + k]) : 0.0;
+      } else if (s.stateful) {
+        b.output_tangent(diagram_.context(s.block), *s.tangent);
+      } else {
+        b.output_derivative(*s.tangent, 1);
+      }
+    }
+    for (const auto& [block, tangent] : im.stateful) {
+      current = block;
+      diagram.block(block).block->state_derivative_tangent(diagram_.context(block), *tangent);
     }
   } catch (const BlockFault& e) {
     throw SimulationError(diagram_.point()->time, diagram_.describe_block(current) + ": " + e.what());
+  }
+  for (const Parts::Coordinates& r : im.coordinates)
+    for (Index k = 0; k < r.size; ++k)
+      out[n + r.offset + k] = r.input_tangent->dense(k) - (im.w_marked[static_cast<size_t>(r.offset + k)] ? r.map->dphi(w[r.offset + k]) : 0.0);
+  for (Index u : unknowns)
+    if (u < n) im.direction[u] = 0;
+    else im.w_marked[static_cast<size_t>(u - n)] = 0;
+}
+
+// J = d(xdot, g)/d(x, w), one sweep per column.
+void DiagramImplicitSystem::tangent_jacobian(const double* w, Matrix& j) {
+  const Index size = this->size();
+  j.resize(size, size);
+  std::vector<Index> one(1);
+  for (Index column = 0; column < size; ++column) {
+    diagram_.check_interrupt();
+    one[0] = column;
+    sweep(w, one, j.col(column).data());
+  }
+}
+
+// J in its pattern, one sweep per colour: a column's entries are the sweep's in its rows,
+// since no other column of its colour has an entry there.
+void DiagramImplicitSystem::coloured_jacobian(const double* w, SparseMatrix& j) {
+  Parts& im = *parts_;
+  double* values = j.valuePtr();
+  for (int k = 0; k < im.colours; ++k) {
+    diagram_.check_interrupt();
+    sweep(w, im.colour_unknowns[static_cast<size_t>(k)], im.column.data());
+    for (const auto& [row, index] : im.colour_entries[static_cast<size_t>(k)]) values[index] = im.column[row];
   }
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "core/compiled_diagram.hpp"
+#include "core/sparsity.hpp"
 #include "core/solvers/implicit_system.hpp"
 
 #include <memory>
@@ -22,12 +23,15 @@ class DiagramImplicitSystem final : public ImplicitSystem {
   Index coordinate_size() const override;
   // Keeps in its own coordinates every activation whose constraint is of index 3 at the
   // start (it reaches dx/dt only through a further integration), then as the interface says.
-  Cost start(double t, const Vector& x, Vector& y, Vector& f, Matrix& j) override;
+  // J is sparse where j.sparse_from asks for it (size() >= sparse_from > 0), the blocks'
+  // declared dependences give its pattern, and the pattern is at most a tenth full.
+  Cost start(double t, const Vector& x, Vector& y, Vector& f, Jacobian& j) override;
   void consistent_point(double t, const Vector& x, Vector& y, Vector& f) override;
   void residual(double t, const Vector& y, Vector& f) override;
   void coordinate_slopes(const Vector& y, Vector& slopes) override;
-  Cost jacobian(double t, const Vector& y, const Vector& f, Matrix& j) override;
+  Cost jacobian(double t, const Vector& y, const Vector& f, Jacobian& j) override;
   std::string jacobian_method() const override;
+  bool has_jacobian_pattern() const override { return jacobian_pattern() != nullptr; }
   void check_interrupt() const override { diagram_.check_interrupt(); }
 
   // Whether jacobian() is exact; if not, why it differences.
@@ -39,11 +43,20 @@ class DiagramImplicitSystem final : public ImplicitSystem {
   // der() of their output is needed: their sqrt|e| singularity stays, and an implicit solver
   // takes very small steps where e = 0. "" when there are none; else how they are named.
   const std::string& singular_activations() const { return singular_; }
+  // J's sparsity from the blocks' declared dependences (every diagonal entry in it), and how
+  // many colours its columns take; nullptr where a dependence is not known closely enough
+  // (the pattern would be over a tenth full) or J is not exact.
+  const RowPattern* jacobian_pattern() const;
+  int jacobian_colours() const;
 
  private:
   struct Parts;  // the coordinates and the tangent contexts, for one choice of coordinates
   void build();
+  void build_pattern();
+  void sweep(const double* w, const std::vector<Index>& unknowns, double* out);
   void tangent_jacobian(const double* w, Matrix& j);
+  void coloured_jacobian(const double* w, SparseMatrix& j);
+  bool coupled(Index q, const Jacobian& j) const;
 
   CompiledDiagram& diagram_;
   std::vector<int> own_coordinates_;  // activations kept in their own coordinates (index 3 at 0)

@@ -45,6 +45,10 @@ const std::vector<Setting>& settings_table() {
        "radau5 keeps its Jacobian (and, while h changes by under 20%, h and its LUs) after a step whose Newton rate was "
        "below this: Hairer's THET, 0.001 where a Jacobian is cheap, 0.1 where it costs many evaluations (0: a new one every step)",
        SettingKind::number, Range{0.0, 1.0, false, true}, true, TERMINUS_SETTING_FIELD(solver_options.jacobian_rate)},
+      {"sparse_newton_from",
+       "radau5's Newton matrices are sparse (KLU, J by coloured tangent sweeps) from this many unknowns on, where the "
+       "diagram's blocks give J's pattern and it is at most a tenth full (1: whenever they do; 0: always dense)",
+       SettingKind::count, Range{0, 1e18, false, false}, true, TERMINUS_SETTING_FIELD(solver_options.sparse_newton_from)},
       {"log_step", "log on the grid start + i*log_step and at stop (0: every accepted step)", SettingKind::number,
        Range::non_negative(), false, TERMINUS_SETTING_FIELD(log_step)},
   };

@@ -95,6 +95,7 @@ Radau5Solver::Radau5Solver(const SolverInfo& info, const SolverOptions& options)
 // 3N x 3N matrix, its base and its LU (216 N^2). Refused before any of it is allocated when the
 // machine does not have it.
 void Radau5Solver::check_memory(const ImplicitSystem& system) const {
+  if (jacobian_.chooses_sparse(system.size(), system.has_jacobian_pattern())) return;
   const double n = static_cast<double>(system.size());
   const double bytes = n * n * (56 + (system.coordinate_size() > 0 ? 216 : 0));
   const double available = limits::available_memory();
@@ -108,6 +109,7 @@ void Radau5Solver::check_memory(const ImplicitSystem& system) const {
 }
 
 void Radau5Solver::start(ImplicitSystem& system, double t0, const Vector& x0, double t_end) {
+  jacobian_.sparse_from = options_.sparse_newton_from;
   check_memory(system);
   implicit_ = &system;
   pause_ = [&system] { system.check_interrupt(); };
@@ -118,9 +120,16 @@ void Radau5Solver::start(ImplicitSystem& system, double t0, const Vector& x0, do
   size_ = n_ + m_;
   index_.resize(size_);
   for (Index i = 0; i < size_; ++i) index_[i] = system.index(i);
+  newton_.set_up(jacobian_, n_, pause_);
   set_up();
   jacobian_usable_ = jacobian_fresh_ = true;
   factored_h_ = 0;
+}
+
+std::string Radau5Solver::jacobian_method() const {
+  std::string method = ImplicitSolver::jacobian_method();
+  if (newton_.sparse()) method += "; sparse Newton matrices (KLU), J in " + std::to_string(jacobian_.colours) + " tangent sweeps";
+  return method;
 }
 
 void Radau5Solver::count(const ImplicitSystem::Cost& cost) {
@@ -188,14 +197,8 @@ void Radau5Solver::form_jacobian() {
 // E1 = gamma/h M - J (real) and E2 = (alpha + i beta)/h M - J (complex), M = diag(I, 0).
 void Radau5Solver::factor(double h) {
   const Coefficients& k = coefficients();
-  e1_ = -jacobian_;
-  for (Index i = 0; i < n_; ++i) e1_(i, i) += k.gamma / h;
-  lu1_.compute(e1_, pause_);
-  ++stats_.factorisations;
-  e2_ = (-jacobian_).cast<std::complex<double>>();
-  for (Index i = 0; i < n_; ++i) e2_(i, i) += std::complex<double>(k.alpha / h, k.beta / h);
-  lu2_.compute(e2_, pause_);
-  ++stats_.factorisations;
+  newton_.factor(jacobian_, k.gamma / h, {k.alpha / h, k.beta / h});
+  stats_.factorisations += 2;
   factored_h_ = h;
 }
 
@@ -275,9 +278,9 @@ Radau5Solver::Outcome Radau5Solver::simplified_stages(double h, int iterations) 
     work_.head(n_) += -a_h * w_[1].head(n_) + b_h * w_[2].head(n_);
     y_new_.head(n_) += -b_h * w_[1].head(n_) - a_h * w_[2].head(n_);
     f_stage_[0] = r1;
-    lu1_.solve_in_place(f_stage_[0]);
+    newton_.solve_real(f_stage_[0]);
     for (Index i = 0; i < size_; ++i) complex_rhs_[i] = {work_[i], y_new_[i]};
-    lu2_.solve_in_place(complex_rhs_);
+    newton_.solve_complex(complex_rhs_);
     f_stage_[1] = complex_rhs_.real();
     f_stage_[2] = complex_rhs_.imag();
     if (!f_stage_[0].allFinite() || !f_stage_[1].allFinite() || !f_stage_[2].allFinite()) return failed(0.5);
@@ -331,12 +334,7 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
   const Coefficients& k = coefficients();
   const Index s = size_;
   // K0 = h^-1 A^-1 (x) M - I (x) J, kept for the iteration; its w diagonal changes per iteration.
-  coupled_base_.setZero(3 * s, 3 * s);
-  for (int i = 0; i < 3; ++i) {
-    coupled_base_.block(i * s, i * s, s, s) = -jacobian_;
-    for (int j = 0; j < 3; ++j)
-      for (Index q = 0; q < n_; ++q) coupled_base_(i * s + q, j * s + q) += k.a_inverse(i, j) / h;
-  }
+  newton_.coupled_base(jacobian_, k.a_inverse / h);
   coupled_rhs_.resize(3 * s);
   contraction_ = std::pow(std::max(contraction_, eps), 0.8);
   NewtonRate rate;
@@ -344,16 +342,10 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
     // The matrix is refactored with the stages' current slopes while the iteration is slow
     // (theta > 0.1); once it contracts fast, the last factorisation is kept.
     const bool refactor = newton_used_ == 0 || rate.theta > 0.1;
-    if (refactor) coupled_ = coupled_base_;
     for (int i = 0; i < 3; ++i) {
       y_stage_ = y_ + z_[i];
       if (!stage_residual(t_ + k.c[i] * h, y_stage_, f_stage_[i])) return failed(0.5);
-      if (!refactor) continue;
-      implicit_->coordinate_slopes(y_stage_, slopes_);
-      for (Index q = 0; q < m_; ++q) {
-        const Index r = i * s + n_ + q;
-        coupled_(r, r) += jacobian_(n_ + q, n_ + q) - slopes_[q];
-      }
+      if (refactor) implicit_->coordinate_slopes(y_stage_, stage_slopes_[i]);
     }
     ++stats_.newton_iterations;
     for (int i = 0; i < 3; ++i) {
@@ -362,10 +354,10 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
       for (int j = 0; j < 3; ++j) r.head(n_) -= (k.a_inverse(i, j) / h) * z_[j].head(n_);
     }
     if (refactor) {
-      coupled_lu_.compute(coupled_, pause_);
+      newton_.factor_coupled(stage_slopes_);
       ++stats_.factorisations;
     }
-    coupled_lu_.solve_in_place(coupled_rhs_);
+    newton_.solve_coupled(coupled_rhs_);
     if (!coupled_rhs_.allFinite()) return failed(0.5);
     double sum = 0;
     bool rounding = true;
@@ -395,14 +387,14 @@ double Radau5Solver::error_estimate(double h) {
   work_ = (k.error[0] * z_[0] + k.error[1] * z_[1] + k.error[2] * z_[2]) / h;
   work_.tail(m_).setZero();
   error_ = f0_ + work_;
-  lu1_.solve_in_place(error_);
+  newton_.solve_real(error_);
   double err = std::max(scaled_norm(error_, size_), 1e-10);
   if (err >= 1 && (first_step_ || rejected_last_)) {
     // A second estimate, from f at y0 + err, filters stiff components out of the first.
     y_stage_ = y_ + error_;
     residual(t_, y_stage_, f_stage_[0]);
     error_ = f_stage_[0] + work_;
-    lu1_.solve_in_place(error_);
+    newton_.solve_real(error_);
     err = std::max(scaled_norm(error_, size_), 1e-10);
   }
   return std::isfinite(err) ? err : std::numeric_limits<double>::infinity();
@@ -542,7 +534,7 @@ TERMINUS_REGISTER_SOLVER(SolverInfo{
     .adaptive = true,
     .implicit = true,
     .order = 5,
-    .settings = {"rtol", "atol", "initial_step", "max_step", "min_step", "max_steps", "jacobian_rate"},
+    .settings = {"rtol", "atol", "initial_step", "max_step", "min_step", "max_steps", "jacobian_rate", "sparse_newton_from"},
     .create = make_radau5});
 TERMINUS_REGISTER_SOLVER(SolverInfo{
     .name = "radau5_fixed",
@@ -550,7 +542,7 @@ TERMINUS_REGISTER_SOLVER(SolverInfo{
     .adaptive = false,
     .implicit = true,
     .order = 5,
-    .settings = {"step", "rtol", "atol", "max_steps", "jacobian_rate"},
+    .settings = {"step", "rtol", "atol", "max_steps", "jacobian_rate", "sparse_newton_from"},
     .create = make_radau5});
 
 }  // namespace

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "core/solvers/implicit_system.hpp"
-#include "linear/blocked_lu.hpp"
+#include "solvers/newton_matrices.hpp"
 
 #include <array>
 #include <complex>
@@ -26,6 +26,8 @@ class Radau5Solver : public ImplicitSolver {
   void step() override;
   // The collocation polynomial of the last step, in x.
   void interpolate(double t, Vector& x) const override;
+  // The system's, and whether the Newton matrices are sparse.
+  std::string jacobian_method() const override;
 
   // The method's constants, derived from its Butcher matrix A (public for the tests).
   struct Coefficients {
@@ -60,18 +62,13 @@ class Radau5Solver : public ImplicitSolver {
 
   Index n_ = 0, m_ = 0, size_ = 0;  // state, square-root coordinates, and both
   Vector y_, y_new_, y_stage_, f0_, scale_, error_, work_;
-  Vector slopes_;  // m: the constraints' slopes in their coordinates
   std::vector<int> index_;  // each unknown's index (ImplicitSystem::index)
   std::array<Vector, 3> z_, w_, f_stage_, z_accepted_, z_start_;
-  Matrix jacobian_, e1_;
-  Eigen::MatrixXcd e2_;
-  // The Newton matrices' LU, interruptible: at a few thousand unknowns one takes seconds.
-  BlockedLu<double> lu1_;
-  BlockedLu<std::complex<double>> lu2_;
+  Jacobian jacobian_;
+  NewtonMatrices newton_;  // E1, E2 and the coupled K, dense or sparse as J is, with their LUs
   std::function<void()> pause_;
   Eigen::VectorXcd complex_rhs_;
-  Matrix coupled_base_, coupled_;  // the three stages' Newton matrix, with square-root coordinates
-  BlockedLu<double> coupled_lu_;
+  std::array<Vector, 3> stage_slopes_;  // the coordinates' constraint slopes at each stage
   Vector coupled_rhs_;
   // J usable for this step (possibly kept from an earlier one), and whether it was formed at
   // this step's start (RADAU5's CALJAC); the h the LUs were made for (0: none).

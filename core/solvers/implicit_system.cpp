@@ -20,8 +20,9 @@ ImplicitSystem::Cost ImplicitSystem::difference_jacobian(double t, const Vector&
   return {size, 1};
 }
 
-ImplicitSystem::Cost OdeAsImplicitSystem::start(double t, const Vector& x, Vector& y, Vector& f, Matrix& j) {
+ImplicitSystem::Cost OdeAsImplicitSystem::start(double t, const Vector& x, Vector& y, Vector& f, Jacobian& j) {
   n_ = x.size();
+  j.sparse = false;
   exact_ = true;
   consistent_point(t, x, y, f);
   Cost cost{1, 0};
@@ -34,10 +35,10 @@ void OdeAsImplicitSystem::consistent_point(double t, const Vector& x, Vector& y,
   ode_.derivatives(t, x, f);
 }
 
-ImplicitSystem::Cost OdeAsImplicitSystem::jacobian(double t, const Vector& y, const Vector& f, Matrix& j) {
-  if (exact_ && ode_.jacobian(y, j)) return {0, 1};
+ImplicitSystem::Cost OdeAsImplicitSystem::jacobian(double t, const Vector& y, const Vector& f, Jacobian& j) {
+  if (exact_ && ode_.jacobian(y, j.dense)) return {0, 1};
   exact_ = false;
-  return difference_jacobian(t, y, f, j);
+  return difference_jacobian(t, y, f, j.dense);
 }
 
 void ImplicitSolver::start(OdeSystem& system, double t0, const Vector& x0, double t_end) {

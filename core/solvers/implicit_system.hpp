@@ -14,6 +14,20 @@ namespace terminus {
 // 0 = g_q(x, w_q) = e_q(x) - phi(w_q) (see SquareRootCoordinates in core/block.hpp). A
 // coordinate is an index-2 unknown in RADAU5's sense (Hairer & Wanner IV.8: its constraint's
 // slope in w vanishes where w = 0); the state's unknowns are of index 1.
+// J = dF/dy as a solver holds it: dense, or sparse in the pattern the system derives (where it
+// can, and where the solver's threshold and the pattern's density call for it; start() chooses).
+struct Jacobian {
+  Index sparse_from = 0;  // the solver's request: sparse from this many unknowns (0: never)
+  bool sparse = false;    // the form start() chose
+  Matrix dense;
+  SparseMatrix values;    // compressed, column-major, every diagonal entry in the pattern
+  int colours = 0;        // sparse: tangent sweeps per Jacobian
+  // The rule start() applies: sparse for a system of `size` unknowns that has a pattern.
+  bool chooses_sparse(Index size, bool patterned) const { return sparse_from > 0 && size >= sparse_from && patterned; }
+  // Entry (i, j); 0 outside a sparse pattern.
+  double operator()(Index i, Index j) const { return sparse ? values.coeff(i, j) : dense(i, j); }
+};
+
 class ImplicitSystem {
  public:
   // Evaluations of F and Jacobians that a call made, for the solver's statistics.
@@ -38,7 +52,7 @@ class ImplicitSystem {
   // Before a run from (t, x): settles which coordinates the system has (a system may keep
   // an activation in its own coordinates where its constraint would be of index 3), then
   // gives the consistent point y there, F at it, and J = dF/dy there.
-  virtual Cost start(double t, const Vector& x, Vector& y, Vector& f, Matrix& j) = 0;
+  virtual Cost start(double t, const Vector& x, Vector& y, Vector& f, Jacobian& j) = 0;
   // The point a step starts from: f at (t, x) with every activation in its own coordinates,
   // y = (x, w) with w meeting the constraints exactly, and f = F(t, y) = (f, 0). One evaluation.
   virtual void consistent_point(double t, const Vector& x, Vector& y, Vector& f) = 0;
@@ -48,7 +62,10 @@ class ImplicitSystem {
   virtual void coordinate_slopes(const Vector& y, Vector& slopes) = 0;
   // J = dF/dy at (t, y), the point of the last consistent_point() whose F is f: exact where
   // the system has it, else by forward differences (jacobian_method() says which).
-  virtual Cost jacobian(double t, const Vector& y, const Vector& f, Matrix& j) = 0;
+  virtual Cost jacobian(double t, const Vector& y, const Vector& f, Jacobian& j) = 0;
+  // (J in the form start() chose: a sparse one by a tangent sweep per colour of its columns.)
+  // Whether the system derives J's sparsity pattern (then start() may give J sparse).
+  virtual bool has_jacobian_pattern() const { return false; }
   // "exact", or "finite differences: why", and whatever the system chose at start().
   virtual std::string jacobian_method() const = 0;
   // Throws RunInterrupted when the run has been asked to stop. The solver calls it inside
@@ -70,11 +87,11 @@ class OdeAsImplicitSystem final : public ImplicitSystem {
   explicit OdeAsImplicitSystem(OdeSystem& ode) : ode_(ode) {}
   Index state_size() const override { return n_; }
   Index coordinate_size() const override { return 0; }
-  Cost start(double t, const Vector& x, Vector& y, Vector& f, Matrix& j) override;
+  Cost start(double t, const Vector& x, Vector& y, Vector& f, Jacobian& j) override;
   void consistent_point(double t, const Vector& x, Vector& y, Vector& f) override;
   void residual(double t, const Vector& y, Vector& f) override { ode_.derivatives(t, y, f); }
   void coordinate_slopes(const Vector&, Vector& slopes) override { slopes.resize(0); }
-  Cost jacobian(double t, const Vector& y, const Vector& f, Matrix& j) override;
+  Cost jacobian(double t, const Vector& y, const Vector& f, Jacobian& j) override;
   std::string jacobian_method() const override { return exact_ ? "exact" : "finite differences: the system has no Jacobian"; }
 
  private:

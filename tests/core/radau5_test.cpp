@@ -255,9 +255,9 @@ class CountingInterrupts final : public ImplicitSystem {
   explicit CountingInterrupts(Index n) : a_(Matrix::Random(n, n) * 0.1 + 2 * Matrix::Identity(n, n)) {}
   Index state_size() const override { return a_.rows(); }
   Index coordinate_size() const override { return 0; }
-  Cost start(double t, const Vector& x, Vector& y, Vector& f, Matrix& j) override {
+  Cost start(double t, const Vector& x, Vector& y, Vector& f, Jacobian& j) override {
     consistent_point(t, x, y, f);
-    j = -a_;
+    j.dense = -a_;
     return {1, 1};
   }
   void consistent_point(double t, const Vector& x, Vector& y, Vector& f) override {
@@ -266,8 +266,8 @@ class CountingInterrupts final : public ImplicitSystem {
   }
   void residual(double, const Vector& y, Vector& f) override { f.noalias() = -a_ * y; }
   void coordinate_slopes(const Vector&, Vector& slopes) override { slopes.resize(0); }
-  Cost jacobian(double, const Vector&, const Vector&, Matrix& j) override {
-    j = -a_;
+  Cost jacobian(double, const Vector&, const Vector&, Jacobian& j) override {
+    j.dense = -a_;
     return {0, 1};
   }
   std::string jacobian_method() const override { return "exact"; }

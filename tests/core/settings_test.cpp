@@ -21,7 +21,7 @@ const char* decay = "x = integrator(-x, initial = 1)\nlog x\nsimulate stop = 1\n
 // The values given on the command line, one per solver setting, none of them a default.
 const std::map<std::string, double> given{{"step", 0.01},        {"rtol", 1e-5},     {"atol", 1e-7},
                                           {"initial_step", 1e-4}, {"max_step", 0.25}, {"min_step", 1e-12},
-                                          {"max_steps", 100000},  {"jacobian_rate", 0.02}};
+                                          {"max_steps", 100000},  {"jacobian_rate", 0.02}, {"sparse_newton_from", 50}};
 
 std::string options() {
   std::string o;

@@ -34,8 +34,9 @@ double jacobian_mismatch(CompiledDiagram& c, double t, const Vector& x) {
     differences.col(j) = (f_plus - f_minus) / (2 * d);
   }
   system.residual(t, y, f);
-  Matrix exact;
-  system.jacobian(t, y, f, exact);
+  Jacobian jacobian;
+  system.jacobian(t, y, f, jacobian);
+  const Matrix& exact = jacobian.dense;
   return (exact - differences).cwiseAbs().maxCoeff() / std::max(1.0, exact.cwiseAbs().maxCoeff());
 }
 
@@ -55,8 +56,9 @@ TEST(Jacobian, OfTheE5DiagramIsTheTestSetsJacobian) {
   ASSERT_TRUE(system.exact_jacobian()) << system.jacobian_note();
   Vector x(4), y, f;
   x << 1.7e-3, 8.9e-23, 8.8e-23, 1.2e-26;
-  Matrix exact;
-  system.start(0.0, x, y, f, exact);
+  Jacobian jacobian;
+  system.start(0.0, x, y, f, jacobian);
+  const Matrix& exact = jacobian.dense;
   const double a = 7.89e-10, b = 1.1e7, cm = 1.13e9, k = 1.13e3;
   Matrix reference(4, 4);
   reference << -a - b * x[2], 0, -b * x[0], 0,  //
@@ -93,9 +95,10 @@ TEST(SquareRootCoordinates, AnActivationReachingDxDtOnlyThroughAnotherIntegratio
   DiagramImplicitSystem system(*c);
   EXPECT_EQ(system.coordinate_size(), 1);
   Vector x0, y, f;
-  Matrix j;
+  Jacobian jacobian;
   c->initial_state(x0);
-  const ImplicitSystem::Cost cost = system.start(0.0, x0, y, f, j);
+  const ImplicitSystem::Cost cost = system.start(0.0, x0, y, f, jacobian);
+  const Matrix& j = jacobian.dense;
   EXPECT_EQ(system.coordinate_size(), 0);
   EXPECT_EQ(y.size(), 2);
   EXPECT_EQ(cost.evaluations, 2);  // the start, and again in the new coordinates
@@ -114,9 +117,10 @@ TEST(SquareRootCoordinates, AnActivationFeedingDxDtDirectlyKeepsItsCoordinate) {
   auto c = compile_text("x = integrator(-terminal(x), initial = 0.25)\n");
   DiagramImplicitSystem system(*c);
   Vector x0, y, f;
-  Matrix j;
+  Jacobian jacobian;
   c->initial_state(x0);
-  const ImplicitSystem::Cost cost = system.start(0.0, x0, y, f, j);
+  const ImplicitSystem::Cost cost = system.start(0.0, x0, y, f, jacobian);
+  const Matrix& j = jacobian.dense;
   ASSERT_EQ(system.coordinate_size(), 1);
   EXPECT_EQ(cost.evaluations, 1);
   EXPECT_EQ(cost.jacobians, 1);
@@ -230,6 +234,53 @@ TEST(PaperImplicit, DifferencedJacobianWithSquareRootCoordinatesMatchesOde45) {
   const LogChannel& a = *implicit.log.find("z");
   const LogChannel& b = *reference.log.find("z");
   EXPECT_NEAR(a.values.back(), b.values.back(), 1e-6);
+}
+
+}  // namespace
+
+namespace {
+
+// A stiff reaction-diffusion network on a 30 x 30 grid (the 5-point Laplacian, a logistic
+// reaction) beside a dense 3-state part that drives it: the Jacobian by coloured tangent sweeps
+// against the one by a sweep per column, entry by entry, and its sweeps counted.
+TEST(Jacobian, ByColouredSweepsIsTheColumnByColumnOneOnAGridNetwork) {
+  auto c = compile_text(
+      "param m = 30\n"
+      "L = laplacian2d(m, m)\n"
+      "K = [-1, 2, 0.5; -2, -1, 0; 0.3, 0, -4]\n"
+      "v = integrator(K*v - v.*v, initial = [1; 2; 3])\n"
+      "u = integrator(-(L*u) + u.*(1 - u) + v(1)*ones(m*m, 1), initial = zeros(m*m, 1))\n");
+  DiagramImplicitSystem system(*c);
+  ASSERT_NE(system.jacobian_pattern(), nullptr);
+  const Index n = system.state_size();
+  ASSERT_EQ(n, 903);
+  // 5 to 8 colours for the stencil (Colouring.*), and one for each of v's 3 columns, which
+  // reach every row of u.
+  EXPECT_LE(system.jacobian_colours(), 8 + 3);
+  Vector x(n), y, f;
+  for (Index i = 0; i < n; ++i) x[i] = 0.5 + 0.4 * std::sin(0.37 * static_cast<double>(i));
+  Jacobian dense, sparse;
+  sparse.sparse_from = 1;
+  system.start(0.3, x, y, f, dense);
+  const ImplicitSystem::Cost cost = system.start(0.3, x, y, f, sparse);
+  ASSERT_FALSE(dense.sparse);
+  ASSERT_TRUE(sparse.sparse);
+  EXPECT_EQ(cost.jacobians, 1);
+  EXPECT_EQ(sparse.colours, system.jacobian_colours());
+  const Matrix from_sparse = Matrix(sparse.values);
+  EXPECT_EQ((from_sparse - dense.dense).cwiseAbs().maxCoeff(), 0.0);
+  // Every nonzero of the dense Jacobian lies in the pattern, and the pattern is sparse.
+  Index outside = 0;
+  for (Index j = 0; j < n; ++j)
+    for (Index i = 0; i < n; ++i) outside += dense.dense(i, j) != 0.0 && sparse.values.coeff(i, j) == 0.0;
+  EXPECT_EQ(outside, 0);
+  EXPECT_LT(sparse.values.nonZeros(), 6 * n + 3 * n);
+  // And it is the closed form: row k of u is -L(k, :) + (1 - 2 u_k) e_k + dv1.
+  const Index k = 3 + 40;  // u's element 40
+  EXPECT_DOUBLE_EQ(dense.dense(k, k), -4 + (1 - 2 * x[k]));
+  EXPECT_DOUBLE_EQ(dense.dense(k, k + 1), 1.0);
+  EXPECT_DOUBLE_EQ(dense.dense(k, k + 30), 1.0);
+  EXPECT_DOUBLE_EQ(dense.dense(k, 0), 1.0);
 }
 
 }  // namespace

@@ -1,0 +1,31 @@
+// Sparsity patterns of Jacobians, and the colouring of their columns that lets one tangent
+// sweep along a sum of columns give all of them (Curtis, Powell & Reid 1974): columns that
+// share no row have the same colour, and a row's entry in each is its value in the sweep.
+#pragma once
+
+#include "core/value.hpp"
+
+#include <vector>
+
+namespace terminus {
+
+// Compressed rows: row i may be nonzero in columns[start[i]] .. columns[start[i+1] - 1],
+// sorted, each once.
+struct RowPattern {
+  std::vector<Index> start{0};
+  std::vector<Index> columns;
+
+  Index rows() const { return static_cast<Index>(start.size()) - 1; }
+  Index nonzeros() const { return static_cast<Index>(columns.size()); }
+  const Index* begin(Index row) const { return columns.data() + start[static_cast<size_t>(row)]; }
+  const Index* end(Index row) const { return columns.data() + start[static_cast<size_t>(row) + 1]; }
+  // Appends a row from `cols` (any order, repeats allowed), which it empties.
+  void append_row(std::vector<Index>& cols);
+};
+
+// One colour per column (0, 1, ...) such that no two columns of a colour share a row: greedy,
+// columns taken in order (a 5-point stencil on a grid gets 5 to 7 colours, a band of width
+// b gets b). `columns` is the pattern's column count. Returns the number of colours.
+int colour_columns(const RowPattern& pattern, Index columns, std::vector<int>& colour);
+
+}  // namespace terminus

@@ -1,0 +1,78 @@
+#include "linear/sparse_lu.hpp"
+
+#include <klu.h>
+
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+
+namespace terminus {
+
+template <class Scalar>
+struct SparseLu<Scalar>::Klu {
+  static constexpr bool complex = !std::is_same_v<Scalar, double>;
+  klu_common common;
+  klu_symbolic* symbolic = nullptr;
+  klu_numeric* numeric = nullptr;
+  std::vector<int> p, i;
+  int n = 0;
+
+  void free_numeric() {
+    if (!numeric) return;
+    if constexpr (complex) klu_z_free_numeric(&numeric, &common);
+    else klu_free_numeric(&numeric, &common);
+  }
+  ~Klu() {
+    free_numeric();
+    if (symbolic) klu_free_symbolic(&symbolic, &common);
+  }
+};
+
+template <class Scalar>
+SparseLu<Scalar>::SparseLu() : klu_(std::make_unique<Klu>()) {
+  klu_defaults(&klu_->common);
+}
+
+template <class Scalar>
+SparseLu<Scalar>::~SparseLu() = default;
+
+template <class Scalar>
+void SparseLu<Scalar>::analyse(const SparseMatrix& pattern) {
+  Klu& k = *klu_;
+  k.free_numeric();
+  if (k.symbolic) klu_free_symbolic(&k.symbolic, &k.common);
+  k.n = static_cast<int>(pattern.rows());
+  k.p.assign(pattern.outerIndexPtr(), pattern.outerIndexPtr() + pattern.outerSize() + 1);
+  k.i.assign(pattern.innerIndexPtr(), pattern.innerIndexPtr() + pattern.nonZeros());
+  k.symbolic = klu_analyze(k.n, k.p.data(), k.i.data(), &k.common);
+  if (!k.symbolic) throw std::runtime_error("KLU could not analyse the Newton matrix (status " + std::to_string(k.common.status) + ")");
+}
+
+template <class Scalar>
+bool SparseLu<Scalar>::factor(const Scalar* values) {
+  Klu& k = *klu_;
+  k.free_numeric();
+  // KLU's complex interface takes the values interleaved (re, im), as std::complex stores them.
+  double* x = const_cast<double*>(reinterpret_cast<const double*>(values));
+  if constexpr (Klu::complex) k.numeric = klu_z_factor(k.p.data(), k.i.data(), x, k.symbolic, &k.common);
+  else k.numeric = klu_factor(k.p.data(), k.i.data(), x, k.symbolic, &k.common);
+  return k.numeric != nullptr && k.common.status == KLU_OK;
+}
+
+template <class Scalar>
+void SparseLu<Scalar>::solve_in_place(Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& x) {
+  Klu& k = *klu_;
+  double* b = reinterpret_cast<double*>(x.data());
+  if constexpr (Klu::complex) klu_z_solve(k.symbolic, k.numeric, k.n, 1, b, &k.common);
+  else klu_solve(k.symbolic, k.numeric, k.n, 1, b, &k.common);
+}
+
+template <class Scalar>
+double SparseLu<Scalar>::factor_nonzeros() const {
+  return klu_->numeric ? static_cast<double>(klu_->numeric->lnz) + static_cast<double>(klu_->numeric->unz) : 0.0;
+}
+
+template class SparseLu<double>;
+template class SparseLu<std::complex<double>>;
+
+}  // namespace terminus
