@@ -57,6 +57,10 @@ class Solve final : public Block {
     solver_->solve(rhs_, c.dout(x_, order));
   }
   int derivative_order() const override { return any_order; }
+  bool linear_system(LinearSystemInputs& inputs) const override {
+    inputs = {m_, b_};
+    return true;
+  }
   // At each accepted step the last factorisation was of M there: its conditioning is recorded.
   bool observes_major_steps() const override { return true; }
   void major_step(const Context& c) override {

@@ -253,6 +253,14 @@ class Block {
   // For Dependence::pattern: `rows` gets, per element of `of` (column-major), the elements
   // of `on` it may depend on. Called once, after prepare().
   virtual void dependence_pattern(const Context& /*c*/, PortRef /*of*/, PortRef /*on*/, std::vector<std::vector<Index>>& /*rows*/) const {}
+  // A block whose output y solves a linear system M y = r (solve) names its M and r inputs.
+  // Where M does not depend on the state, an implicit solver takes y as unknowns of its own,
+  // with the index-1 constraint r - M y = 0: J then keeps M's sparsity, where eliminating y
+  // would make it M^-1 times that, which is dense.
+  struct LinearSystemInputs {
+    InputPort matrix, rhs;
+  };
+  virtual bool linear_system(LinearSystemInputs& /*inputs*/) const { return false; }
   // An activation that is not Lipschitz at 0 returns its square-root coordinates (its one
   // input and one output have the same size); nullptr for every other block.
   virtual const SquareRootCoordinates* square_root_coordinates() const { return nullptr; }

@@ -16,6 +16,7 @@ namespace terminus {
 
 struct DiagramImplicitSystem::Parts {
   // An activation solved for in its square-root coordinates: its output is S(phi(w)).
+  // Or a linear solve's output z taken as unknowns (map == nullptr): r - M z = 0.
   struct Coordinates {
     const SquareRootCoordinates* map;
     const Signal* input;          // e
@@ -25,6 +26,8 @@ struct DiagramImplicitSystem::Parts {
     Index offset = 0, size = 0;   // its unknowns in w
     int block = -1;
     int node = -1;                // its place in the derivative schedule
+    const Signal* matrix = nullptr;  // M, for a linear solve
+    Matrix scratch;                  // M dz, in a sweep
   };
   // A node of dx/dt that depends on the state, in evaluation order.
   struct TangentStep {
@@ -66,6 +69,13 @@ DiagramImplicitSystem::DiagramImplicitSystem(CompiledDiagram& diagram) : diagram
 DiagramImplicitSystem::~DiagramImplicitSystem() = default;
 
 Index DiagramImplicitSystem::coordinate_size() const { return parts_->size; }
+
+int DiagramImplicitSystem::index(Index i) const {
+  if (i < state_size()) return 1;
+  for (const Parts::Coordinates& r : parts_->coordinates)
+    if (i - state_size() < r.offset + r.size) return r.map ? 2 : 1;
+  return 2;
+}
 bool DiagramImplicitSystem::exact_jacobian() const { return parts_->exact; }
 const std::string& DiagramImplicitSystem::jacobian_note() const { return parts_->note; }
 
@@ -126,6 +136,20 @@ void DiagramImplicitSystem::build() {
       im.size += r.size;
       coordinates_of[i] = static_cast<int>(im.coordinates.size());
       im.coordinates.push_back(r);
+    } else if (Block::LinearSystemInputs ls; !own && b.linear_system(ls) && highest_order[s.block_id] == 0 &&
+               diagram_.shape(*e.inputs[ls.matrix.index]).sparse &&
+               !state_dependent[{e.inputs[ls.matrix.index]->block, e.inputs[ls.matrix.index]->order}]) {
+      // Only for a sparse M: with a dense one J is dense either way, and the unknowns z
+      // cost steps (the seed network: 3,803 steps against 889).
+      Parts::Coordinates r{nullptr, buffer(*e.inputs[ls.rhs.index]), buffer({s.block_id, 0, 0}), nullptr, nullptr};
+      r.matrix = buffer(*e.inputs[ls.matrix.index]);
+      r.offset = im.size;
+      r.size = r.output->shape.size();
+      r.block = s.block_id;
+      r.node = i;
+      im.size += r.size;
+      coordinates_of[i] = static_cast<int>(im.coordinates.size());
+      im.coordinates.push_back(r);
     } else if (b.state_count() > 0) {
       if (!b.has_tangent_rule()) not_exact(diagram_.describe_block(s.block_id) + " has no tangent rule");
     } else if (b.derivative_order() < 1 || b.depends_on_time()) {
@@ -158,7 +182,8 @@ void DiagramImplicitSystem::build() {
     if (ts.coordinates >= 0) {
       Parts::Coordinates& r = im.coordinates[ts.coordinates];
       bool zero = false;
-      r.input_tangent = tangent_input(*e.inputs[0], zero);
+      Block::LinearSystemInputs ls;
+      r.input_tangent = tangent_input(*e.inputs[r.map || !b.linear_system(ls) ? 0 : ls.rhs.index], zero);
       r.output_tangent = im.tangent_of.at({s.block_id, 0, 0});
       im.steps.push_back(ts);
       continue;
@@ -329,11 +354,31 @@ void DiagramImplicitSystem::build_pattern() {
     pattern.append_row(row);
   }
   for (const Parts::Coordinates& r : im.coordinates) {
-    const SignalRef in = *diagram.block(r.block).inputs[0];
+    Block::LinearSystemInputs ls;
+    const DiagramBlock& e = diagram.block(r.block);
+    const SignalRef in = *e.inputs[r.map || !e.block->linear_system(ls) ? 0 : ls.rhs.index];
     auto source = of.find({in.block, in.port});
+    // A linear solve's row (i, c) of r - M z: z's (j, c) wherever M(i, j) may be nonzero.
+    std::vector<std::vector<Index>> m_rows;
+    const Index z_rows = r.output->dense.rows();
+    if (!r.map) {
+      m_rows.resize(static_cast<size_t>(z_rows));
+      if (r.matrix->shape.sparse) {
+        const SparseMatrix& a = r.matrix->sparse;
+        for (Index j = 0; j < a.outerSize(); ++j)
+          for (SparseMatrix::InnerIterator it(a, j); it; ++it) m_rows[static_cast<size_t>(it.row())].push_back(j);
+      } else {
+        total += static_cast<double>(z_rows) * static_cast<double>(z_rows);
+        if (total > budget) return;
+        for (auto& mr : m_rows)
+          for (Index j = 0; j < z_rows; ++j) mr.push_back(j);
+      }
+    }
     for (Index k = 0; k < r.size; ++k) {
       if (source != of.end()) row.assign(source->second.begin(k), source->second.end(k));
       row.push_back(n + r.offset + k);
+      if (!r.map)
+        for (Index j : m_rows[static_cast<size_t>(k % z_rows)]) row.push_back(n + r.offset + j + z_rows * (k / z_rows));
       pattern.append_row(row);
     }
   }
@@ -375,7 +420,7 @@ ImplicitSystem::Cost DiagramImplicitSystem::start(double t, const Vector& x, Vec
   cost += jacobian(t, y, f, j);
   std::vector<int> kept;
   for (Index q = 0; q < coordinate_size(); ++q) {
-    if (coupled(q, j)) continue;
+    if (index(state_size() + q) != 2 || coupled(q, j)) continue;
     const int b = coordinate_owner(q);
     if (std::find(kept.begin(), kept.end(), b) == kept.end()) kept.push_back(b);
   }
@@ -393,9 +438,14 @@ ImplicitSystem::Cost DiagramImplicitSystem::start(double t, const Vector& x, Vec
 }
 
 // Whether coordinate q's constraint reaches dx/dt and back: (dg_q/dx)(df/dw_q) nonzero, to the
-// accuracy of a differenced Jacobian.
+// accuracy of a differenced Jacobian; or w_q reaches a linear solve's constraint r - M z = 0
+// (z = M^-1 r(w) is then part of dx/dt at once, and eliminating z would show it) while g_q
+// depends on x.
 bool DiagramImplicitSystem::coupled(Index q, const Jacobian& j) const {
   const Index n = state_size();
+  bool reaches_solve = false;
+  for (Index r = n; r < size(); ++r)
+    if (index(r) == 1 && j(r, n + q) != 0.0) reaches_solve = true;
   double dot = 0, row_norm = 0, column_norm = 0;
   if (j.sparse) {
     for (SparseMatrix::InnerIterator it(j.values, n + q); it; ++it)
@@ -412,7 +462,7 @@ bool DiagramImplicitSystem::coupled(Index q, const Jacobian& j) const {
     row_norm = row.squaredNorm();
     column_norm = column.squaredNorm();
   }
-  return std::abs(dot) > 1e-7 * std::sqrt(row_norm) * std::sqrt(column_norm);
+  return std::abs(dot) > 1e-7 * std::sqrt(row_norm) * std::sqrt(column_norm) || (reaches_solve && row_norm > 0);
 }
 
 void DiagramImplicitSystem::consistent_point(double t, const Vector& x, Vector& y, Vector& f) {
@@ -424,7 +474,7 @@ void DiagramImplicitSystem::consistent_point(double t, const Vector& x, Vector& 
   if (!f.head(n).allFinite()) diagram_.non_finite_fault(t);
   y.head(n) = x;
   for (const Parts::Coordinates& r : parts_->coordinates)
-    for (Index k = 0; k < r.size; ++k) y[n + r.offset + k] = r.map->inverse(r.input->dense(k));
+    for (Index k = 0; k < r.size; ++k) y[n + r.offset + k] = r.map ? r.map->inverse(r.input->dense(k)) : r.output->dense(k);
   f.tail(coordinate_size()).setZero();
 }
 
@@ -436,13 +486,21 @@ void DiagramImplicitSystem::residual(double t, const Vector& y, Vector& f) {
   int from = diagram_.time_only_node_count();
   for (const Parts::Coordinates& r : parts_->coordinates) {
     diagram_.run_derivative_nodes(from, r.node);
-    for (Index k = 0; k < r.size; ++k) r.output->dense(k) = r.map->smooth(w[r.offset + k]);
+    for (Index k = 0; k < r.size; ++k) r.output->dense(k) = r.map ? r.map->smooth(w[r.offset + k]) : w[r.offset + k];
     from = r.node + 1;
   }
   diagram_.run_derivative_nodes(from, diagram_.derivative_node_count());
   diagram_.end_derivatives();
-  for (const Parts::Coordinates& r : parts_->coordinates)
-    for (Index k = 0; k < r.size; ++k) f[n + r.offset + k] = r.input->dense(k) - r.map->phi(w[r.offset + k]);
+  for (const Parts::Coordinates& r : parts_->coordinates) {
+    if (r.map) {
+      for (Index k = 0; k < r.size; ++k) f[n + r.offset + k] = r.input->dense(k) - r.map->phi(w[r.offset + k]);
+      continue;
+    }
+    Eigen::Map<Matrix> g(f.data() + n + r.offset, r.output->dense.rows(), r.output->dense.cols());
+    g = r.input->dense;
+    if (r.matrix->shape.sparse) g.noalias() -= r.matrix->sparse * r.output->dense;
+    else g.noalias() -= r.matrix->dense * r.output->dense;
+  }
   if (!f.allFinite()) diagram_.non_finite_fault(t);
 }
 
@@ -450,7 +508,7 @@ void DiagramImplicitSystem::coordinate_slopes(const Vector& y, Vector& slopes) {
   const double* w = y.data() + state_size();
   slopes.resize(coordinate_size());
   for (const Parts::Coordinates& r : parts_->coordinates)
-    for (Index k = 0; k < r.size; ++k) slopes[r.offset + k] = -r.map->dphi(w[r.offset + k]);
+    for (Index k = 0; k < r.size; ++k) slopes[r.offset + k] = r.map ? -r.map->dphi(w[r.offset + k]) : 0.0;
 }
 
 ImplicitSystem::Cost DiagramImplicitSystem::jacobian(double t, const Vector& y, const Vector& f, Jacobian& j) {
@@ -492,7 +550,7 @@ void DiagramImplicitSystem::sweep(const double* w, const std::vector<Index>& unk
       if (s.coordinates >= 0) {
         const Parts::Coordinates& r = im.coordinates[static_cast<size_t>(s.coordinates)];
         for (Index k = 0; k < r.size; ++k)
-          r.output_tangent->dense(k) = im.w_marked[static_cast<size_t>(r.offset + k)] ? r.map->dsmooth(w[r.offset + k]) : 0.0;
+          r.output_tangent->dense(k) = !im.w_marked[static_cast<size_t>(r.offset + k)] ? 0.0 : r.map ? r.map->dsmooth(w[r.offset + k]) : 1.0;
       } else if (s.stateful) {
         b.output_tangent(diagram_.context(s.block), *s.tangent);
       } else {
@@ -506,9 +564,17 @@ void DiagramImplicitSystem::sweep(const double* w, const std::vector<Index>& unk
   } catch (const BlockFault& e) {
     throw SimulationError(diagram_.point()->time, diagram_.describe_block(current) + ": " + e.what());
   }
-  for (const Parts::Coordinates& r : im.coordinates)
-    for (Index k = 0; k < r.size; ++k)
-      out[n + r.offset + k] = r.input_tangent->dense(k) - (im.w_marked[static_cast<size_t>(r.offset + k)] ? r.map->dphi(w[r.offset + k]) : 0.0);
+  for (Parts::Coordinates& r : im.coordinates) {
+    if (r.map) {
+      for (Index k = 0; k < r.size; ++k)
+        out[n + r.offset + k] = r.input_tangent->dense(k) - (im.w_marked[static_cast<size_t>(r.offset + k)] ? r.map->dphi(w[r.offset + k]) : 0.0);
+      continue;
+    }
+    // d(r - M z) = dr - M dz, M not depending on the state
+    if (r.matrix->shape.sparse) r.scratch.noalias() = r.matrix->sparse * r.output_tangent->dense;
+    else r.scratch.noalias() = r.matrix->dense * r.output_tangent->dense;
+    for (Index k = 0; k < r.size; ++k) out[n + r.offset + k] = r.input_tangent->dense(k) - r.scratch(k);
+  }
   for (Index u : unknowns)
     if (u < n) im.direction[u] = 0;
     else im.w_marked[static_cast<size_t>(u - n)] = 0;

@@ -1,6 +1,7 @@
 // A compiled diagram as an implicit system (core/solvers/implicit_system.hpp): the square-root
-// coordinates of the activations that are not Lipschitz at 0, and the exact Jacobian of
-// (dx/dt, g) from the blocks' tangent rules. Built once per run of an implicit solver, on
+// coordinates of the activations that are not Lipschitz at 0, the outputs of linear solves
+// M z = r (M not depending on the state) as algebraic unknowns with r - M z = 0, and the exact
+// Jacobian of (dx/dt, g) from the blocks' tangent rules. Built once per run of an implicit solver, on
 // the compiled diagram, which it reads and does not change.
 #pragma once
 
@@ -20,7 +21,9 @@ class DiagramImplicitSystem final : public ImplicitSystem {
   ~DiagramImplicitSystem() override;
 
   Index state_size() const override { return diagram_.state_size(); }
+  // The square-root coordinates w, then the outputs of the linear solves taken as unknowns.
   Index coordinate_size() const override;
+  int index(Index i) const override;
   // Keeps in its own coordinates every activation whose constraint is of index 3 at the
   // start (it reaches dx/dt only through a further integration), then as the interface says.
   // J is sparse where j.sparse_from asks for it (size() >= sparse_from > 0), the blocks'

@@ -1,7 +1,7 @@
 // LU of a sparse square matrix with KLU (SuiteSparse), real or complex: the Newton matrices
 // of an implicit solver on a large sparse system. The pattern is analysed once (KLU's
-// ordering: block triangular form, then AMD); every factor() is a numeric factorisation
-// with fresh partial pivoting, since the Newton matrix's values move with h and with J.
+// ordering: block triangular form, then AMD); a numeric factorisation reuses the last pivot
+// order while the pivot growth stays moderate, and pivots afresh when it does not.
 #pragma once
 
 #include "core/value.hpp"

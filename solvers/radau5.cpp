@@ -119,7 +119,11 @@ void Radau5Solver::start(ImplicitSystem& system, double t0, const Vector& x0, do
   m_ = system.coordinate_size();
   size_ = n_ + m_;
   index_.resize(size_);
-  for (Index i = 0; i < size_; ++i) index_[i] = system.index(i);
+  roots_ = 0;
+  for (Index i = 0; i < size_; ++i) {
+    index_[i] = system.index(i);
+    roots_ += index_[i] == 2;
+  }
   newton_.set_up(jacobian_, n_, pause_);
   set_up();
   jacobian_usable_ = jacobian_fresh_ = true;
@@ -243,7 +247,7 @@ void Radau5Solver::starting_values(double h) {
 Radau5Solver::Outcome Radau5Solver::solve_stages(double h) {
   set_scale(y_, y_, h);
   starting_values(h);
-  if (m_ == 0) return simplified_stages(h, max_newton_);
+  if (roots_ == 0) return simplified_stages(h, max_newton_);
   // First the simplified iteration, with its two N x N matrices; where the coordinates'
   // slopes change too much inside the step it fails within a few iterations, and the
   // coupled iteration starts again from the same starting values.
@@ -295,7 +299,7 @@ Radau5Solver::Outcome Radau5Solver::simplified_stages(double h, int iterations) 
     for (int i = 0; i < 3; ++i) z_[i] = k.t(i, 0) * w_[0] + k.t(i, 1) * w_[1] + k.t(i, 2) * w_[2];
     // Converged: to the tolerance, or to rounding. With square-root coordinates the
     // constraints must hold at the new point: never on a first update.
-    if (((m_ == 0 || newton_used_ >= 1) && contraction_ * norm <= newton_tolerance_) || rounding) {
+    if (((roots_ == 0 || newton_used_ >= 1) && contraction_ * norm <= newton_tolerance_) || rounding) {
       theta_ = newton_used_ == 0 ? 0 : rate.theta;  // converged at once: as fast as it gets
       ++newton_used_;
       return Outcome::converged;
@@ -345,7 +349,10 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
     for (int i = 0; i < 3; ++i) {
       y_stage_ = y_ + z_[i];
       if (!stage_residual(t_ + k.c[i] * h, y_stage_, f_stage_[i])) return failed(0.5);
-      if (refactor) implicit_->coordinate_slopes(y_stage_, stage_slopes_[i]);
+      if (!refactor) continue;
+      implicit_->coordinate_slopes(y_stage_, stage_slopes_[i]);
+      for (Index q = 0; q < m_; ++q)  // an index-1 algebraic unknown keeps J's row
+        if (index_[n_ + q] == 1) stage_slopes_[i][q] = jacobian_(n_ + q, n_ + q);
     }
     ++stats_.newton_iterations;
     for (int i = 0; i < 3; ++i) {
@@ -418,7 +425,7 @@ void Radau5Solver::prepare_newton(double h) {
   if (h != factored_h_) factor(h);
 }
 
-bool Radau5Solver::keeps_jacobian() const { return m_ == 0 && options_.jacobian_rate > 0 && theta_ < options_.jacobian_rate; }
+bool Radau5Solver::keeps_jacobian() const { return roots_ == 0 && options_.jacobian_rate > 0 && theta_ < options_.jacobian_rate; }
 
 void Radau5Solver::reject_with_jacobian() {
   if (!jacobian_fresh_) jacobian_usable_ = false;
@@ -455,7 +462,7 @@ void Radau5Solver::step() {
       if (solve_stages(h) != Outcome::converged) {
         ++stats_.rejected_steps;
         rejected_last_ = true;
-        h_ = h * (m_ == 0 ? newton_shrink_ : 0.5);
+        h_ = h * (roots_ == 0 ? newton_shrink_ : 0.5);
         reject_with_jacobian();
         continue;
       }

@@ -60,7 +60,8 @@ class Radau5Solver : public ImplicitSolver {
   void residual(double t, const Vector& y, Vector& f);
   bool stage_residual(double t, const Vector& y, Vector& f);
 
-  Index n_ = 0, m_ = 0, size_ = 0;  // state, square-root coordinates, and both
+  Index n_ = 0, m_ = 0, size_ = 0;  // state, algebraic unknowns (square-root coordinates and others), and both
+  Index roots_ = 0;                 // the square-root coordinates among them (index 2)
   Vector y_, y_new_, y_stage_, f0_, scale_, error_, work_;
   std::vector<int> index_;  // each unknown's index (ImplicitSystem::index)
   std::array<Vector, 3> z_, w_, f_stage_, z_accepted_, z_start_;

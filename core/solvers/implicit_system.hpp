@@ -46,8 +46,9 @@ class ImplicitSystem {
   virtual Index state_size() const = 0;
   virtual Index coordinate_size() const = 0;
   Index size() const { return state_size() + coordinate_size(); }
-  // RADAU5's index of unknown i of y.
-  int index(Index i) const { return i < state_size() ? 1 : 2; }
+  // RADAU5's index of unknown i of y: 1 for the state, 2 for a square-root coordinate, 1 for
+  // another algebraic unknown (one a system may add, as the diagram's for a linear solve).
+  virtual int index(Index i) const { return i < state_size() ? 1 : 2; }
 
   // Before a run from (t, x): settles which coordinates the system has (a system may keep
   // an activation in its own coordinates where its constraint would be of index 3), then
@@ -58,7 +59,8 @@ class ImplicitSystem {
   virtual void consistent_point(double t, const Vector& x, Vector& y, Vector& f) = 0;
   // F(t, y).
   virtual void residual(double t, const Vector& y, Vector& f) = 0;
-  // dg_q/dw_q at y, one per coordinate: each constraint involves only its own coordinate.
+  // dg_q/dw_q at y, one per coordinate: each constraint involves only its own coordinate (an
+  // index-1 algebraic unknown's entry is unused: its row of J holds).
   virtual void coordinate_slopes(const Vector& y, Vector& slopes) = 0;
   // J = dF/dy at (t, y), the point of the last consistent_point() whose F is f: exact where
   // the system has it, else by forward differences (jacobian_method() says which).

@@ -4,6 +4,7 @@
 #include "blocks/settling_time.hpp"
 #include "core/diagram_implicit_system.hpp"
 #include "core/language/front_end.hpp"
+#include "core/simulation.hpp"
 #include "tests/support/diagram_helpers.hpp"
 
 #include <gtest/gtest.h>
@@ -281,6 +282,70 @@ TEST(Jacobian, ByColouredSweepsIsTheColumnByColumnOneOnAGridNetwork) {
   EXPECT_DOUBLE_EQ(dense.dense(k, k + 1), 1.0);
   EXPECT_DOUBLE_EQ(dense.dense(k, k + 30), 1.0);
   EXPECT_DOUBLE_EQ(dense.dense(k, 0), 1.0);
+}
+
+}  // namespace
+
+namespace {
+
+// The terminal ZNN for a sparse M(t) x = b on a 4 x 4 grid: its solve's output is taken as
+// unknowns z with r - M z = 0 (M sparse, not depending on the state). The Jacobian of the
+// whole system, those rows included, against central differences.
+const char* sparse_znn(int m) {
+  static std::string text;
+  text = "use \"" + source_path("diagrams/lib/znn.tdl") + "\"\nparam m = " + std::to_string(m) +
+         "\nL = laplacian2d(m, m)\n"
+         "M = L + (2 + sin(t))*speye(m*m) + (1 + cos(t))*tridiag(m*m, -1, 1, 0)\n"
+         "b = ones(m*m, 1)\n"
+         "x, E, J = znn(M, b, initial = zeros(m*m, 1), gain = 5, delta = 0.5, method = \"klu\")\nlog x\n";
+  return text.c_str();
+}
+
+TEST(LinearSolveUnknowns, TheJacobianWithASparseSolvesOutputAsUnknownsMatchesDifferences) {
+  auto c = compile_text(sparse_znn(4));
+  DiagramImplicitSystem system(*c);
+  EXPECT_EQ(system.coordinate_size(), 16 + 16);  // w for S(E), z for the solve
+  EXPECT_EQ(system.index(16), 2);
+  EXPECT_EQ(system.index(16 + 16 + 3), 1);
+  Vector x(16);
+  for (Index i = 0; i < 16; ++i) x[i] = 0.3 * std::cos(1.0 + i);
+  EXPECT_LT(jacobian_mismatch(*c, 0.7, x), 1e-7);
+}
+
+// radau5 with sparse Newton matrices on it: x(2) against M(2)^-1 b computed here, after the
+// network has settled (eq. (18): under 0.6 s from |E| = 1 at gain 5).
+TEST(LinearSolveUnknowns, Radau5WithSparseNewtonMatricesSolvesTheSparseTerminalNetwork) {
+  auto loaded = language::load_diagram_text("znn.tdl", sparse_znn(5));
+  auto c = compile(std::move(loaded.diagram));
+  SimulationSettings s;
+  s.solver = "radau5";
+  s.stop = 2;
+  s.solver_options.rtol = 1e-6;
+  s.solver_options.atol = 1e-8;
+  s.solver_options.sparse_newton_from = 1;
+  Simulation sim(*c, s);
+  const RunSummary r = sim.run();
+  ASSERT_EQ(r.status, RunStatus::completed) << r.message;
+  EXPECT_NE(r.jacobian.find("sparse Newton matrices (KLU)"), std::string::npos) << r.jacobian;
+  const Index m = 5, n = m * m;
+  Matrix t1 = Matrix::Zero(m, m);
+  for (Index i = 0; i < m; ++i) {
+    t1(i, i) = 2;
+    if (i > 0) t1(i, i - 1) = t1(i - 1, i) = -1;
+  }
+  const Matrix identity = Matrix::Identity(m, m);
+  Matrix lap = Matrix::Zero(n, n), lower = Matrix::Identity(n, n);
+  for (Index j = 0; j < m; ++j)
+    for (Index i = 0; i < m; ++i)
+      for (Index q = 0; q < m; ++q)
+        for (Index p = 0; p < m; ++p) lap(i + m * j, p + m * q) = identity(j, q) * t1(i, p) + t1(j, q) * identity(i, p);
+  for (Index i = 1; i < n; ++i) lower(i, i - 1) = -1;
+  const double t = 2;
+  const Matrix big_m = lap + (2 + std::sin(t)) * Matrix::Identity(n, n) + (1 + std::cos(t)) * lower;
+  const Vector expected = big_m.partialPivLu().solve(Vector::Ones(n));
+  const LogChannel& x = sim.log().channels.front();
+  const Matrix final_x = x.sample(x.samples() - 1);
+  EXPECT_LT((final_x - expected).cwiseAbs().maxCoeff(), 1e-9);
 }
 
 }  // namespace
