@@ -13,7 +13,7 @@ FUZZ_SECONDS ?= 600
 PROPERTY_SECONDS ?= 600
 PROPERTY_SEED ?= 1
 
-.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build test-sanitize sanitize-build property-cli benchmark bench-interrupt bench-stiff
+.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build test-sanitize sanitize-build property-cli benchmark bench-interrupt bench-stiff bench-sparse-implicit
 
 # Installs only what is missing; does nothing when everything is present.
 deps:
@@ -51,6 +51,10 @@ benchmark: build
 # python3-scipy, so the system's python3), a table for BENCHMARKS.md (about 15 s).
 bench-stiff: build
 	/usr/bin/python3 tests/benchmarks/stiff_test_set.py $(BUILD)/terminus .
+
+# radau5's sparse Newton matrices: reaction-diffusion to 10^5 states, sparse ZNNs (about 4 minutes).
+bench-sparse-implicit: build
+	/usr/bin/python3 tests/benchmarks/sparse_implicit.py $(BUILD)/terminus .
 
 # Seconds from SIGTERM to exit inside long steps and factorisations (about 4 minutes).
 bench-interrupt: build

@@ -39,6 +39,7 @@ static void accumulate(SolverStats& total, const SolverStats& more) {
   total.jacobian_evaluations += more.jacobian_evaluations;
   total.newton_iterations += more.newton_iterations;
   total.factorisations += more.factorisations;
+  total.factorisation_seconds += more.factorisation_seconds;
 }
 
 const char* to_string(RunStatus s) {

@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -201,7 +202,9 @@ void Radau5Solver::form_jacobian() {
 // E1 = gamma/h M - J (real) and E2 = (alpha + i beta)/h M - J (complex), M = diag(I, 0).
 void Radau5Solver::factor(double h) {
   const Coefficients& k = coefficients();
+  const auto begun = std::chrono::steady_clock::now();
   newton_.factor(jacobian_, k.gamma / h, {k.alpha / h, k.beta / h});
+  stats_.factorisation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
   stats_.factorisations += 2;
   factored_h_ = h;
 }
@@ -361,7 +364,9 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
       for (int j = 0; j < 3; ++j) r.head(n_) -= (k.a_inverse(i, j) / h) * z_[j].head(n_);
     }
     if (refactor) {
+      const auto begun = std::chrono::steady_clock::now();
       newton_.factor_coupled(stage_slopes_);
+      stats_.factorisation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
       ++stats_.factorisations;
     }
     newton_.solve_coupled(coupled_rhs_);

@@ -65,6 +65,7 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
         {"jacobian_evaluations", summary.stats.jacobian_evaluations},
         {"newton_iterations", summary.stats.newton_iterations},
         {"factorisations", summary.stats.factorisations},
+        {"factorisation_seconds", summary.stats.factorisation_seconds},
         {"output_evaluations", summary.output_evaluations}}},
       {"jacobian", summary.jacobian},
       {"wall_time_s", summary.wall_seconds},

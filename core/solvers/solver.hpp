@@ -42,6 +42,7 @@ struct SolverStats {
   long jacobian_evaluations = 0;   // implicit solvers: Jacobians formed (exactly, or by differences)
   long newton_iterations = 0;
   long factorisations = 0;         // of the Newton matrices
+  double factorisation_seconds = 0;  // the wall time they took
   long trial_faults = 0;           // adaptive solvers: trials rejected for a NaN or a fault in a stage
 };
 
