@@ -127,8 +127,9 @@ void DiagramImplicitSystem::build() {
     const SquareRootCoordinates* map = b.square_root_coordinates();
     const bool own = std::find(own_coordinates_.begin(), own_coordinates_.end(), s.block_id) != own_coordinates_.end();
     if (map && highest_order[s.block_id] > 0) singular_ += (singular_.empty() ? "" : ", ") + diagram_.describe_block(s.block_id);
-    if (map && !own && b.input_count() == 1 && b.output_count() == 1 && highest_order[s.block_id] == 0) {
-      Parts::Coordinates r{map, buffer(*e.inputs[0]), buffer({s.block_id, 0, 0}), nullptr, nullptr};
+    auto add_unknowns = [&](const SquareRootCoordinates* with, SignalRef input, const Signal* matrix) {
+      Parts::Coordinates r{with, buffer(input), buffer({s.block_id, 0, 0}), nullptr, nullptr};
+      r.matrix = matrix;
       r.offset = im.size;
       r.size = r.output->shape.size();
       r.block = s.block_id;
@@ -136,20 +137,15 @@ void DiagramImplicitSystem::build() {
       im.size += r.size;
       coordinates_of[i] = static_cast<int>(im.coordinates.size());
       im.coordinates.push_back(r);
-    } else if (Block::LinearSystemInputs ls; !own && b.linear_system(ls) && highest_order[s.block_id] == 0 &&
-               diagram_.shape(*e.inputs[ls.matrix.index]).sparse &&
+    };
+    Block::LinearSystemInputs ls;
+    if (map && !own && b.input_count() == 1 && b.output_count() == 1 && highest_order[s.block_id] == 0) {
+      add_unknowns(map, *e.inputs[0], nullptr);
+    } else if (!own && b.linear_system(ls) && highest_order[s.block_id] == 0 && diagram_.shape(*e.inputs[ls.matrix.index]).sparse &&
                !state_dependent[{e.inputs[ls.matrix.index]->block, e.inputs[ls.matrix.index]->order}]) {
       // Only for a sparse M: with a dense one J is dense either way, and the unknowns z
       // cost steps (the seed network: 3,803 steps against 889).
-      Parts::Coordinates r{nullptr, buffer(*e.inputs[ls.rhs.index]), buffer({s.block_id, 0, 0}), nullptr, nullptr};
-      r.matrix = buffer(*e.inputs[ls.matrix.index]);
-      r.offset = im.size;
-      r.size = r.output->shape.size();
-      r.block = s.block_id;
-      r.node = i;
-      im.size += r.size;
-      coordinates_of[i] = static_cast<int>(im.coordinates.size());
-      im.coordinates.push_back(r);
+      add_unknowns(nullptr, *e.inputs[ls.rhs.index], buffer(*e.inputs[ls.matrix.index]));
     } else if (b.state_count() > 0) {
       if (!b.has_tangent_rule()) not_exact(diagram_.describe_block(s.block_id) + " has no tangent rule");
     } else if (b.derivative_order() < 1 || b.depends_on_time()) {
