@@ -92,6 +92,9 @@ bool SparseLu<Scalar>::factor(const Scalar* values) {
   }
   if constexpr (Klu::complex) k.numeric = klu_z_factor(k.p.data(), k.i.data(), x, k.symbolic, &k.common);
   else k.numeric = klu_factor(k.p.data(), k.i.data(), x, k.symbolic, &k.common);
+  if (k.common.status == KLU_OUT_OF_MEMORY)
+    throw std::runtime_error("KLU ran out of memory factoring a " + std::to_string(k.n) + " x " + std::to_string(k.n) + " matrix with " +
+                             std::to_string(k.p.back()) + " nonzeros");
   return k.numeric != nullptr && k.common.status == KLU_OK;
 }
 

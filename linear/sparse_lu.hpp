@@ -22,7 +22,8 @@ class SparseLu {
   // The pattern (compressed, column-major), once. Throws std::runtime_error if KLU cannot.
   void analyse(const SparseMatrix& pattern);
   // Factors the matrix of the analysed pattern whose values (in its order) are `values`.
-  // Returns false when the matrix is singular to working precision (a zero pivot).
+  // Returns false when the matrix is singular to working precision (a zero pivot); throws
+  // std::runtime_error when KLU runs out of memory.
   bool factor(const Scalar* values);
   // x = A^-1 x with the last factorisation.
   void solve_in_place(Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& x);

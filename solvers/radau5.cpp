@@ -50,6 +50,19 @@ struct NewtonRate {
     return true;
   }
 };
+
+// A factorisation that KLU cannot hold in memory (std::runtime_error from linear/sparse_lu)
+// stops the run as a fault at t; an interrupt passes through.
+template <class Factor>
+void factor_or_fail(double t, const std::string& solver, Factor&& factor) {
+  try {
+    factor();
+  } catch (const RunInterrupted&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw SimulationError(t, solver + ": " + e.what() + "; use an explicit solver (ode4 with a step) or a smaller network");
+  }
+}
 }  // namespace
 
 // Radau IIA (Hairer & Wanner II, Table IV.5.6), and from it the transformation T, the
@@ -203,7 +216,7 @@ void Radau5Solver::form_jacobian() {
 void Radau5Solver::factor(double h) {
   const Coefficients& k = coefficients();
   const auto begun = std::chrono::steady_clock::now();
-  newton_.factor(jacobian_, k.gamma / h, {k.alpha / h, k.beta / h});
+  factor_or_fail(t_, name(), [&] { newton_.factor(jacobian_, k.gamma / h, {k.alpha / h, k.beta / h}); });
   stats_.factorisation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
   stats_.factorisations += 2;
   factored_h_ = h;
@@ -365,7 +378,7 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
     }
     if (refactor) {
       const auto begun = std::chrono::steady_clock::now();
-      newton_.factor_coupled(stage_slopes_);
+      factor_or_fail(t_, name(), [&] { newton_.factor_coupled(stage_slopes_); });
       stats_.factorisation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
       ++stats_.factorisations;
     }
