@@ -78,8 +78,9 @@ void DiagramImplicitSystem::build() {
     const SquareRootCoordinates* map = b.square_root_coordinates();
     const bool own = std::find(own_coordinates_.begin(), own_coordinates_.end(), s.block_id) != own_coordinates_.end();
     if (map && highest_order[s.block_id] > 0) singular_ += (singular_.empty() ? "" : ", ") + diagram_.describe_block(s.block_id);
-    auto add_unknowns = [&](const SquareRootCoordinates* with, SignalRef input, const Signal* matrix) {
-      Parts::Coordinates r{with, buffer(input), buffer({s.block_id, 0, 0}), nullptr, nullptr};
+    auto add_unknowns = [&](const SquareRootCoordinates* with, int input_port, const Signal* matrix) {
+      Parts::Coordinates r{with, buffer(*e.inputs[input_port]), buffer({s.block_id, 0, 0}), nullptr, nullptr};
+      r.input_port = input_port;
       r.matrix = matrix;
       r.offset = im.size;
       r.size = r.output->shape.size();
@@ -91,12 +92,12 @@ void DiagramImplicitSystem::build() {
     };
     Block::LinearSystemInputs ls;
     if (map && !own && b.input_count() == 1 && b.output_count() == 1 && highest_order[s.block_id] == 0) {
-      add_unknowns(map, *e.inputs[0], nullptr);
+      add_unknowns(map, 0, nullptr);
     } else if (!own && b.linear_system(ls) && highest_order[s.block_id] == 0 && diagram_.shape(*e.inputs[ls.matrix.index]).sparse &&
                !state_dependent[{e.inputs[ls.matrix.index]->block, e.inputs[ls.matrix.index]->order}]) {
       // Only for a sparse M: with a dense one J is dense either way, and the unknowns z
       // cost steps (the seed network: 3,803 steps against 889).
-      add_unknowns(nullptr, *e.inputs[ls.rhs.index], buffer(*e.inputs[ls.matrix.index]));
+      add_unknowns(nullptr, ls.rhs.index, buffer(*e.inputs[ls.matrix.index]));
     } else if (b.state_count() > 0) {
       if (!b.has_tangent_rule()) not_exact(diagram_.describe_block(s.block_id) + " has no tangent rule");
     } else if (b.derivative_order() < 1 || b.depends_on_time()) {
@@ -129,8 +130,7 @@ void DiagramImplicitSystem::build() {
     if (ts.coordinates >= 0) {
       Parts::Coordinates& r = im.coordinates[ts.coordinates];
       bool zero = false;
-      Block::LinearSystemInputs ls;
-      r.input_tangent = tangent_input(*e.inputs[r.map || !b.linear_system(ls) ? 0 : ls.rhs.index], zero);
+      r.input_tangent = tangent_input(*e.inputs[r.input_port], zero);
       r.output_tangent = im.tangent_of.at({s.block_id, 0, 0});
       im.steps.push_back(ts);
       continue;
@@ -181,8 +181,9 @@ ImplicitSystem::Cost DiagramImplicitSystem::start(double t, const Vector& x, Vec
   auto choose_form = [&] {
     j.sparse = j.chooses_sparse(size(), parts_->patterned);
     j.colours = j.sparse ? parts_->colours : 0;
-    if (j.sparse) j.values = parts_->shape;
-    if (j.sparse) j.dense.resize(0, 0);
+    if (!j.sparse) return;
+    j.values = parts_->shape;
+    j.dense.resize(0, 0);
   };
   Cost cost{1, 0};
   consistent_point(t, x, y, f);

@@ -27,6 +27,7 @@ struct DiagramImplicitSystem::Parts {
     Index offset = 0, size = 0;   // its unknowns in w
     int block = -1;
     int node = -1;                // its place in the derivative schedule
+    int input_port = 0;              // the block's input that `input` is (e, or a solve's r)
     const Signal* matrix = nullptr;  // M, for a linear solve
     Matrix scratch;                  // M dz, in a sweep
   };

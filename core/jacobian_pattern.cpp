@@ -134,9 +134,7 @@ void DiagramImplicitSystem::build_pattern() {
     pattern.append_row(row);
   }
   for (const Parts::Coordinates& r : im.coordinates) {
-    Block::LinearSystemInputs ls;
-    const DiagramBlock& e = diagram.block(r.block);
-    const SignalRef in = *e.inputs[r.map || !e.block->linear_system(ls) ? 0 : ls.rhs.index];
+    const SignalRef in = *diagram.block(r.block).inputs[static_cast<size_t>(r.input_port)];
     auto source = of.find({in.block, in.port});
     // A linear solve's row (i, c) of r - M z: z's (j, c) wherever M(i, j) may be nonzero.
     std::vector<std::vector<Index>> m_rows;

@@ -12,6 +12,12 @@ void RowPattern::append_row(std::vector<Index>& cols) {
   cols.clear();
 }
 
+Index value_index(const SparseMatrix& m, Index row, Index column) {
+  const int* first = m.innerIndexPtr() + m.outerIndexPtr()[column];
+  const int* last = m.innerIndexPtr() + m.outerIndexPtr()[column + 1];
+  return std::lower_bound(first, last, static_cast<int>(row)) - m.innerIndexPtr();
+}
+
 int colour_columns(const RowPattern& pattern, Index columns, std::vector<int>& colour) {
   // The rows of each column (the pattern transposed), to find a column's neighbours.
   std::vector<Index> count(static_cast<size_t>(columns) + 1, 0);

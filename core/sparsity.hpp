@@ -23,6 +23,10 @@ struct RowPattern {
   void append_row(std::vector<Index>& cols);
 };
 
+// Where entry (row, column) of a compressed column-major matrix is stored in its values;
+// the entry must be in the pattern.
+Index value_index(const SparseMatrix& m, Index row, Index column);
+
 // One colour per column (0, 1, ...) such that no two columns of a colour share a row: greedy,
 // columns taken in order (a 5-point stencil on a grid gets 5 to 7 colours, a band of width
 // b gets b). `columns` is the pattern's column count. Returns the number of colours.

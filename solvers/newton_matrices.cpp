@@ -1,5 +1,7 @@
 #include "solvers/newton_matrices.hpp"
 
+#include "core/sparsity.hpp"
+
 #include <limits>
 
 namespace terminus {
@@ -17,7 +19,7 @@ void NewtonMatrices::set_up(const Jacobian& j, Index states, std::function<void(
   if (!sparse_) return;
   const SparseMatrix& p = j.values;
   diagonal_.resize(static_cast<size_t>(n_));
-  for (Index i = 0; i < n_; ++i) diagonal_[static_cast<size_t>(i)] = &const_cast<SparseMatrix&>(p).coeffRef(i, i) - p.valuePtr();
+  for (Index i = 0; i < n_; ++i) diagonal_[static_cast<size_t>(i)] = value_index(p, i, i);
   e1_values_.resize(p.nonZeros());
   e2_values_.resize(static_cast<size_t>(p.nonZeros()));
   sparse_lu1_.analyse(p);
@@ -93,7 +95,7 @@ void NewtonMatrices::coupled_base(const Jacobian& j, const Eigen::Matrix3d& a_in
     k_.resize(3 * s, 3 * s);
     k_.setFromTriplets(entries.begin(), entries.end());
     k_.makeCompressed();
-    auto at = [&](Index r, Index c) { return &k_.coeffRef(r, c) - k_.valuePtr(); };
+    auto at = [&](Index r, Index c) { return value_index(k_, r, c); };
     for (int i = 0; i < 3; ++i) {
       k_of_j_[i].clear();
       for (Index c = 0; c < p.outerSize(); ++c)
