@@ -2,6 +2,7 @@
 // dependences (Block::dependence), and the colouring of its columns (core/sparsity.hpp).
 #include "core/diagram_implicit_system.hpp"
 #include "core/diagram_implicit_system_parts.hpp"
+#include "core/limits.hpp"
 
 #include <algorithm>
 
@@ -18,7 +19,11 @@ void DiagramImplicitSystem::build_pattern() {
   im.patterned = false;
   const Diagram& diagram = diagram_.diagram();
   const Index n = state_size(), size = n + im.size;
-  const double budget = 0.1 * static_cast<double>(size) * static_cast<double>(size) + static_cast<double>(size);
+  // At most a tenth full, and within the machine's memory (about 64 bytes an entry while the
+  // rows are gathered, compressed and made a matrix): past either, J stays dense, whose own
+  // memory radau5 checks before it is taken.
+  const double budget = std::min(0.1 * static_cast<double>(size) * static_cast<double>(size) + static_cast<double>(size),
+                                 limits::available_memory() / 64);
   double total = 0;
   std::map<std::pair<int, int>, RowPattern> of;  // (block, output port) -> its elements' unknowns
   std::vector<std::vector<Index>> rows;          // the result being gathered
