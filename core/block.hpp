@@ -261,6 +261,12 @@ class Block {
     InputPort matrix, rhs;
   };
   virtual bool linear_system(LinearSystemInputs& /*inputs*/) const { return false; }
+  // A block whose output z is an algebraic unknown: whatever makes its one input g vanish,
+  // 0 = g(t, x, z) (Simulink's Algebraic Constraint). Its input has no feedthrough, so g may
+  // read z; the engine solves for z at every evaluation (core/algebraic_solve.hpp), an
+  // implicit solver takes z as index-1 unknowns. Its output() leaves z as the engine set it;
+  // its prepare() writes the initial guess there.
+  virtual bool is_algebraic_constraint() const { return false; }
   // An activation that is not Lipschitz at 0 returns its square-root coordinates (its one
   // input and one output have the same size); nullptr for every other block.
   virtual const SquareRootCoordinates* square_root_coordinates() const { return nullptr; }

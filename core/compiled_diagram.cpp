@@ -1,5 +1,6 @@
 #include "core/compiled_diagram.hpp"
 
+#include "core/algebraic_solve.hpp"
 #include "core/error.hpp"
 
 #include <cmath>
@@ -34,15 +35,20 @@ void CompiledDiagram::run(const Step& s) {
 }
 
 void CompiledDiagram::evaluate(double t, const double* x, double* xdot) {
-  evaluate_derivatives(t, x, xdot);
+  if (algebraic_) algebraic_->solve(t, x, xdot, false);
+  else evaluate_derivatives(t, x, xdot);
   complete_outputs();
 }
 
 void CompiledDiagram::evaluate_derivatives(double t, const double* x, double* xdot) {
+  if (algebraic_) return algebraic_->solve(t, x, xdot, true);
   begin_derivatives(t, x, xdot);
   run_derivative_nodes(time_only_steps_, static_cast<int>(derivative_steps_.size()));
   end_derivatives();
 }
+
+long CompiledDiagram::algebraic_unknowns() const { return algebraic_ ? algebraic_->size() : 0; }
+long CompiledDiagram::algebraic_iterations() const { return algebraic_ ? algebraic_->iterations() : 0; }
 
 void CompiledDiagram::begin_derivatives(double t, const double* x, double* xdot) {
   check_interrupt();
@@ -108,6 +114,7 @@ bool CompiledDiagram::apply_state_resets(Vector& x) {
 void CompiledDiagram::reset() {
   time_only_time_ = std::numeric_limits<double>::quiet_NaN();
   for (int b = 0; b < diagram_.size(); ++b) diagram_.block(b).block->reset();
+  if (algebraic_) algebraic_->reset();
 }
 
 const Signal& CompiledDiagram::signal(SignalRef s) const {

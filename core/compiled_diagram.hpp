@@ -13,6 +13,7 @@
 
 namespace terminus {
 
+class AlgebraicSolve;
 class BlockFault;
 
 class CompiledDiagram {
@@ -33,12 +34,15 @@ class CompiledDiagram {
   // as given (one per state element) or, when it is empty, `fallback`. False, leaving atol
   // empty, when neither a block nor the run gives one per state.
   bool absolute_tolerances(double fallback, Vector& atol);
-  // Computes every signal at (t, x) and writes dx/dt. Allocates nothing.
+  // Computes every signal at (t, x) and writes dx/dt: an observer's evaluation (a log point),
+  // which leaves the algebraic constraints' next starting guess as it was. Allocates nothing
+  // (but for the constraints' Newton matrix).
   // Throws SimulationError naming the block and the time when a block faults.
   void evaluate(double t, const double* x, double* xdot);
   // Simulink's minor step: computes only the signals dx/dt depends on, and skips the
   // sub-graph that depends on t alone when t is the time it was last computed at
   // (RK4's two stages at t + h/2, an accepted step's end and the next step's start).
+  // With algebraic constraints, their z is solved for first (core/algebraic_solve.hpp).
   void evaluate_derivatives(double t, const double* x, double* xdot);
   // After evaluate_derivatives() at an accepted point: the remaining signals (logged
   // and observed ones that dx/dt does not need) at that same point.
@@ -102,9 +106,15 @@ class CompiledDiagram {
     if (point_.interrupt && point_.interrupt->load(std::memory_order_relaxed)) throw RunInterrupted(point_.time);
   }
   const std::vector<int>& stateful_blocks() const { return stateful_blocks_; }
+  // The blocks whose outputs are algebraic unknowns (Block::is_algebraic_constraint), how
+  // many unknowns they have, and the Newton iterations that solved them since reset().
+  const std::vector<int>& algebraic_blocks() const { return algebraic_blocks_; }
+  long algebraic_unknowns() const;
+  long algebraic_iterations() const;
 
  private:
   friend class Compiler;
+  friend std::unique_ptr<CompiledDiagram> compile(Diagram diagram);
   CompiledDiagram();
 
   static void run(const Step& s);  // output() or output_derivative() of one node
@@ -123,6 +133,8 @@ class CompiledDiagram {
   std::vector<Step> output_steps_;      // the others
   double time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // t of the time-only nodes' values
   std::vector<int> stateful_blocks_;
+  std::vector<int> algebraic_blocks_;
+  std::unique_ptr<AlgebraicSolve> algebraic_;  // their Newton iteration, where there are any
   std::vector<int> observers_;
   bool may_reset_states_ = false;
   std::vector<Index> state_offset_;

@@ -1,6 +1,7 @@
 // The compiler: connections, shape inference, der() expansion into derivative nodes,
 // constant detection, evaluation order with algebraic-loop detection, buffer wiring.
 #include "core/compiled_diagram.hpp"
+#include "core/algebraic_solve.hpp"
 #include "core/limits.hpp"
 #include "core/context_wiring.hpp"
 #include "core/error.hpp"
@@ -242,7 +243,9 @@ class Compiler {
   }
 
   // ---- which derivatives vanish, which blocks are constant --------------
-  bool time_varying_source(int b) { return block(b).state_count() > 0 || block(b).depends_on_time(); }
+  bool time_varying_source(int b) { return block(b).state_count() > 0 || block(b).depends_on_time() || block(b).is_algebraic_constraint(); }
+  // A block whose inputs are read after every output is computed: dx/dt, or a constraint's g.
+  bool closes_evaluation(int b) { return block(b).state_count() > 0 || block(b).is_algebraic_constraint(); }
 
   // Inputs' derivative orders that node (b, k) reads: [0, k] with feedthrough, [0, k-1] without.
   int input_order_limit(int b, int u, int k) { return block(b).feedthrough(u) == Feedthrough::direct ? k : k - 1; }
@@ -292,7 +295,7 @@ class Compiler {
     highest_order_.assign(d().size(), 0);
     for (int b = 0; b < d().size(); ++b) visit(b, 0);
     for (int b = 0; b < d().size(); ++b)
-      if (block(b).state_count() > 0)
+      if (closes_evaluation(b))
         for (int u = 0; u < block(b).input_count(); ++u) visit(*entry(b).inputs[u]);
     for (const auto& l : d().logs()) visit(l.signal.block, l.signal.order);
   }
@@ -396,6 +399,7 @@ class Compiler {
         r.state_size_ += state_shapes_[b][s]->size();
       }
       if (block(b).state_count() > 0) r.stateful_blocks_.push_back(b);
+      if (block(b).is_algebraic_constraint()) r.algebraic_blocks_.push_back(b);
       if (block(b).observes_major_steps()) r.observers_.push_back(b);
       if (block(b).observes_major_steps() && block(b).state_count() > 0) r.may_reset_states_ = true;
     }
@@ -425,7 +429,7 @@ class Compiler {
     std::vector<char> time_only(n, 1), needed(n, 0);
     for (size_t i = 0; i < n; ++i) {  // the order is topological: dependencies come first
       const auto [b, k] = r.order_[i];
-      if (block(b).state_count() > 0 || block(b).observes_major_steps()) time_only[i] = 0;
+      if (closes_evaluation(b) || block(b).observes_major_steps()) time_only[i] = 0;
       for_each_dependency(b, k, [&](int db, int dk) {
         if (const int at = place(db, dk); at >= 0 && !time_only[at]) time_only[i] = 0;
       });
@@ -437,7 +441,9 @@ class Compiler {
         stack.push_back(at);
       }
     };
-    for (int b : r.stateful_blocks_) {  // state_derivative() reads the inputs and the block's own outputs
+    // state_derivative() reads the inputs and the block's own outputs; so does a constraint's solve.
+    for (int b = 0; b < d().size(); ++b) {
+      if (!closes_evaluation(b)) continue;
       need(b, 0);
       for (int u = 0; u < block(b).input_count(); ++u) need(entry(b).inputs[u]->block, entry(b).inputs[u]->order);
     }
@@ -505,6 +511,10 @@ class Compiler {
   bool loop_found_ = false;
 };
 
-std::unique_ptr<CompiledDiagram> compile(Diagram diagram) { return Compiler(std::move(diagram)).run(); }
+std::unique_ptr<CompiledDiagram> compile(Diagram diagram) {
+  std::unique_ptr<CompiledDiagram> compiled = Compiler(std::move(diagram)).run();
+  if (!compiled->algebraic_blocks_.empty()) compiled->algebraic_ = std::make_unique<AlgebraicSolve>(*compiled);
+  return compiled;
+}
 
 }  // namespace terminus

@@ -10,13 +10,16 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <map>
 #include <tuple>
 
 namespace terminus {
 
 
-DiagramImplicitSystem::DiagramImplicitSystem(CompiledDiagram& diagram) : diagram_(diagram) { build(); }
+DiagramImplicitSystem::DiagramImplicitSystem(CompiledDiagram& diagram, Unknowns unknowns) : diagram_(diagram), unknowns_(unknowns) {
+  build();
+}
 DiagramImplicitSystem::~DiagramImplicitSystem() = default;
 
 Index DiagramImplicitSystem::coordinate_size() const { return parts_->size; }
@@ -24,7 +27,7 @@ Index DiagramImplicitSystem::coordinate_size() const { return parts_->size; }
 int DiagramImplicitSystem::index(Index i) const {
   if (i < state_size()) return 1;
   for (const Parts::Coordinates& r : parts_->coordinates)
-    if (i - state_size() < r.offset + r.size) return r.map ? 2 : 1;
+    if (i - state_size() < r.offset + r.size) return r.kind == Parts::Kind::square_root ? 2 : 1;
   return 2;
 }
 bool DiagramImplicitSystem::exact_jacobian() const { return parts_->exact; }
@@ -78,8 +81,8 @@ void DiagramImplicitSystem::build() {
     const SquareRootCoordinates* map = b.square_root_coordinates();
     const bool own = std::find(own_coordinates_.begin(), own_coordinates_.end(), s.block_id) != own_coordinates_.end();
     if (map && highest_order[s.block_id] > 0) singular_ += (singular_.empty() ? "" : ", ") + diagram_.describe_block(s.block_id);
-    auto add_unknowns = [&](const SquareRootCoordinates* with, int input_port, const Signal* matrix) {
-      Parts::Coordinates r{with, buffer(*e.inputs[input_port]), buffer({s.block_id, 0, 0}), nullptr, nullptr};
+    auto add_unknowns = [&](Parts::Kind kind, const SquareRootCoordinates* with, int input_port, const Signal* matrix) {
+      Parts::Coordinates r{kind, with, buffer(*e.inputs[input_port]), buffer({s.block_id, 0, 0}), nullptr, nullptr};
       r.input_port = input_port;
       r.matrix = matrix;
       r.offset = im.size;
@@ -91,13 +94,16 @@ void DiagramImplicitSystem::build() {
       im.coordinates.push_back(r);
     };
     Block::LinearSystemInputs ls;
-    if (map && !own && b.input_count() == 1 && b.output_count() == 1 && highest_order[s.block_id] == 0) {
-      add_unknowns(map, 0, nullptr);
-    } else if (!own && b.linear_system(ls) && highest_order[s.block_id] == 0 && diagram_.shape(*e.inputs[ls.matrix.index]).sparse &&
+    const bool all = unknowns_ == Unknowns::all;
+    if (b.is_algebraic_constraint()) {
+      add_unknowns(Parts::Kind::algebraic, nullptr, 0, nullptr);
+    } else if (all && map && !own && b.input_count() == 1 && b.output_count() == 1 && highest_order[s.block_id] == 0) {
+      add_unknowns(Parts::Kind::square_root, map, 0, nullptr);
+    } else if (all && !own && b.linear_system(ls) && highest_order[s.block_id] == 0 && diagram_.shape(*e.inputs[ls.matrix.index]).sparse &&
                !state_dependent[{e.inputs[ls.matrix.index]->block, e.inputs[ls.matrix.index]->order}]) {
       // Only for a sparse M: with a dense one J is dense either way, and the unknowns z
       // cost steps (the seed network: 3,803 steps against 889).
-      add_unknowns(nullptr, ls.rhs.index, buffer(*e.inputs[ls.matrix.index]));
+      add_unknowns(Parts::Kind::linear_solve, nullptr, ls.rhs.index, buffer(*e.inputs[ls.matrix.index]));
     } else if (b.state_count() > 0) {
       if (!b.has_tangent_rule()) not_exact(diagram_.describe_block(s.block_id) + " has no tangent rule");
     } else if (b.derivative_order() < 1 || b.depends_on_time()) {
@@ -244,12 +250,19 @@ void DiagramImplicitSystem::consistent_point(double t, const Vector& x, Vector& 
   consistent_evaluation_ = diagram_.evaluation_count();
   if (!f.head(n).allFinite()) diagram_.non_finite_fault(t);
   y.head(n) = x;
-  for (const Parts::Coordinates& r : parts_->coordinates)
-    for (Index k = 0; k < r.size; ++k) y[n + r.offset + k] = r.map ? r.map->inverse(r.input->dense(k)) : r.output->dense(k);
+  Eigen::Ref<Vector> w = y.tail(coordinate_size());
+  read_coordinates(w);
   f.tail(coordinate_size()).setZero();
 }
 
-// dx/dt with the activations in coordinates taking S(phi(w)), and g = e(x) - phi(w).
+void DiagramImplicitSystem::read_coordinates(Eigen::Ref<Vector> w) const {
+  for (const Parts::Coordinates& r : parts_->coordinates)
+    for (Index k = 0; k < r.size; ++k)
+      w[r.offset + k] = r.kind == Parts::Kind::square_root ? r.map->inverse(r.input->dense(k)) : r.output->dense(k);
+}
+
+// dx/dt with the activations in coordinates taking S(phi(w)), and the constraints: e(x) - phi(w),
+// r - M z, g.
 void DiagramImplicitSystem::residual(double t, const Vector& y, Vector& f) {
   const Index n = state_size();
   const double* w = y.data() + n;
@@ -269,6 +282,7 @@ void DiagramImplicitSystem::residual(double t, const Vector& y, Vector& f) {
     }
     Eigen::Map<Matrix> g(f.data() + n + r.offset, r.output->dense.rows(), r.output->dense.cols());
     g = r.input->dense;
+    if (r.kind == Parts::Kind::algebraic) continue;
     if (r.matrix->shape.sparse) g.noalias() -= r.matrix->sparse * r.output->dense;
     else g.noalias() -= r.matrix->dense * r.output->dense;
   }
@@ -341,6 +355,10 @@ void DiagramImplicitSystem::sweep(const double* w, const std::vector<Index>& unk
         out[n + r.offset + k] = r.input_tangent->dense(k) - (im.w_marked[static_cast<size_t>(r.offset + k)] ? r.map->dphi(w[r.offset + k]) : 0.0);
       continue;
     }
+    if (r.kind == Parts::Kind::algebraic) {  // dg
+      for (Index k = 0; k < r.size; ++k) out[n + r.offset + k] = r.input_tangent->dense(k);
+      continue;
+    }
     // d(r - M z) = dr - M dz, M not depending on the state
     if (r.matrix->shape.sparse) r.scratch.noalias() = r.matrix->sparse * r.output_tangent->dense;
     else r.scratch.noalias() = r.matrix->dense * r.output_tangent->dense;
@@ -349,6 +367,31 @@ void DiagramImplicitSystem::sweep(const double* w, const std::vector<Index>& unk
   for (Index u : unknowns)
     if (u < n) im.direction[u] = 0;
     else im.w_marked[static_cast<size_t>(u - n)] = 0;
+}
+
+// dg/dw at (t, y), the point of the last residual() whose F is f: a sweep per column where
+// the tangents are exact, else forward differences of the constraints in w.
+void DiagramImplicitSystem::coordinate_jacobian(double t, const Vector& y, const Vector& f, Matrix& j) {
+  const Index n = state_size(), m = coordinate_size();
+  j.resize(m, m);
+  column_.resize(size());
+  if (parts_->exact) {
+    std::vector<Index> one(1);
+    for (Index q = 0; q < m; ++q) {
+      one[0] = n + q;
+      sweep(y.data() + n, one, column_.data());
+      j.col(q) = column_.tail(m);
+    }
+    return;
+  }
+  shifted_ = y;
+  for (Index q = 0; q < m; ++q) {
+    const double step = std::sqrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(y[n + q]));
+    shifted_[n + q] = y[n + q] + step;
+    residual(t, shifted_, column_);
+    j.col(q) = (column_.tail(m) - f.tail(m)) / (shifted_[n + q] - y[n + q]);
+    shifted_[n + q] = y[n + q];
+  }
 }
 
 // J = d(xdot, g)/d(x, w), one sweep per column.

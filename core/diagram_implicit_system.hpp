@@ -1,6 +1,7 @@
 // A compiled diagram as an implicit system (core/solvers/implicit_system.hpp): the square-root
 // coordinates of the activations that are not Lipschitz at 0, the outputs of linear solves
-// M z = r (M not depending on the state) as algebraic unknowns with r - M z = 0, and the exact
+// M z = r (M not depending on the state) as algebraic unknowns with r - M z = 0, the outputs
+// of algebraic constraints (Block::is_algebraic_constraint) with g = 0, and the exact
 // Jacobian of (dx/dt, g) from the blocks' tangent rules. Built once per run of an implicit solver, on
 // the compiled diagram, which it reads and does not change.
 #pragma once
@@ -17,7 +18,10 @@ namespace terminus {
 
 class DiagramImplicitSystem final : public ImplicitSystem {
  public:
-  explicit DiagramImplicitSystem(CompiledDiagram& diagram);
+  // Which unknowns w the system adds to the state: every kind (an implicit solver's), or the
+  // algebraic constraints' alone (the Newton iteration that solves them for an explicit one).
+  enum class Unknowns { all, algebraic };
+  explicit DiagramImplicitSystem(CompiledDiagram& diagram, Unknowns unknowns = Unknowns::all);
   ~DiagramImplicitSystem() override;
 
   Index state_size() const override { return diagram_.state_size(); }
@@ -33,6 +37,10 @@ class DiagramImplicitSystem final : public ImplicitSystem {
   void residual(double t, const Vector& y, Vector& f) override;
   void coordinate_slopes(const Vector& y, Vector& slopes) override;
   Cost jacobian(double t, const Vector& y, const Vector& f, Jacobian& j) override;
+  // w as the signals hold it now: phi^-1(e) for a square-root coordinate, else the block's output.
+  void read_coordinates(Eigen::Ref<Vector> w) const;
+  // The constraints' rows and the coordinates' columns of J, dense, at the last residual().
+  void coordinate_jacobian(double t, const Vector& y, const Vector& f, Matrix& j);
   std::string jacobian_method() const override;
   bool has_jacobian_pattern() const override { return jacobian_pattern() != nullptr; }
   void check_interrupt() const override { diagram_.check_interrupt(); }
@@ -62,12 +70,14 @@ class DiagramImplicitSystem final : public ImplicitSystem {
   bool coupled(Index q, const Jacobian& j) const;
 
   CompiledDiagram& diagram_;
+  Unknowns unknowns_;
   std::vector<int> own_coordinates_;  // activations kept in their own coordinates (index 3 at 0)
   std::string kept_;                  // and how the run summary names them
   std::string singular_;              // activations left singular (der() of their output needed)
   std::unique_ptr<Parts> parts_;
   unsigned long consistent_evaluation_ = 0;  // the diagram's evaluation count after consistent_point()
   Vector restore_;                           // dx/dt of the evaluation that restores it
+  Vector shifted_, column_;                  // coordinate_jacobian()'s work
 };
 
 }  // namespace terminus

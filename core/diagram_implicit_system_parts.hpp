@@ -16,18 +16,21 @@
 namespace terminus {
 
 struct DiagramImplicitSystem::Parts {
-  // An activation solved for in its square-root coordinates: its output is S(phi(w)).
-  // Or a linear solve's output z taken as unknowns (map == nullptr): r - M z = 0.
+  // An activation solved for in its square-root coordinates: its output is S(phi(w)), with
+  // e - phi(w) = 0. Or a linear solve's output z taken as unknowns: r - M z = 0. Or an
+  // algebraic constraint's z: g = 0.
+  enum class Kind { square_root, linear_solve, algebraic };
   struct Coordinates {
-    const SquareRootCoordinates* map;
-    const Signal* input;          // e
-    Signal* output;               // S(phi(w))
+    Kind kind;
+    const SquareRootCoordinates* map;  // square_root only
+    const Signal* input;          // e, r or g
+    Signal* output;               // S(phi(w)) or z
     const Signal* input_tangent;  // de along the current direction
     Signal* output_tangent;
     Index offset = 0, size = 0;   // its unknowns in w
     int block = -1;
     int node = -1;                // its place in the derivative schedule
-    int input_port = 0;              // the block's input that `input` is (e, or a solve's r)
+    int input_port = 0;              // the block's input that `input` is
     const Signal* matrix = nullptr;  // M, for a linear solve
     Matrix scratch;                  // M dz, in a sweep
   };

@@ -130,7 +130,7 @@ void DiagramImplicitSystem::build_pattern() {
         state_rows[static_cast<size_t>(states[static_cast<size_t>(k)].first + i)].columns.assign(own.begin(i), own.end(i));
     }
   }
-  // J's rows: each dx_i/dt with its diagonal, then each constraint e_q(x) - phi(w_q).
+  // J's rows: each dx_i/dt with its diagonal, then each constraint (e - phi(w), r - M z, g).
   RowPattern pattern;
   std::vector<Index> row;
   for (Index i = 0; i < n; ++i) {
@@ -144,7 +144,8 @@ void DiagramImplicitSystem::build_pattern() {
     // A linear solve's row (i, c) of r - M z: z's (j, c) wherever M(i, j) may be nonzero.
     std::vector<std::vector<Index>> m_rows;
     const Index z_rows = r.output->dense.rows();
-    if (!r.map) {
+    const bool solve = r.kind == Parts::Kind::linear_solve;
+    if (solve) {
       m_rows.resize(static_cast<size_t>(z_rows));
       if (r.matrix->shape.sparse) {
         const SparseMatrix& a = r.matrix->sparse;
@@ -160,7 +161,7 @@ void DiagramImplicitSystem::build_pattern() {
     for (Index k = 0; k < r.size; ++k) {
       if (source != of.end()) row.assign(source->second.begin(k), source->second.end(k));
       row.push_back(n + r.offset + k);
-      if (!r.map)
+      if (solve)
         for (Index j : m_rows[static_cast<size_t>(k % z_rows)]) row.push_back(n + r.offset + j + z_rows * (k / z_rows));
       pattern.append_row(row);
     }

@@ -230,6 +230,8 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   summary.stats = solver->stats();
   accumulate(summary.stats, restarted_);
   summary.output_evaluations = output_evaluations_;
+  summary.algebraic_unknowns = diagram_.algebraic_unknowns();
+  summary.algebraic_iterations = diagram_.algebraic_iterations();
   summary.logged_samples = logged_samples_;
   summary.jacobian = solver->jacobian_method();
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();

@@ -24,6 +24,10 @@ struct RunSummary {
   SolverStats stats;
   long output_evaluations = 0;  // evaluations for logging between steps (dense output)
   long logged_samples = 0;      // samples sent to the log (and to every sink)
+  // Algebraic constraints (core/algebraic_solve.hpp): their unknowns, and the Newton
+  // iterations that solved them inside the evaluations (each iteration one more evaluation).
+  long algebraic_unknowns = 0;
+  long algebraic_iterations = 0;
   double wall_seconds = 0;
   std::string jacobian;  // implicit solvers: "exact", or "finite differences: why"
 };

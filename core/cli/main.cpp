@@ -124,6 +124,9 @@ void print_summary(const std::string& file, const SimulationSettings& s, const R
   if (!r.jacobian.empty())
     std::printf("  %ld Jacobians (%s), %ld Newton iterations, %ld factorisations\n", r.stats.jacobian_evaluations,
                 r.jacobian.c_str(), r.stats.newton_iterations, r.stats.factorisations);
+  if (r.algebraic_unknowns > 0)
+    std::printf("  %ld algebraic unknown%s, solved by %ld Newton iterations inside the evaluations\n", r.algebraic_unknowns,
+                r.algebraic_unknowns == 1 ? "" : "s", r.algebraic_iterations);
   for (const auto& c : log.channels) {
     if (c.samples() == 0) continue;
     Matrix last = c.sample(c.samples() - 1);

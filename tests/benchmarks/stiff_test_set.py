@@ -1,12 +1,14 @@
 #!/usr/bin/python3
 """The stiff problems of examples/stiff/ (from the Test Set for IVP Solvers, Mazzia &
-Magherini, with its reference solutions) under terminus's radau5 and scipy's Radau, in the
+Magherini, with its reference solutions; Akzo's as the DAE it is) under terminus's radau5 and scipy's Radau, in the
 same run, at rtol 1e-4, 1e-7 and 1e-10: significant correct digits at the end point, steps,
 evaluations, Jacobians, LU factorisations and time. Prints a Markdown table.
 
 The scipy side is written from the same published definitions, independently of the
 diagrams. Correct digits: -log10 of the largest relative error over the components whose
 reference exceeds atol (E5's y1 = 1e-291 and y4 = 0 are not meaningful at atol 1.11e-24).
+terminus's evaluations include those of the Newton iterations on Akzo's algebraic equation
+(one evaluation each, inside the solver's consistent points).
 
 usage: stiff_test_set.py TERMINUS SOURCE_DIR
 """
@@ -79,6 +81,24 @@ def e5_jac(t, y):
             [A - B * y[2], -CM * y[2], -B * y[0] - CM * y[1], C], [B * y[2], 0, B * y[0], -C]]
 
 
+# Chemical Akzo Nobel: scipy's Radau takes no mass matrix, so its side is the ODE with the
+# algebraic equation 0 = Ks y1 y4 - y6 substituted (y6 recovered the same way at the end);
+# the diagram states the DAE as it is, with `algebraic`.
+K1, K2, K3, K4, KBIG, KLA, KS, PCO2, HEN = 18.7, 0.58, 0.09, 0.42, 34.4, 3.3, 115.83, 0.9, 737.0
+
+
+def akzo(t, y):
+    y6, root = KS * y[0] * y[3], math.sqrt(max(y[1], 0.0))
+    r1, r2, r3 = K1 * y[0] ** 4 * root, K2 * y[2] * y[3], K2 / KBIG * y[0] * y[4]
+    r4, r5 = K3 * y[0] * y[3] ** 2, K4 * y6 ** 2 * root
+    fin = KLA * (PCO2 / HEN - y[1])
+    return [-2 * r1 + r2 - r3 - r4, -0.5 * r1 - r4 - 0.5 * r5 + fin, r1 - r2 + r3, -r2 + r3 - 2 * r4, r2 - r3 + r5]
+
+
+def with_y6(y):
+    return list(y) + [KS * y[0] * y[3]]
+
+
 # name, diagram, f, jac, stop, y0, reference at stop, atol as a function of rtol
 PROBLEMS = [
     ("ROBER", "rober.tdl", rober, rober_jac, 1e11, [1, 0, 0],
@@ -92,6 +112,9 @@ PROBLEMS = [
       0.2386356198831331e-2, 0.6238968252742796e-2, 0.2849998395185769e-2, 0.2850001604814231e-2], lambda r: 1e-4 * r),
     ("E5", "e5.tdl", e5, e5_jac, 1e13, [1.76e-3, 0, 0, 0],
      [0.1152903278711829e-290, 0.8867655517642120e-22, 0.8854814626268838e-22, 0.0], lambda r: 1.11e-24),
+    ("AKZO", "akzo.tdl", akzo, None, 180.0, [0.444, 0.00123, 0, 0.007, 0],
+     [0.1150794920661702e0, 0.1203831471567715e-2, 0.1611562887407974e0, 0.3656156421249283e-3,
+      0.1708010885264404e-1, 0.4873531310307455e-2], lambda r: r),
 ]
 
 
@@ -118,13 +141,14 @@ def main():
                 y = [row[0] for row in j["signals"]["y"]["final"]]
                 s = j["statistics"]
                 print(f"| {name} | {rtol:g} | {atol:g} | terminus radau5 | {digits(y, reference, atol):.2f} | {s['steps']} | "
-                      f"{s['derivative_evaluations']} | {s['jacobian_evaluations']} | {s['factorisations']} | "
+                      f"{s['derivative_evaluations'] + s['algebraic_iterations']} | {s['jacobian_evaluations']} | {s['factorisations']} | "
                       f"{1e3 * j['wall_time_s']:.1f} |")
+            complete = with_y6 if name == "AKZO" else list
             begun = time.perf_counter()
             sol = solve_ivp(f, (0, stop), y0, method="Radau", rtol=rtol, atol=atol, jac=jac)
             ms = 1e3 * (time.perf_counter() - begun)
             state = "" if sol.status == 0 else f" (status {sol.status})"
-            print(f"| {name} | {rtol:g} | {atol:g} | scipy Radau{state} | {digits(sol.y[:, -1], reference, atol):.2f} | "
+            print(f"| {name} | {rtol:g} | {atol:g} | scipy Radau{state} | {digits(complete(sol.y[:, -1]), reference, atol):.2f} | "
                   f"{sol.t.size - 1} | {sol.nfev} | {sol.njev} | {sol.nlu} | {ms:.1f} |")
 
 

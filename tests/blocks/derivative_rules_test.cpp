@@ -7,6 +7,7 @@
 #include "tests/support/derivative_samples.hpp"
 #include "tests/support/diagram_helpers.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -71,6 +72,12 @@ class DerivativeRule : public ::testing::TestWithParam<DerivativeSample> {};
 
 TEST_P(DerivativeRule, AgreesWithACentralDifference) {
   const DerivativeSample& c = GetParam();
+  if (c.refused) {
+    const std::string error = compile_error(std::string(derivative_sample_inputs) + c.definition + "\nlog der(y)\n");
+    EXPECT_THAT(error, ::testing::HasSubstr("der() needs the derivative of " + c.block)) << error;
+    EXPECT_THAT(error, ::testing::HasSubstr("which has no derivative rule")) << error;
+    return;
+  }
   const bool second = has_second_order(c.block) && !c.stateful;
   const std::string text = std::string(derivative_sample_inputs) + c.definition + "\nlog y, der(y)" + (second ? ", der(y, 2)" : "") + "\n";
   const double t0 = 0.7, h = c.stateful ? 1.0 / 64 : 1e-2;

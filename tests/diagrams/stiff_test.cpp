@@ -41,6 +41,11 @@ TEST(StiffTestSet, EveryProblemCompletesToItsDigitsWithFewJacobians) {
         0.6238968252742796e-2, 0.2849998395185769e-2, 0.2850001604814231e-2},
        6},
       {"e5.tdl", 1.11e-24, {0.1152903278711829e-290, 0.8867655517642120e-22, 0.8854814626268838e-22, 0.0}, 2.5},
+      // an index-1 DAE: five differential equations and one `algebraic`
+      {"akzo.tdl", 1e-7,
+       {0.1150794920661702e0, 0.1203831471567715e-2, 0.1611562887407974e0, 0.3656156421249283e-3, 0.1708010885264404e-1,
+        0.4873531310307455e-2},
+       6},
   };
   for (const Problem& p : problems) {
     auto loaded = language::load_diagram_file(source_path("examples/stiff/" + p.file));

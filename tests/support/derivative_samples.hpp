@@ -18,6 +18,7 @@ struct DerivativeSample {
   std::string block;       // the block type this sample covers
   std::string definition;  // defines y
   bool stateful = false;   // needs the trajectory (simulated), not a pure function of t
+  bool refused = false;    // the block has no derivative rule: der(y) must be a located error
 };
 
 // Smooth inputs; no element crosses 0 near t0 = 0.7.

@@ -1,0 +1,118 @@
+// Algebraic constraints (the `algebraic` block, core/algebraic_solve): index-1 DAEs with
+// closed-form solutions under explicit solvers (Newton's iteration on g at each evaluation) and
+// under radau5 (z as unknowns of its own), what is logged changing nothing, and the located
+// errors for a constraint that does not determine z.
+#include "core/error.hpp"
+#include "core/language/front_end.hpp"
+#include "core/solvers/solver.hpp"
+#include "tests/support/derivative_samples.hpp"
+#include "tests/support/diagram_helpers.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+using namespace terminus;
+using namespace terminus::testing;
+using ::testing::HasSubstr;
+
+namespace {
+
+// der() of a constraint's output is not available (tests/support/derivative_samples.hpp).
+TERMINUS_DERIVATIVE_SAMPLES({"algebraic", "y = algebraic(y^3 + y - s, initial = 0.3)", false, true});
+
+RunResult run_with(const std::string& text, const std::string& solver, double log_step = 0) {
+  auto loaded = language::load_diagram_text("test.tdl", text);
+  loaded.settings.solver = solver;
+  loaded.settings.solver_options.rtol = 1e-8;
+  loaded.settings.solver_options.atol = 1e-10;
+  loaded.settings.solver_options.step = 1e-3;
+  loaded.settings.log_step = log_step;
+  return run_loaded(std::move(loaded));
+}
+
+// x' = -z with 0 = z^3 + z - x^3 - x, whose one real root is z = x: x = z = exp(-t).
+const char* const cubic =
+    "x = integrator(-z, initial = 1)\n"
+    "z = algebraic(z^3 + z - x^3 - x, initial = 2)\n"
+    "log x\nlog z\n"
+    "simulate stop = 2\n";
+
+TEST(Algebraic, ANonlinearIndexOneDaeMatchesItsClosedFormUnderEverySolverKind) {
+  for (const char* solver : {"ode45", "ode4", "radau5"}) {
+    const RunResult r = run_with(cubic, solver);
+    ASSERT_EQ(r.summary.status, RunStatus::completed) << solver << ": " << r.summary.message;
+    const LogChannel& x = *r.log.find("x");
+    const LogChannel& z = *r.log.find("z");
+    double worst = 0;
+    for (size_t k = 0; k < r.log.times.size(); ++k) {
+      const double exact = std::exp(-r.log.times[k]);
+      worst = std::max({worst, std::abs(x.sample(k)(0) - exact), std::abs(z.sample(k)(0) - exact)});
+    }
+    EXPECT_LT(worst, 2e-8) << solver;
+    EXPECT_EQ(z.sample(0)(0), 1.0) << solver << ": the logged z at t = 0 solves the constraint, not the guess";
+  }
+}
+
+// A linear constraint with a time-varying right-hand side: A z = b(t), A = [2 1; 1 3],
+// b = [sin t; cos t], so z = A^-1 b = [3 sin t - cos t; -sin t + 2 cos t] / 5, and
+// x' = z1 + z2 gives x = (2 (1 - cos t) + sin t) / 5.
+TEST(Algebraic, AVectorConstraintSolvesALinearSystemThatMovesWithTime) {
+  const std::string text =
+      "param A = [2, 1; 1, 3]\n"
+      "z = algebraic(A*z - [sin(t); cos(t)], initial = [0; 0])\n"
+      "x = integrator(z(1) + z(2))\n"
+      "log x\nlog z\nsimulate stop = 3\n";
+  for (const char* solver : {"ode45", "radau5"}) {
+    const RunResult r = run_with(text, solver);
+    ASSERT_EQ(r.summary.status, RunStatus::completed) << solver << ": " << r.summary.message;
+    const double t = r.log.times.back();
+    EXPECT_NEAR(r.log.find("x")->sample(r.log.times.size() - 1)(0), (2 * (1 - std::cos(t)) + std::sin(t)) / 5, 1e-8) << solver;
+    const Matrix z = r.log.find("z")->sample(r.log.times.size() - 1);
+    EXPECT_NEAR(z(0), (3 * std::sin(t) - std::cos(t)) / 5, 1e-9) << solver;
+    EXPECT_NEAR(z(1), (-std::sin(t) + 2 * std::cos(t)) / 5, 1e-9) << solver;
+  }
+}
+
+bool bitwise_equal(const Matrix& a, const Matrix& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<size_t>(a.size())) == 0;
+}
+
+TEST(Algebraic, WhatIsLoggedChangesNoStepForEverySolver) {
+  for (const std::string& solver : solver_names()) {
+    const RunResult every = run_with(cubic, solver);
+    const RunResult grid = run_with(cubic, solver, 0.37);
+    ASSERT_EQ(every.summary.status, RunStatus::completed) << solver << ": " << every.summary.message;
+    ASSERT_EQ(grid.summary.status, RunStatus::completed) << solver << ": " << grid.summary.message;
+    EXPECT_EQ(grid.summary.stats.steps, every.summary.stats.steps) << solver;
+    EXPECT_EQ(grid.summary.stats.derivative_evaluations, every.summary.stats.derivative_evaluations) << solver;
+    const LogChannel& a = *every.log.find("x");
+    const LogChannel& b = *grid.log.find("x");
+    EXPECT_TRUE(bitwise_equal(a.sample(a.samples() - 1), b.sample(b.samples() - 1))) << solver;
+  }
+}
+
+TEST(Algebraic, AConstraintThatDoesNotReadItsUnknownIsALocatedError) {
+  const RunResult r = run_with("x = integrator(-z, initial = 1)\nz = algebraic(x - 2)\nlog x\nsimulate stop = 1\n", "ode45");
+  EXPECT_EQ(r.summary.status, RunStatus::failed);
+  EXPECT_THAT(r.summary.message, HasSubstr("algebraic 'z' (test.tdl:2)"));
+  EXPECT_THAT(r.summary.message, HasSubstr("dg/dz is singular"));
+  EXPECT_THAT(r.summary.message, HasSubstr("max |g| = 1"));
+  EXPECT_EQ(r.summary.end_time, 0.0);
+}
+
+TEST(Algebraic, AConstraintWithoutARealRootIsALocatedError) {
+  const RunResult r = run_with("z = algebraic(z^2 + 1, initial = 0.5)\nx = integrator(z)\nlog x\nsimulate stop = 1\n", "radau5");
+  EXPECT_EQ(r.summary.status, RunStatus::failed);
+  EXPECT_THAT(r.summary.message, HasSubstr("algebraic 'z' (test.tdl:1)"));
+  EXPECT_THAT(r.summary.message, ::testing::AnyOf(HasSubstr("did not converge"), HasSubstr("singular")));
+}
+
+TEST(Algebraic, ItsResidualMustHaveTheUnknownsShape) {
+  EXPECT_THAT(compile_error("z = algebraic([z; 1], initial = [0; 0])\nlog z\n"),
+              HasSubstr("the residual must have the unknown's shape, 2x1"));
+}
+
+}  // namespace
