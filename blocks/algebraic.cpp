@@ -24,7 +24,7 @@ class Algebraic final : public Block {
     if (g.sparse) throw ShapeError("an algebraic constraint's residual must be dense", {g_});
     if (!g.same_size(z)) throw ShapeError("the residual must have the unknown's shape, " + z.str() + ", one equation per unknown", {g_});
   }
-  bool is_algebraic_constraint() const override { return true; }
+  AlgebraicConstraint algebraic_constraint() const override { return AlgebraicConstraint::input; }
   void prepare(const Context& c) override {
     if (initial_.size() == 1) c.out(z_).setConstant(initial_(0, 0)); else c.out(z_) = initial_;
   }

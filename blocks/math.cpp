@@ -34,10 +34,15 @@ class Sum final : public Block {
       Shape out = Shape::scalar();
       bool all_sparse = true;
       for (InputPort u : inputs_) {
+        // In a loop (x = A*x + b) whose other inputs are not known yet, a dense input that is
+        // not 1x1 gives the sum's shape (check_shapes then checks the others against it).
+        if (q.stalled() && !q.known(u)) continue;
         if (!q[u].is_scalar()) out = Shape::dense(q[u].rows, q[u].cols);
         all_sparse = all_sparse && q[u].sparse;
       }
-      out.sparse = all_sparse;
+      if (q.stalled() && out.is_scalar())
+        for (InputPort u : inputs_) (void)q[u];  // nothing known gives the shape: wait for the others
+      out.sparse = all_sparse && !q.stalled();
       return out;
     });
   }

@@ -32,6 +32,8 @@ class ShapeQuery {
  public:
   virtual ~ShapeQuery() = default;
   virtual Shape operator[](InputPort u) const = 0;
+  // Whether u's shape is inferred yet (asking for it would not suspend the rule).
+  virtual bool known(InputPort u) const = 0;
   // An output's own inferred shape (in check_shapes, where all are known).
   virtual Shape output(OutputPort y) const = 0;
   virtual int input_count() const = 0;
@@ -163,6 +165,9 @@ enum class Dependence {
   pattern,      // as Block::dependence_pattern gives
 };
 
+// The residual an algebraic constraint's output makes vanish (Block::algebraic_constraint).
+enum class AlgebraicConstraint { none, input, input_minus_output };
+
 // A count a block keeps about its work (factorisations, saturations, ...), reported in
 // the run summary.
 struct BlockStatistic {
@@ -261,12 +266,14 @@ class Block {
     InputPort matrix, rhs;
   };
   virtual bool linear_system(LinearSystemInputs& /*inputs*/) const { return false; }
-  // A block whose output z is an algebraic unknown: whatever makes its one input g vanish,
-  // 0 = g(t, x, z) (Simulink's Algebraic Constraint). Its input has no feedthrough, so g may
-  // read z; the engine solves for z at every evaluation (core/algebraic_solve.hpp), an
-  // implicit solver takes z as index-1 unknowns. Its output() leaves z as the engine set it;
-  // its prepare() writes the initial guess there.
-  virtual bool is_algebraic_constraint() const { return false; }
+  // A block whose output z is an algebraic unknown: whatever makes its one input u vanish,
+  // 0 = u(t, x, z) (Simulink's Algebraic Constraint), or equal z, 0 = u - z (the cut of an
+  // algebraic loop, core/loop_cut.hpp). Its input has no feedthrough, so u may read z; the
+  // engine solves for z at every evaluation (core/algebraic_solve.hpp), an implicit solver
+  // takes z as index-1 unknowns. Its output() leaves z as the engine set it; its prepare()
+  // writes the initial guess there.
+  virtual AlgebraicConstraint algebraic_constraint() const { return AlgebraicConstraint::none; }
+  bool is_algebraic_constraint() const { return algebraic_constraint() != AlgebraicConstraint::none; }
   // An activation that is not Lipschitz at 0 returns its square-root coordinates (its one
   // input and one output have the same size); nullptr for every other block.
   virtual const SquareRootCoordinates* square_root_coordinates() const { return nullptr; }

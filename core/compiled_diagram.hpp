@@ -2,6 +2,7 @@
 // its buffers, and the evaluation order fixed. Evaluating it is the ODE right-hand side.
 #pragma once
 
+#include "core/compile_options.hpp"
 #include "core/diagram.hpp"
 #include "core/error.hpp"
 
@@ -15,6 +16,7 @@ namespace terminus {
 
 class AlgebraicSolve;
 class BlockFault;
+
 
 class CompiledDiagram {
  public:
@@ -106,6 +108,8 @@ class CompiledDiagram {
     if (point_.interrupt && point_.interrupt->load(std::memory_order_relaxed)) throw RunInterrupted(point_.time);
   }
   const std::vector<int>& stateful_blocks() const { return stateful_blocks_; }
+  // What the compiler noted of a diagram it compiled: each algebraic loop it cut.
+  const std::vector<Diagnostic>& notes() const { return notes_; }
   // The blocks whose outputs are algebraic unknowns (Block::is_algebraic_constraint), how
   // many unknowns they have, and the Newton iterations that solved them since reset().
   const std::vector<int>& algebraic_blocks() const { return algebraic_blocks_; }
@@ -114,7 +118,7 @@ class CompiledDiagram {
 
  private:
   friend class Compiler;
-  friend std::unique_ptr<CompiledDiagram> compile(Diagram diagram);
+  friend std::unique_ptr<CompiledDiagram> compile(Diagram diagram, const CompileOptions& options);
   CompiledDiagram();
 
   static void run(const Step& s);  // output() or output_derivative() of one node
@@ -134,6 +138,7 @@ class CompiledDiagram {
   double time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // t of the time-only nodes' values
   std::vector<int> stateful_blocks_;
   std::vector<int> algebraic_blocks_;
+  std::vector<Diagnostic> notes_;
   std::unique_ptr<AlgebraicSolve> algebraic_;  // their Newton iteration, where there are any
   std::vector<int> observers_;
   bool may_reset_states_ = false;
@@ -142,8 +147,9 @@ class CompiledDiagram {
   Index state_size_ = 0;
 };
 
-// Checks connections, infers shapes, expands der(), sorts the blocks and rejects
+
+// Checks connections, infers shapes, expands der(), sorts the blocks and cuts (or rejects)
 // algebraic loops. Throws DiagramError with every independent problem found.
-std::unique_ptr<CompiledDiagram> compile(Diagram diagram);
+std::unique_ptr<CompiledDiagram> compile(Diagram diagram, const CompileOptions& options = {});
 
 }  // namespace terminus

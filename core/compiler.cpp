@@ -3,11 +3,13 @@
 #include "core/compiled_diagram.hpp"
 #include "core/algebraic_solve.hpp"
 #include "core/limits.hpp"
+#include "core/loop_cut.hpp"
 #include "core/context_wiring.hpp"
 #include "core/error.hpp"
 
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <new>
 #include <optional>
@@ -27,7 +29,9 @@ struct Pending {};  // a shape rule asked for a shape not yet known
 
 class Compiler {
  public:
-  explicit Compiler(Diagram d) : result_(new CompiledDiagram) { result_->diagram_ = std::move(d); }
+  Compiler(Diagram d, const CompileOptions& options) : result_(new CompiledDiagram), options_(options) {
+    result_->diagram_ = std::move(d);
+  }
 
   std::unique_ptr<CompiledDiagram> run() {
     check_connections();
@@ -38,6 +42,7 @@ class Compiler {
     flush();
     infer_shapes();
     flush();
+    note_cuts();
     allocate_and_wire();
     prepare_blocks();
     evaluate_constants();
@@ -87,6 +92,7 @@ class Compiler {
     std::vector<size_t> kept;
     for (size_t i = 0; i < diagnostics_.size(); ++i)
       if (diagnostic_blocks_[i] < 0 || reached_from[diagnostic_blocks_[i]] < 0) kept.push_back(i);
+    if (kept.empty()) kept.push_back(0);  // errors in a cycle each reach the others: the first stands for them
     // Files in the order their first error appears, then line and column.
     std::vector<const SourceFile*> files;
     std::vector<size_t> file_rank(diagnostics_.size());
@@ -136,6 +142,10 @@ class Compiler {
     }
     int input_count() const override { return c_.block(b_).input_count(); }
     bool stalled() const override { return stalled_; }
+    bool known(InputPort u) const override {
+      const SignalRef s = *c_.entry(b_).inputs.at(static_cast<size_t>(u.index));
+      return c_.output_shapes_[s.block][s.port].has_value();
+    }
     Shape output(OutputPort y) const override {
       const auto& shape = c_.output_shapes_[b_].at(y.index);
       if (!shape) throw Pending{};
@@ -181,7 +191,9 @@ class Compiler {
     }
   }
 
-  void infer_shapes() {
+  // tentative: the shapes that can be inferred now, with no error reported and no block's
+  // own check run (to choose where to cut a loop).
+  void infer_shapes(bool tentative = false) {
     const int n = d().size();
     output_shapes_.assign(n, {});
     state_shapes_.assign(n, {});
@@ -221,6 +233,7 @@ class Compiler {
     };
     while (propagate(false) || propagate(true)) {
     }
+    if (tentative) return;
     for (int b = 0; b < n; ++b) {
       if (failed[b]) continue;
       bool known = true;
@@ -290,7 +303,21 @@ class Compiler {
   // ---- evaluation order --------------------------------------------------
   enum class Mark : char { unvisited, active, done };
 
+  // The evaluation order; each algebraic loop found is cut and the order sought again.
   void schedule() {
+    for (;;) {
+      schedule_once();
+      if (loop_to_cut_.empty()) return;
+      cut_loop();
+      analyse_constants();
+    }
+  }
+
+  void schedule_once() {
+    result_->order_.clear();
+    result_->constants_.clear();
+    stack_.clear();
+    loop_found_ = false;
     marks_.assign(static_cast<size_t>(d().size()) * node_orders, Mark::unvisited);
     highest_order_.assign(d().size(), 0);
     for (int b = 0; b < d().size(); ++b) visit(b, 0);
@@ -327,6 +354,12 @@ class Compiler {
   void report_loop(int b, int k) {
     loop_found_ = true;
     auto start = std::find_if(stack_.begin(), stack_.end(), [&](const CompiledDiagram::Node& n) { return n.block == b && n.order == k; });
+    // A loop of values (no der() in it) is cut, where the options allow it and a cut is possible.
+    const bool of_values = std::all_of(start, stack_.end(), [](const CompiledDiagram::Node& n) { return n.order == 0; });
+    if (options_.solve_algebraic_loops && of_values && static_cast<int>(cuts_.size()) < d().size()) {
+      loop_to_cut_.assign(start, stack_.end());
+      return;
+    }
     std::vector<std::string> notes;
     for (auto it = start; it != stack_.end(); ++it) {
       const DiagramBlock& e = entry(it->block);
@@ -335,9 +368,68 @@ class Compiler {
     }
     notes.push_back("which needs " + describe(b) + " again");
     notes.push_back("every signal in the loop depends on itself at the same instant; break the loop with an integrator, "
-                    "or write the implicit equation as solve(M, B) (M \\ B)");
-    error(entry(b).info.location, "algebraic loop through " + std::to_string(notes.size() - 2) + " block" +
-                                      (notes.size() - 2 == 1 ? "" : "s"), notes);
+                    "or write the implicit equation as solve(M, B) (M \\ B) or algebraic(g)");
+    if (!options_.solve_algebraic_loops && of_values)
+      notes.push_back("algebraic_loops = error keeps loops out; without it the loop is solved as an algebraic constraint");
+    const auto members = std::distance(start, stack_.end());
+    error(entry(b).info.location, "algebraic loop through " + std::to_string(members) + " block" + (members == 1 ? "" : "s"), notes);
+  }
+
+  // Cuts the loop found (loop_to_cut_[i] reads loop_to_cut_[i + 1], the last reads the first)
+  // at the signal with the fewest elements, among those whose shapes can be inferred now: its
+  // consumer reads it through a LoopCut, whose z the engine solves for with z = u.
+  void cut_loop() {
+    std::vector<CompiledDiagram::Node> loop;
+    loop.swap(loop_to_cut_);
+    const size_t mark = diagnostics_.size();
+    infer_shapes(true);
+    diagnostics_.resize(mark);
+    diagnostic_blocks_.resize(mark);
+    int best_consumer = -1;
+    SignalRef best;
+    double best_size = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const int consumer = loop[i].block, producer = loop[(i + 1) % loop.size()].block;
+      for (const auto& input : entry(consumer).inputs) {
+        if (!input || input->block != producer || input->order != 0) continue;
+        const auto& shape = output_shapes_[producer][input->port];
+        const double size = shape ? static_cast<double>(shape->size()) : std::numeric_limits<double>::max();
+        if (best_consumer < 0 || size < best_size) {
+          best_consumer = consumer;
+          best = *input;
+          best_size = size;
+        }
+        break;
+      }
+    }
+    if (best_consumer < 0) throw std::logic_error("an algebraic loop without an edge between its blocks");
+    std::string members;
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const DiagramBlock& e = entry(loop[i].block);
+      members += (i ? ", " : "") + describe(loop[i].block) + (e.info.location.known() ? " at " + e.info.location.file_line() : std::string());
+    }
+    BlockInfo info = entry(best.block).info;
+    info.label = d().signal_name(best);
+    const int cut = d().add(std::make_unique<LoopCut>(), "loop_cut", "", info);
+    d().connect(best, {cut, 0}, info.location);
+    for (auto& input : d().block(best_consumer).inputs)
+      if (input && *input == best) input = SignalRef{cut, 0, 0};
+    cuts_.push_back({cut, static_cast<int>(loop.size()), members});
+  }
+
+  // A note per cut loop, once its shape is known.
+  void note_cuts() {
+    for (const Cut& c : cuts_) {
+      const DiagramBlock& e = entry(c.block);
+      result_->notes_.push_back({e.info.location,
+                                 "algebraic loop through " + std::to_string(c.blocks) + " block" + (c.blocks == 1 ? "" : "s") +
+                                     ", solved as an algebraic constraint on " + e.info.label + " (" +
+                                     output_shapes_[c.block][0]->str() + ")",
+                                 {"the loop: " + c.members,
+                                  "each evaluation solves for " + e.info.label + " by Newton's iteration; "
+                                  "simulate algebraic_loops = error rejects the loop instead"},
+                                 "note"});
+    }
   }
 
   void report_order_overflow(int b) {
@@ -509,10 +601,18 @@ class Compiler {
   std::vector<int> highest_order_;  // per block, among the scheduled nodes
   std::vector<CompiledDiagram::Node> stack_;
   bool loop_found_ = false;
+  CompileOptions options_;
+  std::vector<CompiledDiagram::Node> loop_to_cut_;  // a loop of values found, to be cut
+  struct Cut {
+    int block;           // the LoopCut
+    int blocks;          // in the loop
+    std::string members;
+  };
+  std::vector<Cut> cuts_;
 };
 
-std::unique_ptr<CompiledDiagram> compile(Diagram diagram) {
-  std::unique_ptr<CompiledDiagram> compiled = Compiler(std::move(diagram)).run();
+std::unique_ptr<CompiledDiagram> compile(Diagram diagram, const CompileOptions& options) {
+  std::unique_ptr<CompiledDiagram> compiled = Compiler(std::move(diagram), options).run();
   if (!compiled->algebraic_blocks_.empty()) compiled->algebraic_ = std::make_unique<AlgebraicSolve>(*compiled);
   return compiled;
 }

@@ -97,6 +97,7 @@ void DiagramImplicitSystem::build() {
     const bool all = unknowns_ == Unknowns::all;
     if (b.is_algebraic_constraint()) {
       add_unknowns(Parts::Kind::algebraic, nullptr, 0, nullptr);
+      im.coordinates.back().subtracts_output = b.algebraic_constraint() == AlgebraicConstraint::input_minus_output;
     } else if (all && map && !own && b.input_count() == 1 && b.output_count() == 1 && highest_order[s.block_id] == 0) {
       add_unknowns(Parts::Kind::square_root, map, 0, nullptr);
     } else if (all && !own && b.linear_system(ls) && highest_order[s.block_id] == 0 && diagram_.shape(*e.inputs[ls.matrix.index]).sparse &&
@@ -282,7 +283,10 @@ void DiagramImplicitSystem::residual(double t, const Vector& y, Vector& f) {
     }
     Eigen::Map<Matrix> g(f.data() + n + r.offset, r.output->dense.rows(), r.output->dense.cols());
     g = r.input->dense;
-    if (r.kind == Parts::Kind::algebraic) continue;
+    if (r.kind == Parts::Kind::algebraic) {
+      if (r.subtracts_output) g -= r.output->dense;
+      continue;
+    }
     if (r.matrix->shape.sparse) g.noalias() -= r.matrix->sparse * r.output->dense;
     else g.noalias() -= r.matrix->dense * r.output->dense;
   }
@@ -355,8 +359,9 @@ void DiagramImplicitSystem::sweep(const double* w, const std::vector<Index>& unk
         out[n + r.offset + k] = r.input_tangent->dense(k) - (im.w_marked[static_cast<size_t>(r.offset + k)] ? r.map->dphi(w[r.offset + k]) : 0.0);
       continue;
     }
-    if (r.kind == Parts::Kind::algebraic) {  // dg
-      for (Index k = 0; k < r.size; ++k) out[n + r.offset + k] = r.input_tangent->dense(k);
+    if (r.kind == Parts::Kind::algebraic) {  // du, or du - dz
+      for (Index k = 0; k < r.size; ++k)
+        out[n + r.offset + k] = r.input_tangent->dense(k) - (r.subtracts_output ? r.output_tangent->dense(k) : 0.0);
       continue;
     }
     // d(r - M z) = dr - M dz, M not depending on the state

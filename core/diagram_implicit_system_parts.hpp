@@ -32,6 +32,7 @@ struct DiagramImplicitSystem::Parts {
     int node = -1;                // its place in the derivative schedule
     int input_port = 0;              // the block's input that `input` is
     const Signal* matrix = nullptr;  // M, for a linear solve
+    bool subtracts_output = false;   // an algebraic constraint's g is u - z (a loop's cut)
     Matrix scratch;                  // M dz, in a sweep
   };
   // A node of dx/dt that depends on the state, in evaluation order.

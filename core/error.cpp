@@ -32,7 +32,7 @@ std::string SourceLocation::file_line() const {
 std::string Diagnostic::format() const {
   std::string out;
   if (location.known()) out += location.str() + ": ";
-  out += "error: " + message + "\n";
+  out += std::string(severity) + ": " + message + "\n";
   if (location.known()) {
     std::string_view text = location.file->line(location.line);
     if (!text.empty()) {

@@ -22,6 +22,7 @@ struct Diagnostic {
   SourceLocation location;
   std::string message;
   std::vector<std::string> notes;  // extra lines, printed indented below the caret
+  const char* severity = "error";  // or "note": what a diagram that compiles is told
 
   // GCC style: "file:line:col: error: message", the source line, a caret under the column.
   std::string format() const;

@@ -20,6 +20,7 @@ constexpr double inf = std::numeric_limits<double>::infinity();
       [](SimulationSettings& s, double v) { s.member = static_cast<decltype(s.member)>(v); }
 
 const Range finite{-inf, inf, true, true};
+const char* const algebraic_loop_choices[] = {"solve", "error", nullptr};
 
 }  // namespace
 
@@ -51,6 +52,12 @@ const std::vector<Setting>& settings_table() {
        SettingKind::count, Range{0, 1e18, false, false}, true, TERMINUS_SETTING_FIELD(solver_options.sparse_newton_from)},
       {"log_step", "log on the grid start + i*log_step and at stop (0: every accepted step)", SettingKind::number,
        Range::non_negative(), false, TERMINUS_SETTING_FIELD(log_step)},
+      {"algebraic_loops",
+       "what the compiler does with a loop of blocks that feed through: solve it as an algebraic constraint on its "
+       "smallest signal, with a note naming the loop, or reject it as an error",
+       SettingKind::choice, Range{0, 1, false, false}, false,
+       [](const SimulationSettings& s) { return s.compile.solve_algebraic_loops ? 0.0 : 1.0; },
+       [](SimulationSettings& s, double v) { s.compile.solve_algebraic_loops = v == 0; }, nullptr, algebraic_loop_choices},
   };
   return table;
 }
@@ -75,8 +82,22 @@ std::string option_name(const Setting& setting) {
   return o;
 }
 
+int Setting::choice_index(const std::string& word) const {
+  for (int i = 0; choices && choices[i]; ++i)
+    if (word == choices[i]) return i;
+  return -1;
+}
+
+std::string Setting::choice_list() const {
+  std::string list;
+  for (int i = 0; choices && choices[i]; ++i) list += (i ? ", " : "") + std::string(choices[i]);
+  return list;
+}
+
 std::string setting_violation(const Setting& setting, double value) {
   if (setting.kind == SettingKind::solver) return "";
+  if (setting.kind == SettingKind::choice && !(setting.range.contains(value) && value == std::floor(value)))
+    return "must be one of " + setting.choice_list();
   if (!std::isfinite(value)) return "must be finite";
   if (!setting.range.contains(value)) {
     if (setting.range.low == 0 && setting.range.low_open) return "must be positive";

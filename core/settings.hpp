@@ -2,6 +2,7 @@
 // command line's options, validation and the summaries (text, JSON, MAT) all read it.
 #pragma once
 
+#include "core/compile_options.hpp"
 #include "core/params.hpp"
 #include "core/source_location.hpp"
 #include "core/solvers/solver.hpp"
@@ -18,12 +19,14 @@ struct SimulationSettings {
   SolverOptions solver_options;  // state_atol: the per-state atol, where one is given
   SourceLocation per_state_location;  // where the file's simulate statement gave a per-state setting
   double log_step = 0.0;  // 0: log every accepted step; otherwise a grid start + i*log_step (and stop)
+  CompileOptions compile;
 };
 
 enum class SettingKind {
   number,  // a real number in `range`
   count,   // a whole number in `range`
   solver,  // a solver's name, from the solver registry
+  choice,  // one of the setting's words (`choices`), held as its index
 };
 
 // One setting. A setting that `solver_option` is read only by the solvers that list it in
@@ -39,6 +42,11 @@ struct Setting {
   // A setting that also takes one value per element of the state vector (atol, as MATLAB's
   // AbsTol and RADAU5's ITOL = 1 take it): that vector, empty while one value holds for all.
   Vector& (*per_state)(SimulationSettings&) = nullptr;
+  // A choice's words, in the order of their indices; nullptr-terminated.
+  const char* const* choices = nullptr;
+  // A choice's index for `word`, -1 for a word it does not have; and the words, "solve, error".
+  int choice_index(const std::string& word) const;
+  std::string choice_list() const;
 
   // Its value in `s`: one number, or the per-state vector where one is given.
   Vector value(const SimulationSettings& s) const;

@@ -34,6 +34,9 @@ extern "C" void on_signal(int) { interrupted.store(true); }
 struct DiagramOptions {
   std::string file;
   std::vector<std::string> sets;
+  // [table row]: the word given for a choice setting (--algebraic-loops error), which the
+  // compilation reads; empty when none
+  std::vector<std::string> choices = std::vector<std::string>(settings_table().size());
 };
 
 struct RunOptions {
@@ -86,14 +89,28 @@ language::LoadOptions load_options(const DiagramOptions& o) {
   return options;
 }
 
+// The choice settings given on the command line (--algebraic-loops error) over the file's.
+void apply_choices(const DiagramOptions& o, SimulationSettings& s) {
+  for (size_t i = 0; i < settings_table().size(); ++i) {
+    if (o.choices[i].empty()) continue;
+    const Setting& setting = settings_table()[i];
+    const int index = setting.choice_index(o.choices[i]);
+    if (index < 0) throw UsageError(option_name(setting) + " " + o.choices[i] + ": must be one of " + setting.choice_list());
+    setting.set(s, index);
+  }
+}
+
 std::unique_ptr<CompiledDiagram> load_and_compile(const DiagramOptions& o, language::LoadedDiagram* loaded_out = nullptr) {
   language::LoadedDiagram loaded = language::load_diagram_file(o.file, load_options(o));
+  apply_choices(o, loaded.settings);
   if (loaded_out) {
     loaded_out->settings = loaded.settings;
     loaded_out->settings_given = loaded.settings_given;
     loaded_out->params = loaded.params;
   }
-  return compile(std::move(loaded.diagram));
+  auto compiled = compile(std::move(loaded.diagram), loaded.settings.compile);
+  for (const Diagnostic& note : compiled->notes()) std::fputs(note.format().c_str(), stderr);
+  return compiled;
 }
 
 // The process exits right after a command: the operating system takes a large diagram back
@@ -380,7 +397,9 @@ int sweep(const DiagramOptions& d, const std::string& out_prefix, int jobs, bool
   for (auto& c : cases) {
     language::LoadOptions o;
     o.overrides = c.params;
-    require_blocks(*compile(language::load_diagram_file(d.file, o).diagram), d.file);
+    auto loaded = language::load_diagram_file(d.file, o);
+    apply_choices(d, loaded.settings);
+    require_blocks(*compile(std::move(loaded.diagram), loaded.settings.compile), d.file);
   }
   std::mutex lock;
   size_t next_case = 0;
@@ -396,7 +415,8 @@ int sweep(const DiagramOptions& d, const std::string& out_prefix, int jobs, bool
       language::LoadOptions o;
       o.overrides = c.params;
       auto loaded = language::load_diagram_file(d.file, o);
-      auto compiled = compile(std::move(loaded.diagram));
+      apply_choices(d, loaded.settings);
+      auto compiled = compile(std::move(loaded.diagram), loaded.settings.compile);
       Simulation sim(*compiled, loaded.settings);
       sim.keep(KeptSamples::last);
       RunSummary r = sim.run(&interrupted);
@@ -462,6 +482,13 @@ int sweep(const DiagramOptions& d, const std::string& out_prefix, int jobs, bool
 void add_diagram_options(CLI::App* app, DiagramOptions& d) {
   app->add_option("file", d.file, "diagram file (.tdl)")->required();
   app->add_option("--set", d.sets, "override a diagram parameter: NAME=VALUE (repeatable)");
+  for (size_t i = 0; i < settings_table().size(); ++i) {  // the compilation's settings
+    const Setting& setting = settings_table()[i];
+    if (setting.kind != SettingKind::choice) continue;
+    app->add_option(option_name(setting), d.choices[i],
+                    std::string(setting.help) + ": " + setting.choice_list() + " (default " +
+                        setting.choices[static_cast<int>(setting.get(SimulationSettings{}))] + ")");
+  }
 }
 
 }  // namespace
@@ -481,6 +508,7 @@ int main(int argc, char** argv) {
   for (size_t i = 0; i < settings_table().size(); ++i) {
     const Setting& setting = settings_table()[i];
     std::string help = setting.help;
+    if (setting.kind == SettingKind::choice) continue;  // with the diagram's options: the compilation reads it
     if (setting.kind == SettingKind::solver) {
       std::string list;
       for (const auto& n : solver_names()) list += (list.empty() ? "" : ", ") + n;

@@ -76,6 +76,16 @@ void Lowerer::settings(Scope& global, const Program& program, LoadedDiagram& out
         }
         continue;
       }
+      if (known->kind == SettingKind::choice) {  // algebraic_loops = error
+        const Expr& v = *setting.value;
+        std::string word;
+        if (v.kind == Expr::Kind::name && !global.param_decls.count(v.text)) word = v.text;
+        else if (auto p = constant_value(v, global); std::holds_alternative<std::string>(p)) word = std::get<std::string>(p);
+        const int index = known->choice_index(word);
+        if (index < 0) fail(v.location, "setting '" + n + "' must be one of " + known->choice_list());
+        known->set(s, index);
+        continue;
+      }
       Matrix m = constant_matrix(*setting.value, global, ("setting '" + n + "'").c_str());
       if (m.rows() != 1 && m.cols() != 1) fail(setting.value->location, "setting '" + n + "' must be a number or a vector");
       const Vector v = m.reshaped();

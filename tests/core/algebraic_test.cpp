@@ -115,4 +115,49 @@ TEST(Algebraic, ItsResidualMustHaveTheUnknownsShape) {
               HasSubstr("the residual must have the unknown's shape, 2x1"));
 }
 
+// Algebraic loops, cut by the compiler and solved as constraints on the cut signal.
+TEST(AlgebraicLoop, ALinearLoopGivesTheSolutionOfItsLinearSystem) {
+  // x = A x + b: x = (I - A)^-1 b, with (I - A)^-1 = [0.7, 0.2; -0.1, 0.5] / 0.37
+  const std::string text =
+      "param A = [0.5, 0.2; -0.1, 0.3]\n"
+      "x = A*x + [sin(t); 1]\n"
+      "q = integrator(x(1))\n"
+      "log x\nlog q\nsimulate stop = 2\n";
+  for (const char* solver : {"ode45", "radau5"}) {
+    const RunResult r = run_with(text, solver);
+    ASSERT_EQ(r.summary.status, RunStatus::completed) << solver << ": " << r.summary.message;
+    ASSERT_EQ(r.compiled->notes().size(), 1u);
+    EXPECT_THAT(r.compiled->notes()[0].message, HasSubstr("solved as an algebraic constraint on"));
+    const LogChannel& x = *r.log.find("x");
+    for (size_t k = 0; k < r.log.times.size(); ++k) {
+      const double s = std::sin(r.log.times[k]);
+      EXPECT_NEAR(x.sample(k)(0), (0.7 * s + 0.2) / 0.37, 1e-10) << solver;
+      EXPECT_NEAR(x.sample(k)(1), (-0.1 * s + 0.5) / 0.37, 1e-10) << solver;
+    }
+    // q = integral of x1 = (0.7 (1 - cos t) + 0.2 t) / 0.37
+    const double t = r.log.times.back();
+    EXPECT_NEAR(r.log.find("q")->sample(r.log.times.size() - 1)(0), (0.7 * (1 - std::cos(t)) + 0.2 * t) / 0.37, 1e-7) << solver;
+  }
+}
+
+// y = cos(y) + t by bisection, independently of Newton's iteration.
+double cosine_fixed_point(double t) {
+  double low = t - 1, high = t + 1;  // cos(y) + t - y changes sign in [t - 1, t + 1]
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (low + high);
+    (std::cos(mid) + t - mid > 0 ? low : high) = mid;
+  }
+  return 0.5 * (low + high);
+}
+
+TEST(AlgebraicLoop, ANonlinearLoopGivesItsRootAndRejectsAsBeforeWhenAskedTo) {
+  const std::string text = "y = cos(y) + t\nlog y\nsimulate stop = 1\n";
+  const RunResult r = run_with(text, "ode45");
+  ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
+  const LogChannel& y = *r.log.find("y");
+  EXPECT_NEAR(y.sample(0)(0), 0.7390851332151607, 1e-13);  // the Dottie number, cos(y) = y
+  for (size_t k = 0; k < r.log.times.size(); ++k) EXPECT_NEAR(y.sample(k)(0), cosine_fixed_point(r.log.times[k]), 1e-12);
+  EXPECT_THAT(compile_error(text + "simulate algebraic_loops = error\n"), HasSubstr("error: algebraic loop through 2 blocks"));
+}
+
 }  // namespace

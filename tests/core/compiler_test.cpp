@@ -58,12 +58,24 @@ TEST(Connections, UnconnectedInputIsReported) {
 }
 
 TEST(Loops, LoopThroughGainsIsAnAlgebraicLoopListedBlockByBlock) {
-  std::string err = compile_error("a = 2*b\nb = 3*c\nc = a + 1\n");
+  std::string err = compile_error("a = 2*b\nb = 3*c\nc = a + 1\nsimulate algebraic_loops = error\n");
   EXPECT_THAT(err, HasSubstr("error: algebraic loop through 3 blocks"));
   EXPECT_THAT(err, HasSubstr("note: mtimes 'a' at test.tdl:1:6"));
   EXPECT_THAT(err, HasSubstr("note: mtimes 'b' at test.tdl:2:6"));
   EXPECT_THAT(err, HasSubstr("note: sum 'c' at test.tdl:3:7"));
   EXPECT_THAT(err, HasSubstr("solve(M, B)"));
+}
+
+// Without algebraic_loops = error the same loop is cut, once, and noted block by block.
+TEST(Loops, ALoopOfValuesIsCutOnceWithANoteNamingItsBlocks) {
+  auto c = compile_text("a = 2*b\nb = 3*c\nc = a + 1\nlog a\n");
+  ASSERT_EQ(c->notes().size(), 1u);
+  const std::string note = c->notes()[0].format();
+  EXPECT_THAT(note, HasSubstr("note: algebraic loop through 3 blocks, solved as an algebraic constraint on"));
+  EXPECT_THAT(note, HasSubstr("mtimes 'a' at test.tdl:1"));
+  EXPECT_THAT(note, HasSubstr("mtimes 'b' at test.tdl:2"));
+  EXPECT_THAT(note, HasSubstr("sum 'c' at test.tdl:3"));
+  EXPECT_EQ(c->algebraic_blocks().size(), 1u);
 }
 
 TEST(Loops, LoopThroughAnIntegratorIsNotALoop) {

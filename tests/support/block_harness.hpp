@@ -93,6 +93,7 @@ class BlockHarness {
     Shape output(OutputPort y) const override { return h_.output_shapes_.at(y.index); }
     int input_count() const override { return h_.block_->input_count(); }
     bool stalled() const override { return false; }
+    bool known(InputPort) const override { return true; }
     const Block& source(InputPort, int*) const override { throw std::logic_error("a block alone has no sources"); }
 
    private:

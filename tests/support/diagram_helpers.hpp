@@ -14,7 +14,8 @@
 namespace terminus::testing {
 
 inline std::unique_ptr<CompiledDiagram> compile_text(const std::string& text, const language::LoadOptions& o = {}) {
-  return compile(language::load_diagram_text("test.tdl", text, o).diagram);
+  auto loaded = language::load_diagram_text("test.tdl", text, o);
+  return compile(std::move(loaded.diagram), loaded.settings.compile);
 }
 
 // The DiagramError a text produces, formatted; "" if it compiles.
@@ -36,7 +37,7 @@ struct RunResult {
 // Compiles a loaded diagram and runs it with its own settings.
 inline RunResult run_loaded(language::LoadedDiagram loaded) {
   RunResult r;
-  r.compiled = compile(std::move(loaded.diagram));
+  r.compiled = compile(std::move(loaded.diagram), loaded.settings.compile);
   Simulation sim(*r.compiled, loaded.settings);
   r.summary = sim.run();
   r.log = sim.log();
