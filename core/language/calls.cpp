@@ -38,8 +38,8 @@ Value Lowerer::call(const Expr& e, Scope& s, const std::string& hint) {
       named_at.push_back(e.arg_name_locations[i]);
     }
   }
-  // A signal (or input) followed by parentheses is indexing.
-  if (s.inputs.count(f) || s.definitions.count(f)) {
+  // A signal, an input or a parameter followed by parentheses is indexing.
+  if (s.inputs.count(f) || s.definitions.count(f) || s.param_decls.count(f)) {
     if (!named.empty()) fail(named_at[0], "an index takes no named arguments");
     return index(e, s, hint, positional);
   }

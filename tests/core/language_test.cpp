@@ -102,6 +102,14 @@ TEST(Language, IndexingIsOneBased) {
   EXPECT_EQ(value_at(A + "y = A(:)\nlog y\n", "y"), (Matrix(6, 1) << 1, 4, 2, 5, 3, 6).finished());
 }
 
+// A parameter is indexed as a signal is (POLLU's 25 rate constants as one vector k).
+TEST(Language, ParametersAreIndexedLikeSignals) {
+  const std::string k = "param k = [2, 3, 5; 7, 11, 13]\n";
+  EXPECT_EQ(value_at(k + "y = k(2, 3)*t\nlog y\n", "y", 0.5)(0), 6.5);
+  EXPECT_EQ(value_at(k + "y = k(2, :)\nlog y\n", "y"), (Matrix(1, 3) << 7, 11, 13).finished());
+  EXPECT_EQ(value_at(k + "y = k(5)\nlog y\n", "y")(0), 5);
+}
+
 TEST(Language, ElementwiseFunctionsNormsAndConstants) {
   EXPECT_DOUBLE_EQ(value_at("y = exp(t) + log(t) + sqrt(t) + atan(t)\nlog y\n", "y")(0),
                    std::exp(t0) + std::log(t0) + std::sqrt(t0) + std::atan(t0));
