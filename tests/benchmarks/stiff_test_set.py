@@ -11,8 +11,9 @@ terminus's evaluations include those of the Newton iterations on Akzo's algebrai
 (one evaluation each, inside the solver's consistent points).
 
 usage: stiff_test_set.py TERMINUS SOURCE_DIR
+EXTRA="--jacobian-rate 0.001" passes options to every terminus run (scipy's side is unchanged).
 """
-import json, math, pathlib, subprocess, sys, time
+import json, math, os, pathlib, subprocess, sys, time
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -26,6 +27,7 @@ def rober_jac(t, y):
     return [[-0.04, 1e4 * y[2], 1e4 * y[1]], [0.04, -1e4 * y[2] - 6e7 * y[1], -1e4 * y[1]], [0, 6e7 * y[1], 0]]
 
 
+EXTRA = os.environ.get("EXTRA", "").split()
 EPS = 1e-6
 
 
@@ -155,7 +157,7 @@ def main():
     for name, diagram, f, jac, stop, y0, reference, atol_of in PROBLEMS:
         for rtol in (1e-4, 1e-7, 1e-10):
             atol = atol_of(rtol)
-            command = [terminus, "run", str(source / "examples" / "stiff" / diagram), "--rtol", repr(rtol),
+            command = [terminus, "run", str(source / "examples" / "stiff" / diagram), "--rtol", repr(rtol)] + EXTRA + [
                        "--atol", repr(atol), "--json"]
             run = subprocess.run(command, capture_output=True, text=True)
             if run.returncode != 0:
