@@ -178,7 +178,7 @@ void DiagramImplicitSystem::build() {
   }
   im.direction.setZero(diagram_.state_size());
   im.w_marked.assign(static_cast<size_t>(im.size), 0);
-  build_pattern();
+  if (unknowns_ == Unknowns::all) build_pattern();  // the algebraic solve's matrix is dense
 }
 
 // A coordinate whose activation reaches dx/dt only through a further integration has

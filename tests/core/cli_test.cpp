@@ -52,6 +52,24 @@ TEST(Cli, AtolTakesOnePerStateElement) {
   EXPECT_EQ(scalar_only.exit_code, 2);
 }
 
+// An algebraic loop is solved with a note on stderr, or, with --algebraic-loops error (over
+// the file's setting), rejected with exit code 2; the JSON summary counts the Newton work.
+TEST(Cli, AlgebraicLoopsAreSolvedWithANoteOrRejectedOnRequest) {
+  const std::string loop = diagram("loop.tdl", "y = cos(y) + t\nlog y\nsimulate stop = 1\n");
+  auto solved = run_cli("run " + loop + " --json");
+  ASSERT_EQ(solved.exit_code, 0) << solved.err;
+  EXPECT_THAT(solved.err, HasSubstr("loop.tdl:1:12: note: algebraic loop through 2 blocks, solved as an algebraic constraint on y (1x1)"));
+  auto j = nlohmann::json::parse(solved.out);
+  EXPECT_EQ(j["statistics"]["algebraic_unknowns"], 1);
+  EXPECT_GT(j["statistics"]["algebraic_iterations"].get<long>(), j["statistics"]["derivative_evaluations"].get<long>());
+  auto rejected = run_cli("check " + loop + " --algebraic-loops error");
+  EXPECT_EQ(rejected.exit_code, 2);
+  EXPECT_THAT(rejected.err, HasSubstr("error: algebraic loop through 2 blocks"));
+  auto bad = run_cli("run " + loop + " --algebraic-loops sometimes");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--algebraic-loops sometimes: must be one of solve, error"));
+}
+
 TEST(Cli, OutWritesTheCsv) {
   auto out = (scratch_directory("cli-out") / "run.csv").string();
   auto r = run_cli("run " + diagram("decay.tdl", decay) + " --quiet --log-step 0.5 --out " + out);
