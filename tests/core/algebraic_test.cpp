@@ -160,4 +160,16 @@ TEST(AlgebraicLoop, ANonlinearLoopGivesItsRootAndRejectsAsBeforeWhenAskedTo) {
   EXPECT_THAT(compile_error(text + "simulate algebraic_loops = error\n"), HasSubstr("error: algebraic loop through 2 blocks"));
 }
 
+// A loop through a 3x1 and a 1x1 signal is cut at the 1x1 one: one unknown, not three.
+// s = 0.1 [1 1 1] v with v = [1; 2; 3] s + 1: s = 0.3 / (1 - 0.6) = 0.75.
+TEST(AlgebraicLoop, TheCutIsTheLoopsSmallestSignal) {
+  const RunResult r = run_with("v = [1; 2; 3]*s + [1; 1; 1]\ns = 0.1*([1, 1, 1]*v)\nlog v\nsimulate stop = 1\n", "ode45");
+  ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
+  EXPECT_EQ(r.summary.algebraic_unknowns, 1);
+  const Matrix v = r.log.find("v")->sample(0);
+  EXPECT_NEAR(v(0), 1.75, 1e-12);
+  EXPECT_NEAR(v(1), 2.5, 1e-12);
+  EXPECT_NEAR(v(2), 3.25, 1e-12);
+}
+
 }  // namespace
