@@ -4,6 +4,7 @@
 #include "core/compiled_diagram.hpp"
 #include "core/diagram_implicit_system.hpp"
 #include "core/error.hpp"
+#include "core/limits.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,10 +17,10 @@ AlgebraicSolve::AlgebraicSolve(CompiledDiagram& diagram)
     : diagram_(diagram), system_(std::make_unique<DiagramImplicitSystem>(diagram, DiagramImplicitSystem::Unknowns::algebraic)) {
   n_ = system_->state_size();
   size_ = system_->coordinate_size();
-  if (size_ > max_unknowns) {
+  if (size_ > limits::algebraic_unknowns) {
     const DiagramBlock& first = diagram.diagram().block(diagram.algebraic_blocks().front());
     throw DiagramError(first.info.location, "the algebraic constraints have " + std::to_string(size_) +
-                                                " unknowns, over the limit of " + std::to_string(max_unknowns) +
+                                                " unknowns, over the limit of " + std::to_string(limits::algebraic_unknowns) +
                                                 " that their dense Newton matrix allows");
   }
   initial_.resize(size_);

@@ -21,10 +21,8 @@ class AlgebraicSolve {
   // Convergence: every update within rtol of its unknown plus rtol of the largest one.
   static constexpr double rtol = 1e-10;
   static constexpr int max_iterations = 20;
-  // A dense Newton matrix: at most this many unknowns (an implicit solver that takes z as
-  // unknowns of its own needs the same solve for its consistent points).
-  static constexpr long max_unknowns = 4000;
-
+  // Throws DiagramError at the first constraint for more unknowns than limits::algebraic_unknowns
+  // (its dense Newton matrix; an implicit solver needs the same solve for its consistent points).
   explicit AlgebraicSolve(CompiledDiagram& diagram);
   ~AlgebraicSolve();
 

@@ -11,6 +11,7 @@ inline constexpr double signal_elements = 1e7;      // a dense signal or state, 
 inline constexpr double sparse_nonzeros = 1e7;      // the stored entries of a sparse signal
 inline constexpr long sparse_dimension = 100'000'000;  // the rows or columns of a sparse signal
 inline constexpr size_t blocks = 1'000'000;         // blocks in a diagram, after instantiation
+inline constexpr long algebraic_unknowns = 4000;     // solved by a dense Newton matrix at each evaluation (128 MB)
 
 // The memory this machine can give a run now (MemAvailable, else the physical memory), in bytes.
 double available_memory();

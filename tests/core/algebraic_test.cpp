@@ -110,6 +110,11 @@ TEST(Algebraic, AConstraintWithoutARealRootIsALocatedError) {
   EXPECT_THAT(r.summary.message, ::testing::AnyOf(HasSubstr("did not converge"), HasSubstr("singular")));
 }
 
+TEST(Algebraic, MoreUnknownsThanTheDenseNewtonMatrixAllowsIsALocatedError) {
+  EXPECT_THAT(compile_error("z = algebraic(z - ones(5000, 1), initial = zeros(5000, 1))\nlog z\n"),
+              HasSubstr("test.tdl:1:5: error: the algebraic constraints have 5000 unknowns, over the limit of 4000"));
+}
+
 TEST(Algebraic, ItsResidualMustHaveTheUnknownsShape) {
   EXPECT_THAT(compile_error("z = algebraic([z; 1], initial = [0; 0])\nlog z\n"),
               HasSubstr("the residual must have the unknown's shape, 2x1"));
