@@ -34,7 +34,7 @@ AlgebraicSolve::~AlgebraicSolve() = default;
 
 void AlgebraicSolve::reset() {
   guess_ = initial_;
-  has_last_ = false;
+  has_last_ = has_lu_ = false;
   iterations_ = 0;
 }
 
@@ -44,30 +44,57 @@ void AlgebraicSolve::solve(double t, const double* x, double* xdot, bool commit)
   y_.tail(m) = guess_;
   const bool committed_point = has_last_ && t == last_t_ && std::equal(x, x + n, last_x_.data());
   system_->residual(t, y_, f_);
-  for (int k = 0; !committed_point; ++k) {
-    if (k == max_iterations) fail(t, "Newton's iteration on the constraint did not converge in " + std::to_string(k) + " iterations");
-    system_->coordinate_jacobian(t, y_, f_, jacobian_);
-    lu_.compute(jacobian_);
-    if (!(lu_.rcond() > 1e3 * std::numeric_limits<double>::epsilon())) {
-      char why[160];
-      std::snprintf(why, sizeof why, "dg/dz is singular (reciprocal condition %.2g): the constraint does not determine z", lu_.rcond());
-      fail(t, why);
-    }
-    dz_ = lu_.solve(f_.tail(m));
-    y_.tail(m) -= dz_;
-    ++iterations_;
-    const double largest = std::max(y_.tail(m).lpNorm<Eigen::Infinity>(), guess_.lpNorm<Eigen::Infinity>());
-    bool converged = dz_.allFinite();
-    for (Index q = 0; converged && q < m; ++q) converged = std::abs(dz_[q]) <= rtol * (std::abs(y_[n + q]) + largest);
-    system_->residual(t, y_, f_);
-    if (converged) break;
-  }
+  if (!committed_point) iterate(t, commit);
   Eigen::Map<Vector>(xdot, n) = f_.head(n);
   if (!commit || committed_point) return;
   guess_ = y_.tail(m);
   has_last_ = true;
   last_t_ = t;
   last_x_ = Eigen::Map<const Vector>(x, n);
+}
+
+// Newton's iteration from y_, whose residual f_ holds. The LU of dg/dz is the one made at an
+// earlier iterate (of this solve or an earlier committed one) while each update is at most a tenth
+// of the last (chord iterations, as RADAU5 keeps its Jacobian); else, and where
+// the kept one's update is not finite, it is made afresh at the current iterate,
+// kept only by a committed solve, so that an observer's solve changes no later one.
+void AlgebraicSolve::iterate(double t, bool commit) {
+  const Index n = n_, m = size_;
+  Eigen::PartialPivLU<Matrix>* lu = has_lu_ ? &lu_ : nullptr;
+  bool fresh = false;   // the LU was made at this very iterate
+  double previous = 0;  // the last update's scaled size
+  for (int k = 0;; ++k) {
+    if (k == max_iterations) fail(t, "Newton's iteration on the constraint did not converge in " + std::to_string(k) + " iterations");
+    if (!lu) {
+      system_->coordinate_jacobian(t, y_, f_, jacobian_);
+      lu = commit ? &lu_ : &observer_lu_;
+      lu->compute(jacobian_);
+      if (!(lu->rcond() > 1e3 * std::numeric_limits<double>::epsilon())) {
+        char why[160];
+        std::snprintf(why, sizeof why, "dg/dz is singular (reciprocal condition %.2g): the constraint does not determine z", lu->rcond());
+        has_lu_ = has_lu_ && !commit;
+        fail(t, why);
+      }
+      has_lu_ = has_lu_ || commit;
+      fresh = true;
+      previous = 0;
+    }
+    dz_ = lu->solve(f_.tail(m));
+    const double largest = std::max(y_.tail(m).lpNorm<Eigen::Infinity>(), guess_.lpNorm<Eigen::Infinity>());
+    double size = dz_.allFinite() ? 0 : std::numeric_limits<double>::infinity();
+    for (Index q = 0; q < m && std::isfinite(size); ++q)
+      size = std::max(size, std::abs(dz_[q]) / (rtol * (std::abs(y_[n + q]) + largest) + std::numeric_limits<double>::min()));
+    if (!fresh && (!std::isfinite(size) || (previous > 0 && size > 0.1 * previous))) {
+      lu = nullptr;  // slow with an LU of an earlier iterate: a fresh one at this one
+      continue;
+    }
+    fresh = false;
+    y_.tail(m) -= dz_;
+    if (commit) ++iterations_;
+    system_->residual(t, y_, f_);
+    if (size <= 1) return;
+    previous = size;
+  }
 }
 
 // Names the block of the largest residual.

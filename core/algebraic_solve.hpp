@@ -1,8 +1,8 @@
 // The algebraic constraints of a compiled diagram (Block::is_algebraic_constraint) solved at
 // an evaluation: Newton's iteration on 0 = g(t, x, z) for the constraints' outputs z, given
 // the state x, with dg/dz exact from the blocks' tangent rules (differenced where a block has
-// none) and a fresh LU of it at every iteration. Each solve starts from the last committed
-// solution (the first from the blocks' initial guesses), so that a step's stages start close.
+// none), its LU kept from solve to solve while the iteration contracts fast. Each solve starts
+// from the last committed solution (the first from the blocks' initial guesses).
 // Simulink solves its Algebraic Constraint blocks the same way, at every minor step.
 #pragma once
 
@@ -36,9 +36,11 @@ class AlgebraicSolve {
   void reset();
 
   long size() const { return size_; }
+  // The committed solves' Newton iterations since reset() (an observer's are not counted).
   long iterations() const { return iterations_; }
 
  private:
+  void iterate(double t, bool commit);
   [[noreturn]] void fail(double t, const std::string& why) const;
 
   CompiledDiagram& diagram_;
@@ -47,7 +49,8 @@ class AlgebraicSolve {
   Vector initial_, guess_;  // the blocks' initial guesses; the last committed solution
   Vector y_, f_, dz_;       // (x, z), (dx/dt, g), the update
   Matrix jacobian_;
-  Eigen::PartialPivLU<Matrix> lu_;
+  Eigen::PartialPivLU<Matrix> lu_, observer_lu_;  // the kept LU of dg/dz; an observer's own
+  bool has_lu_ = false;
   bool has_last_ = false;  // the committed solve's point
   double last_t_ = 0;
   Vector last_x_;

@@ -52,7 +52,8 @@ TEST(Algebraic, ANonlinearIndexOneDaeMatchesItsClosedFormUnderEverySolverKind) {
       worst = std::max({worst, std::abs(x.sample(k)(0) - exact), std::abs(z.sample(k)(0) - exact)});
     }
     EXPECT_LT(worst, 2e-8) << solver;
-    EXPECT_EQ(z.sample(0)(0), 1.0) << solver << ": the logged z at t = 0 solves the constraint, not the guess";
+    // the logged z at t = 0 solves the constraint (to the solve's 1e-10), not the guess 2
+    EXPECT_NEAR(z.sample(0)(0), 1.0, 1e-10) << solver;
   }
 }
 
@@ -160,8 +161,9 @@ TEST(AlgebraicLoop, ANonlinearLoopGivesItsRootAndRejectsAsBeforeWhenAskedTo) {
   const RunResult r = run_with(text, "ode45");
   ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
   const LogChannel& y = *r.log.find("y");
-  EXPECT_NEAR(y.sample(0)(0), 0.7390851332151607, 1e-13);  // the Dottie number, cos(y) = y
-  for (size_t k = 0; k < r.log.times.size(); ++k) EXPECT_NEAR(y.sample(k)(0), cosine_fixed_point(r.log.times[k]), 1e-12);
+  // to the solve's tolerance, 1e-10 of |y| and of the largest unknown
+  EXPECT_NEAR(y.sample(0)(0), 0.7390851332151607, 2e-10);  // the Dottie number, cos(y) = y
+  for (size_t k = 0; k < r.log.times.size(); ++k) EXPECT_NEAR(y.sample(k)(0), cosine_fixed_point(r.log.times[k]), 2e-10);
   EXPECT_THAT(compile_error(text + "simulate algebraic_loops = error\n"), HasSubstr("error: algebraic loop through 2 blocks"));
 }
 
