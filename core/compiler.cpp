@@ -218,14 +218,32 @@ class Compiler {
         return false;
       }
     };
+    // A rule is a function of the shapes it reads: one that suspended is tried again only once
+    // a shape it may read (its inputs', its block's own) is new, and in a stalled pass only if
+    // it has not suspended in one since. Each stalled pass makes one fallback, so without this
+    // a diagram of k such loops would try every block k times (2000 loops: 26 s).
+    std::vector<std::vector<int>> consumers(n);
+    for (int c = 0; c < n; ++c)
+      for (const auto& input : entry(c).inputs)
+        if (input) consumers[input->block].push_back(c);
+    std::vector<char> dirty(n, 1), stalled_tried(n, 0);
+    auto touched = [&](int b) {
+      dirty[b] = 1;
+      stalled_tried[b] = 0;
+      for (int c : consumers[b]) dirty[c] = 1, stalled_tried[c] = 0;
+    };
     auto propagate = [&](bool stalled) {
       bool progress = false;
       for (int b = 0; b < n; ++b) {
+        if (failed[b] || (stalled ? stalled_tried[b] : !dirty[b])) continue;
+        dirty[b] = 0;
+        if (stalled) stalled_tried[b] = 1;
         bool block_progress = false;
         for (int p = 0; p < block(b).output_count(); ++p)
           block_progress |= try_rule(b, block(b).output_shape_rule(p), output_shapes_[b][p], stalled);
         for (int s = 0; s < block(b).state_count(); ++s)
           block_progress |= try_rule(b, block(b).state_shape_rule(s), state_shapes_[b][s], stalled);
+        if (block_progress) touched(b);
         progress |= block_progress;
         if (stalled && block_progress) return true;  // one fallback at a time, then propagate again
       }
@@ -303,13 +321,17 @@ class Compiler {
   // ---- evaluation order --------------------------------------------------
   enum class Mark : char { unvisited, active, done };
 
-  // The evaluation order; each algebraic loop found is cut and the order sought again.
+  // The evaluation order. Where loops are solved, the depth-first search records each loop it
+  // closes (a back edge) and goes on; they are all cut, and the order sought again: removing
+  // every back edge of a depth-first search leaves no cycle, so one pass usually suffices (a
+  // loop cut elsewhere than at its back edge may leave another, found by the next).
   void schedule() {
-    for (;;) {
+    for (const int blocks = d().size();;) {
       schedule_once();
-      if (loop_to_cut_.empty()) return;
-      cut_loop();
+      if (loops_to_cut_.empty()) return;
+      cut_loops();
       analyse_constants();
+      cutting_ = static_cast<int>(cuts_.size()) < blocks;  // bounded: past it, a loop is an error
     }
   }
 
@@ -356,8 +378,9 @@ class Compiler {
     auto start = std::find_if(stack_.begin(), stack_.end(), [&](const CompiledDiagram::Node& n) { return n.block == b && n.order == k; });
     // A loop of values (no der() in it) is cut, where the options allow it and a cut is possible.
     const bool of_values = std::all_of(start, stack_.end(), [](const CompiledDiagram::Node& n) { return n.order == 0; });
-    if (options_.solve_algebraic_loops && of_values && static_cast<int>(cuts_.size()) < d().size()) {
-      loop_to_cut_.assign(start, stack_.end());
+    if (options_.solve_algebraic_loops && of_values && cutting_) {
+      loop_found_ = false;  // the search goes on past this back edge
+      loops_to_cut_.emplace_back(start, stack_.end());
       return;
     }
     std::vector<std::string> notes;
@@ -375,16 +398,27 @@ class Compiler {
     error(entry(b).info.location, "algebraic loop through " + std::to_string(members) + " block" + (members == 1 ? "" : "s"), notes);
   }
 
-  // Cuts the loop found (loop_to_cut_[i] reads loop_to_cut_[i + 1], the last reads the first)
-  // at the signal with the fewest elements, among those whose shapes can be inferred now: its
-  // consumer reads it through a LoopCut, whose z the engine solves for with z = u.
-  void cut_loop() {
-    std::vector<CompiledDiagram::Node> loop;
-    loop.swap(loop_to_cut_);
+  // Cuts each loop found (loop[i] reads loop[i + 1], the last reads the first) at its signal
+  // with the fewest elements, among those whose shapes can be inferred now: its consumer reads
+  // it through a LoopCut, whose z the engine solves for with z = u. A loop that an earlier cut
+  // of the same pass already broke is left.
+  void cut_loops() {
+    std::vector<std::vector<CompiledDiagram::Node>> loops;
+    loops.swap(loops_to_cut_);
     const size_t mark = diagnostics_.size();
     infer_shapes(true);
     diagnostics_.resize(mark);
     diagnostic_blocks_.resize(mark);
+    std::vector<std::pair<int, int>> cut_edges;  // (consumer, producer) cut in this pass
+    for (const auto& loop : loops) {
+      bool broken = false;
+      for (size_t i = 0; i < loop.size() && !broken; ++i)
+        broken = std::find(cut_edges.begin(), cut_edges.end(), std::pair(loop[i].block, loop[(i + 1) % loop.size()].block)) != cut_edges.end();
+      if (!broken) cut_edges.push_back(cut_loop(loop));
+    }
+  }
+
+  std::pair<int, int> cut_loop(const std::vector<CompiledDiagram::Node>& loop) {
     int best_consumer = -1;
     SignalRef best;
     double best_size = std::numeric_limits<double>::infinity();
@@ -415,6 +449,7 @@ class Compiler {
     for (auto& input : d().block(best_consumer).inputs)
       if (input && *input == best) input = SignalRef{cut, 0, 0};
     cuts_.push_back({cut, static_cast<int>(loop.size()), members});
+    return {best_consumer, best.block};
   }
 
   // A note per cut loop, once its shape is known.
@@ -602,7 +637,8 @@ class Compiler {
   std::vector<CompiledDiagram::Node> stack_;
   bool loop_found_ = false;
   CompileOptions options_;
-  std::vector<CompiledDiagram::Node> loop_to_cut_;  // a loop of values found, to be cut
+  std::vector<std::vector<CompiledDiagram::Node>> loops_to_cut_;  // loops of values found, to be cut
+  bool cutting_ = true;
   struct Cut {
     int block;           // the LoopCut
     int blocks;          // in the loop

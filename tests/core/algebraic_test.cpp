@@ -179,4 +179,18 @@ TEST(AlgebraicLoop, TheCutIsTheLoopsSmallestSignal) {
   EXPECT_NEAR(v(2), 3.25, 1e-12);
 }
 
+// Several loops, two of them sharing blocks: every loop is cut (each loop at least once) and
+// each answer is its linear system's. x = x/2 + y/4 + 1, y = x/4 + y/2 + 2: x = 16/3, y = 20/3.
+TEST(AlgebraicLoop, EveryLoopOfADiagramIsCutAndSolved) {
+  const RunResult r = run_with(
+      "a = cos(a) + t\nb = 0.5*b + 1\nx = 0.5*x + 0.25*y + 1\ny = 0.25*x + 0.5*y + 2\nlog a, b, x, y\nsimulate stop = 1\n", "ode45");
+  ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
+  EXPECT_GE(r.compiled->notes().size(), 4u);
+  EXPECT_EQ(r.summary.algebraic_unknowns, static_cast<long>(r.compiled->notes().size()));
+  EXPECT_NEAR(r.log.find("a")->sample(0)(0), 0.7390851332151607, 2e-10);
+  EXPECT_NEAR(r.log.find("b")->sample(0)(0), 2, 1e-12);
+  EXPECT_NEAR(r.log.find("x")->sample(0)(0), 16.0 / 3, 1e-12);
+  EXPECT_NEAR(r.log.find("y")->sample(0)(0), 20.0 / 3, 1e-12);
+}
+
 }  // namespace
