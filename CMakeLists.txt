@@ -54,6 +54,11 @@ target_include_directories(terminus_core PUBLIC
 target_link_libraries(terminus_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE ${MATIO_LIBRARY})
 target_include_directories(terminus_core SYSTEM PRIVATE ${MATIO_INCLUDE_DIR})
 target_compile_options(terminus_core PRIVATE ${TERMINUS_WARNINGS})
+# Where `use` finds the installed library of subsystems (diagrams/lib), after TERMINUS_PATH:
+# beside the running program's bin/ (a relocated install), then where it was installed.
+file(RELATIVE_PATH TERMINUS_LIBRARY_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/terminus/lib)
+target_compile_definitions(terminus_core PRIVATE TERMINUS_LIBRARY_DIR="${CMAKE_INSTALL_FULL_DATADIR}/terminus/lib"
+                                                 TERMINUS_LIBRARY_FROM_BIN="${TERMINUS_LIBRARY_FROM_BIN}")
 
 # ---- the linear solvers -------------------------------------------------------
 # Dense LU, KLU and CHOLMOD behind one interface: a floor that the blocks (solve, inv, B / M)
@@ -132,6 +137,7 @@ include(CMakePackageConfigHelpers)
 install(TARGETS terminus_core terminus_linear terminus_solvers terminus_blocks terminus terminus_suitesparse EXPORT terminusTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS terminus_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY diagrams/lib/ DESTINATION ${CMAKE_INSTALL_DATADIR}/terminus/lib FILES_MATCHING PATTERN "*.tdl")
 install(DIRECTORY core/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/core FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY blocks/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/blocks FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY solvers/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/solvers FILES_MATCHING PATTERN "*.hpp")

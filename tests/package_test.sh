@@ -14,4 +14,17 @@ cmake --build "$work/consumer" -j2 >/dev/null
 "$work/consumer/consumer"
 test -x "$work/prefix/bin/terminus"
 "$work/prefix/bin/terminus" blocks terminal | grep -q "eq. (13)"
-echo "package: installed, found by find_package, linked and run"
+# The installed library of subsystems, found by `use` from a diagram outside the repository,
+# beside the installed program's bin/ (the prefix is not the one configured).
+mkdir -p "$work/elsewhere"
+cat > "$work/elsewhere/inverse.tdl" <<'TDL'
+use "znn.tdl"
+param gain = 10
+M = [2 + sin(t), cos(t); -cos(t), 2 + sin(t)]
+X, E, J = znn_linear(M, eye(2), gain = gain, initial = zeros(2, 2))
+log J
+simulate stop = 1, solver = ode4, step = 1e-3
+TDL
+(cd "$work/elsewhere" && env -u TERMINUS_PATH "$work/prefix/bin/terminus" run inverse.tdl --quiet)
+test -f "$work/prefix/share/terminus/lib/znn.tdl"
+echo "package: installed, found by find_package, linked and run; its library found by use"

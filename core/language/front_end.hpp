@@ -16,6 +16,10 @@
 
 namespace terminus::language {
 
+// TERMINUS_PATH's folders, then the installed library's folder: share/terminus/lib beside the
+// running program's bin/ where there is one (an install moved elsewhere), then the install's.
+std::vector<std::string> default_library_path();
+
 struct LoadOptions {
   // --set NAME=VALUE: VALUE is an expression, evaluated like the param's own value.
   std::vector<std::pair<std::string, std::string>> overrides;
@@ -24,7 +28,11 @@ struct LoadOptions {
   double max_matrix_elements = limits::signal_elements;  // eye, zeros, ones and ranges
   int max_subsystem_depth = 64;
   int max_use_depth = 32;
+  // Where `use "FILE"` looks after the using file's folder, in order: by default the folders
+  // of TERMINUS_PATH (separated by ':'), then the installed library (share/terminus/lib).
+  std::vector<std::string> library_path = default_library_path();
 };
+
 
 struct LoadedDiagram {
   Diagram diagram;

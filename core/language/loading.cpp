@@ -2,6 +2,7 @@
 #include "core/language/lowerer.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -32,6 +33,23 @@ std::string read_file(const std::string& path, size_t limit, bool& ok, std::stri
   return text;
 }
 
+// The file a relative `use` names: in the using file's folder, else in the library path's
+// folders in order; "" when none has it (`searched` then lists where it looked).
+std::filesystem::path find_used(const std::filesystem::path& dir, const std::string& path, const LoadOptions& options,
+                                std::string& searched) {
+  std::error_code ec;
+  if (std::filesystem::path(path).is_absolute()) return std::filesystem::exists(path, ec) ? path : "";
+  std::vector<std::filesystem::path> folders{dir};
+  for (const auto& folder : options.library_path)
+    if (!folder.empty()) folders.emplace_back(folder);
+  for (const auto& folder : folders) {
+    const std::filesystem::path candidate = folder / path;
+    if (std::filesystem::exists(candidate, ec)) return candidate;
+    searched += (searched.empty() ? "" : ", ") + (folder.empty() ? std::string(".") : folder.string());
+  }
+  return "";
+}
+
 // Parses a file and, recursively, the files it uses; programs are kept alive in `programs`.
 void load_program(const std::shared_ptr<const SourceFile>& file, const LoadOptions& options,
                   std::vector<Diagnostic>& errors, std::deque<Program>& programs,
@@ -40,7 +58,14 @@ void load_program(const std::shared_ptr<const SourceFile>& file, const LoadOptio
   const Program& p = programs.back();
   std::filesystem::path dir = std::filesystem::path(file->name).parent_path();
   for (const auto& u : p.uses) {
-    std::filesystem::path target = dir / u.path;
+    std::string searched;
+    std::filesystem::path target = find_used(dir, u.path, options, searched);
+    if (target.empty()) {
+      errors.push_back({u.location, "use \"" + u.path + "\": no such file in " + searched,
+                        {"a relative use is looked for beside the file that uses it, then in TERMINUS_PATH's folders, "
+                         "then in the installed library"}});
+      continue;
+    }
     std::error_code ec;
     std::string canonical = std::filesystem::weakly_canonical(target, ec).string();
     if (ec) canonical = target.lexically_normal().string();
@@ -87,6 +112,26 @@ LoadedDiagram load(const std::shared_ptr<const SourceFile>& file, const LoadOpti
 }
 
 }  // namespace
+
+std::vector<std::string> default_library_path() {
+  std::vector<std::string> folders;
+  if (const char* path = std::getenv("TERMINUS_PATH")) {
+    std::string list = path;
+    for (size_t begin = 0; begin <= list.size();) {
+      const size_t end = std::min(list.find(':', begin), list.size());
+      if (end > begin) folders.push_back(list.substr(begin, end - begin));
+      begin = end + 1;
+    }
+  }
+  std::error_code ec;
+  const std::filesystem::path program = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path beside = (program.parent_path() / TERMINUS_LIBRARY_FROM_BIN).lexically_normal();
+    if (std::filesystem::is_directory(beside, ec) && beside != TERMINUS_LIBRARY_DIR) folders.push_back(beside.string());
+  }
+  folders.push_back(TERMINUS_LIBRARY_DIR);
+  return folders;
+}
 
 LoadedDiagram load_diagram_text(const std::string& name, std::string text, const LoadOptions& options) {
   return load(std::make_shared<SourceFile>(SourceFile{name, std::move(text)}), options);

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 
 using namespace terminus;
 using namespace terminus::testing;
@@ -232,6 +233,48 @@ TEST(Files, UseBringsInSubsystemsRelativeToTheFile) {
   c->initial_state(x);
   c->evaluate(t0, x.data(), xdot.data());
   EXPECT_DOUBLE_EQ(c->signal(c->diagram().logs()[0].signal).dense(0), 4 * t0);
+}
+
+// After the using file's folder, `use` looks in the library path's folders in order
+// (TERMINUS_PATH's, then the installed library): the first that has the file wins.
+TEST(Files, UseSearchesTheFilesFolderThenTheLibraryPath) {
+  auto dir = scratch_directory("use-path");
+  std::filesystem::create_directories(dir / "first");
+  std::filesystem::create_directories(dir / "second");
+  std::filesystem::create_directories(dir / "work");
+  write_file(dir / "first" / "scaler.tdl", "subsystem scaler(u; gain = 1) -> y\n  y = 2*gain*u\nend\n");
+  write_file(dir / "second" / "scaler.tdl", scaler);
+  write_file(dir / "second" / "other.tdl", "subsystem other(u) -> y\n  y = 3*u\nend\n");
+  auto main = write_file(dir / "work" / "main.tdl", "use \"scaler.tdl\"\nuse \"other.tdl\"\ny = scaler(t, gain = 4) + other(t)\nlog y\n");
+  language::LoadOptions o;
+  o.library_path = {(dir / "first").string(), (dir / "second").string()};
+  auto c = compile(language::load_diagram_file(main, o).diagram);
+  Vector x, xdot;
+  c->initial_state(x);
+  c->evaluate(t0, x.data(), xdot.data());
+  EXPECT_DOUBLE_EQ(c->signal(c->diagram().logs()[0].signal).dense(0), 8 * t0 + 3 * t0);  // first's scaler, second's other
+  // beside the using file comes first
+  write_file(dir / "work" / "scaler.tdl", scaler);
+  c = compile(language::load_diagram_file(main, o).diagram);
+  c->evaluate(t0, x.data(), xdot.data());
+  EXPECT_DOUBLE_EQ(c->signal(c->diagram().logs()[0].signal).dense(0), 4 * t0 + 3 * t0);
+  // where nothing has it, the error lists where it looked
+  o.library_path = {(dir / "first").string()};
+  try {
+    language::load_diagram_file(main, o);
+    FAIL();
+  } catch (const DiagramError& e) {
+    EXPECT_THAT(e.format(), HasSubstr("error: use \"other.tdl\": no such file in " + (dir / "work").string() + ", " + (dir / "first").string()));
+  }
+}
+
+TEST(Files, TerminusPathComesBeforeTheInstalledLibrary) {
+  ::setenv("TERMINUS_PATH", "/one:/two::/three", 1);
+  const std::vector<std::string> path = language::default_library_path();
+  ::unsetenv("TERMINUS_PATH");
+  ASSERT_GE(path.size(), 4u);
+  EXPECT_EQ(std::vector<std::string>(path.begin(), path.begin() + 3), (std::vector<std::string>{"/one", "/two", "/three"}));
+  EXPECT_THAT(path.back(), ::testing::EndsWith("share/terminus/lib"));
 }
 
 TEST(Files, UseCycleIsAnErrorListingTheFiles) {
