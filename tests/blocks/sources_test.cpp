@@ -24,6 +24,7 @@ TERMINUS_DERIVATIVE_SAMPLES(
     {"laplacian1d", "y = t^2*laplacian1d(4) + speye(4)"},
     {"laplacian2d", "y = sin(t)*laplacian2d(2, 3) + (t*speye(6))'"},
     {"tridiag", "y = [cos(t)*tridiag(3, 1, 4, 2), speye(3); speye(3), t*speye(3)]"},
+    {"spdiags", "y = spdiags(w.*w + [t; 0]) + laplacian1d(2)"},
     {"mmread", "y = t*mmread(file = \"" + std::string(TERMINUS_SOURCE_DIR) + "/tests/blocks/data/small.mtx\")"},
     {"step", "y = step(time = 5, before = 1, after = 2) * U"},
     {"ramp", "y = ramp(slope = 2, start = 0.1) * U"},
@@ -86,6 +87,22 @@ TEST(SparseSources, TridiagSpeyeLaplacian1d) {
   EXPECT_EQ(t, (Matrix(3, 3) << 5, 2, 0, 1, 5, 2, 0, 1, 5).finished());
   EXPECT_EQ(evaluate_logged("I = speye(3)\nlog I\n", "I"), Matrix::Identity(3, 3));
   EXPECT_EQ(evaluate_logged("L = laplacian1d(3)\nlog L\n", "L"), (Matrix(3, 3) << 2, -1, 0, -1, 2, -1, 0, -1, 2).finished());
+}
+
+// spdiags(v): diag(v) sparse, with every diagonal entry stored (a zero of v too), and a
+// solve with it against the dense diag's.
+TEST(SparseSources, SpdiagsIsTheDiagonalOfItsVectorStoredSparse) {
+  const double t = 0.7;
+  const Matrix d = evaluate_logged("D = spdiags([1 + t; 0; sin(t)])\nlog D\n", "D", t);
+  EXPECT_EQ(d, Matrix(Vector((Vector(3) << 1 + t, 0, std::sin(t)).finished()).asDiagonal()));
+  auto c = compile_text("D = spdiags([1 + t; 0; sin(t)])\nlog D\n");
+  EXPECT_TRUE(c->shape(c->diagram().logs()[0].signal).sparse);
+  EXPECT_EQ(c->signal(c->diagram().logs()[0].signal).sparse.nonZeros(), 3);
+  const Matrix x = evaluate_logged("x = (spdiags([2 + t; 3; 4]) + laplacian1d(3)) \\ [1; 2; 3]\nlog x\n", "x", t);
+  Matrix m(3, 3);
+  m << 4 + t, -1, 0, -1, 5, -1, 0, -1, 6;
+  EXPECT_LT((x - m.partialPivLu().solve(Vector((Vector(3) << 1, 2, 3).finished()))).norm(), 1e-14);
+  EXPECT_THAT(compile_error("D = spdiags([1, 2])\nlog D\n"), ::testing::HasSubstr("spdiags takes a dense column vector"));
 }
 
 TEST(SparseSources, MatrixMarketGeneralAndSymmetricRelativeToTheDiagram) {
