@@ -341,11 +341,19 @@ int blocks(const std::string& name) {
   return exit_success;
 }
 
-int plot(const std::string& csv, const std::string& out, bool log_y) {
+// One CSV: a panel per signal. With --signal: that signal of every run given (CSV or MAT) on
+// one axis, the field's figure.
+int plot(const std::vector<std::string>& runs, const std::string& signal, const std::string& out, bool log_y) {
   PlotOptions p;
   p.log_y = log_y;
-  p.title = csv;
-  plot_csv(csv, out, p);
+  if (!signal.empty()) {
+    plot_runs(runs, signal, out, p);
+    return exit_success;
+  }
+  if (runs.size() != 1 || std::filesystem::path(runs[0]).extension() == ".mat")
+    throw UsageError("plot: several runs, or a MAT file, are drawn one signal at a time: give --signal NAME");
+  p.title = runs[0];
+  plot_csv(runs[0], out, p);
   return exit_success;
 }
 
@@ -541,10 +549,12 @@ int main(int argc, char** argv) {
   add_diagram_options(graph_cmd, diagram);
   CLI::App* blocks_cmd = app.add_subcommand("blocks", "list the block library, or document one block");
   blocks_cmd->add_option("name", block_name, "a block type");
-  std::string plot_csv_path, plot_out;
+  std::vector<std::string> plot_runs;
+  std::string plot_out, plot_signal;
   bool plot_logy = false;
-  CLI::App* plot_cmd = app.add_subcommand("plot", "plot a CSV written by run --out, through gnuplot");
-  plot_cmd->add_option("csv", plot_csv_path, "the CSV file")->required();
+  CLI::App* plot_cmd = app.add_subcommand("plot", "plot runs written by run --out (CSV or MAT), through gnuplot");
+  plot_cmd->add_option("runs", plot_runs, "the CSV file (a panel per signal), or with --signal one or more CSV or MAT files")->required();
+  plot_cmd->add_option("--signal", plot_signal, "draw this signal of every run on one axis, with a legend per run");
   plot_cmd->add_option("--out,-o", plot_out, "FILE.png or FILE.svg")->required();
   plot_cmd->add_flag("--logy", plot_logy, "|values| on a log scale");
   std::string sweep_out = "sweep";
@@ -572,7 +582,7 @@ int main(int argc, char** argv) {
     if (*check_cmd) return check(diagram);
     if (*graph_cmd) return graph(diagram);
     if (*blocks_cmd) return blocks(block_name);
-    if (*plot_cmd) return plot(plot_csv_path, plot_out, plot_logy);
+    if (*plot_cmd) return plot(plot_runs, plot_signal, plot_out, plot_logy);
     if (*sweep_cmd) return sweep(diagram, sweep_out, sweep_jobs, sweep_quiet);
   } catch (...) {
     std::string message;

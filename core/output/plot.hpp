@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace terminus {
 
@@ -16,5 +17,12 @@ struct PlotOptions {
 // Plots a CSV written by write_csv (header t,"X(1,1)",...) into FILE.png or FILE.svg,
 // chosen by the extension. Throws std::runtime_error naming the problem.
 void plot_csv(const std::string& csv_path, const std::string& output_path, const PlotOptions& options = {});
+
+// The field's figure: one panel with `signal` from each of several runs, each a CSV (as run
+// --out writes it) or a MAT file (its variable of that name, made a MATLAB identifier), one
+// line per run and element, the legend naming the file. Throws std::runtime_error naming a
+// file that is not a terminus output or does not log the signal.
+void plot_runs(const std::vector<std::string>& runs, const std::string& signal, const std::string& output_path,
+               const PlotOptions& options = {});
 
 }  // namespace terminus

@@ -5,6 +5,9 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -92,6 +95,38 @@ TEST(Plot, LogScaleTicksAreRaisedExponentsAndNamesStayVerbatim) {
   EXPECT_THAT(svg, ::testing::ContainsRegex("dy=\"-[0-9.]+px\">-[0-9]+</tspan>"));  // a raised negative exponent
   EXPECT_THAT(svg, HasSubstr("|J_E|"));
   EXPECT_THAT(svg, HasSubstr("inverse_terminal.tdl"));
+}
+
+// The field's figure: J_E of a terminal run and of asymptotic runs (CSV and MAT) on one log
+// axis, a legend entry per run; a signal a run does not log, or several runs without --signal,
+// are refused with what to do.
+TEST(Plot, OverlaysOneSignalOfSeveralRunsFromCsvAndMat) {
+  auto dir = scratch_directory("plot-overlay");
+  const std::string terminal = (dir / "terminal.csv").string(), asymptotic = (dir / "asymptotic.csv").string();
+  const std::string rho8 = (dir / "rho8.mat").string(), rho10 = (dir / "rho10.mat").string();
+  ASSERT_EQ(run_cli("run " + source_path("diagrams/inverse_terminal.tdl") + " --stop 1 --log-step 0.01 -q --out " + terminal).exit_code, 0);
+  ASSERT_EQ(run_cli("run " + source_path("diagrams/inverse_asymptotic.tdl") + " --stop 1 --log-step 0.01 -q --out " + asymptotic).exit_code, 0);
+  ASSERT_EQ(run_cli("run " + source_path("diagrams/inverse_asymptotic.tdl") + " --stop 1 --log-step 0.01 -q --set rho=8 --out " + rho8).exit_code, 0);
+  ASSERT_EQ(run_cli("run " + source_path("diagrams/inverse_asymptotic.tdl") + " --stop 1 --log-step 0.01 -q --set rho=10 --out " + rho10).exit_code, 0);
+  const std::string svg_path = (dir / "fig.svg").string();
+  auto r = run_cli("plot " + terminal + " " + asymptotic + " " + rho8 + " " + rho10 + " --signal J_E --logy -o " + svg_path);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string svg = slurp(svg_path);
+  for (const char* legend : {">terminal.csv<", ">asymptotic.csv<", ">rho8.mat<", ">rho10.mat<"}) EXPECT_THAT(svg, HasSubstr(legend));
+  EXPECT_THAT(svg, HasSubstr("|J_E|"));
+  EXPECT_EQ(svg.find("10^{"), std::string::npos);
+  EXPECT_THAT(svg, ::testing::ContainsRegex("dy=\"-[0-9.]+px\">-[0-9]+</tspan>"));  // raised negative exponents
+  // one coloured curve per run (gnuplot strokes each in its own rgb colour; axes are black or gray)
+  std::set<std::string> colours;
+  for (size_t at = svg.find("<path stroke='rgb("); at != std::string::npos; at = svg.find("<path stroke='rgb(", at + 1))
+    colours.insert(svg.substr(at, svg.find('\'', at + 14) - at));
+  EXPECT_EQ(colours.size(), 4u);
+  auto missing = run_cli("plot " + terminal + " " + rho8 + " --signal J_X -o " + svg_path);
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_THAT(missing.err, HasSubstr("logs no signal 'J_X'; it logs X, X_true, E, J_E"));
+  auto several = run_cli("plot " + terminal + " " + asymptotic + " -o " + svg_path);
+  EXPECT_EQ(several.exit_code, 2);
+  EXPECT_THAT(several.err, HasSubstr("give --signal NAME"));
 }
 
 TEST(Graphviz, DotRendersTheGraphWithoutWarningsWithSubsystemClusters) {
