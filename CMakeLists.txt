@@ -57,7 +57,8 @@ target_compile_options(terminus_core PRIVATE ${TERMINUS_WARNINGS})
 # Where `use` finds the installed library of subsystems (diagrams/lib), after TERMINUS_PATH:
 # beside the running program's bin/ (a relocated install), then where it was installed.
 file(RELATIVE_PATH TERMINUS_LIBRARY_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/terminus/lib)
-target_compile_definitions(terminus_core PRIVATE TERMINUS_LIBRARY_DIR="${CMAKE_INSTALL_FULL_DATADIR}/terminus/lib"
+target_compile_definitions(terminus_core PRIVATE TERMINUS_VERSION="${PROJECT_VERSION}"
+                                                 TERMINUS_LIBRARY_DIR="${CMAKE_INSTALL_FULL_DATADIR}/terminus/lib"
                                                  TERMINUS_LIBRARY_FROM_BIN="${TERMINUS_LIBRARY_FROM_BIN}")
 
 # ---- the linear solvers -------------------------------------------------------

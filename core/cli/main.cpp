@@ -107,6 +107,7 @@ std::unique_ptr<CompiledDiagram> load_and_compile(const DiagramOptions& o, langu
     loaded_out->settings = loaded.settings;
     loaded_out->settings_given = loaded.settings_given;
     loaded_out->params = loaded.params;
+    loaded_out->content_hash = loaded.content_hash;
   }
   auto compiled = compile(std::move(loaded.diagram), loaded.settings.compile);
   for (const Diagnostic& note : compiled->notes()) std::fputs(note.format().c_str(), stderr);
@@ -254,13 +255,18 @@ int run(const DiagramOptions& d, const RunOptions& o) {
 
   // The log streams to the output file as the run goes (and, for a plot without a CSV
   // output, to a temporary CSV for gnuplot); memory keeps only the final values.
+  const Provenance provenance{loaded.content_hash, loaded.params};
   Simulation sim(*compiled, s);
   sim.keep(KeptSamples::last);
   const bool csv_out = std::filesystem::path(o.out).extension() == ".csv";
   std::unique_ptr<LogSink> out_sink, plot_sink;
   if (!o.out.empty()) {
     if (csv_out) out_sink = std::make_unique<CsvFileSink>(o.out);
-    else out_sink = std::make_unique<MatFileSink>(o.out, s);
+    else {
+      auto mat = std::make_unique<MatFileSink>(o.out, s);
+      mat->record(provenance);
+      out_sink = std::move(mat);
+    }
     sim.add_sink(*out_sink);
   }
   const std::string plot_data = csv_out ? o.out : o.plot + ".tmp-data.csv";
@@ -292,7 +298,7 @@ int run(const DiagramOptions& d, const RunOptions& o) {
     plot_csv(plot_data, o.plot, p);
   }
   if (o.json)
-    std::cout << run_summary_json(d.file, s, r, sim.log(), compiled.get()).dump(2) << "\n";
+    std::cout << run_summary_json(d.file, s, r, sim.log(), compiled.get(), &provenance).dump(2) << "\n";
   else if (!o.quiet)
     print_summary(d.file, s, r, sim.log(), o.out);
   if (r.status != RunStatus::completed) {

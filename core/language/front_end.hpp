@@ -39,6 +39,7 @@ struct LoadedDiagram {
   SimulationSettings settings;          // defaults, updated by the file's simulate statement
   std::set<std::string> settings_given;  // names the file's simulate statement set
   std::map<std::string, ParamValue> params;  // the file's top-level params, after overrides
+  std::string content_hash;  // of the file's text and every file it uses (core/provenance.hpp)
 };
 
 // Throws DiagramError with every independent problem found, located in the files.

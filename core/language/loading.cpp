@@ -1,5 +1,6 @@
 // Reading a diagram file and, recursively, the files it uses; then the lowering.
 #include "core/language/lowerer.hpp"
+#include "core/provenance.hpp"
 
 #include <algorithm>
 #include <cstdlib>
@@ -53,7 +54,8 @@ std::filesystem::path find_used(const std::filesystem::path& dir, const std::str
 // Parses a file and, recursively, the files it uses; programs are kept alive in `programs`.
 void load_program(const std::shared_ptr<const SourceFile>& file, const LoadOptions& options,
                   std::vector<Diagnostic>& errors, std::deque<Program>& programs,
-                  std::vector<std::string>& use_stack, std::set<std::string>& loaded) {
+                  std::vector<std::string>& use_stack, std::set<std::string>& loaded, ContentHash& hash) {
+  hash.add(file->text);
   programs.push_back(parse(file, errors, options.limits));
   const Program& p = programs.back();
   std::filesystem::path dir = std::filesystem::path(file->name).parent_path();
@@ -90,7 +92,7 @@ void load_program(const std::shared_ptr<const SourceFile>& file, const LoadOptio
     loaded.insert(canonical);
     use_stack.push_back(canonical);
     load_program(std::make_shared<SourceFile>(SourceFile{target.lexically_normal().string(), std::move(text)}), options,
-                 errors, programs, use_stack, loaded);
+                 errors, programs, use_stack, loaded, hash);
     use_stack.pop_back();
   }
 }
@@ -102,12 +104,14 @@ LoadedDiagram load(const std::shared_ptr<const SourceFile>& file, const LoadOpti
   std::string canonical = std::filesystem::weakly_canonical(file->name, ec).string();
   std::vector<std::string> use_stack{ec ? file->name : canonical};
   std::set<std::string> loaded{use_stack[0]};
-  load_program(file, options, errors, programs, use_stack, loaded);
+  ContentHash hash;
+  load_program(file, options, errors, programs, use_stack, loaded, hash);
   if (!errors.empty()) throw DiagramError(std::move(errors));
   detail::Lowerer lowerer(options, errors);
   for (const auto& p : programs) lowerer.add_subsystems(p);
   LoadedDiagram out = lowerer.lower(programs.front());
   if (!errors.empty()) throw DiagramError(std::move(errors));
+  out.content_hash = hash.text();
   return out;
 }
 

@@ -57,7 +57,10 @@ Value Lowerer::lower_name(Scope& s, const std::string& name) {
   for (const auto& n : d->names) s.in_progress.insert(n);
   Value v;
   try {
-    v = lower(*d->value, s, d->names.size() == 1 ? name : "");
+    // A definition of several names (X, E, J = znn(...)) names what it makes after its first,
+    // so that a subsystem instance's blocks are keyed by the user's name (X/J), not by a
+    // number that moves when a line is added above it.
+    v = lower(*d->value, s, d->names.size() == 1 ? name : d->names[0]);
     if (d->names.size() > 1) {
       if (v.kind != Value::Kind::multi)
         fail(d->name_locations[1], "the right-hand side has one output, but " + std::to_string(d->names.size()) + " names are given");

@@ -3,7 +3,8 @@
 namespace terminus {
 
 nlohmann::json run_summary_json(const std::string& diagram_name, const SimulationSettings& settings,
-                                const RunSummary& summary, const SimulationLog& log, const CompiledDiagram* compiled) {
+                                const RunSummary& summary, const SimulationLog& log, const CompiledDiagram* compiled,
+                                const Provenance* provenance) {
   using nlohmann::json;
   json solver = {{"name", settings.solver}};
   for (const auto& [setting, value] : solver_settings(settings)) {
@@ -47,8 +48,28 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
       blocks[d.block(b).name] = entry;
     }
   }
+  json made = {{"terminus_version", terminus_version()}};
+  if (provenance) {
+    json parameters = json::object();
+    for (const auto& [name, value] : provenance->parameters) {
+      if (const auto* m = std::get_if<Matrix>(&value)) {
+        if (m->size() == 1) {
+          parameters[name] = (*m)(0, 0);
+          continue;
+        }
+        json rows = json::array();
+        for (Index i = 0; i < m->rows(); ++i) rows.push_back(std::vector<double>(m->row(i).begin(), m->row(i).end()));
+        parameters[name] = rows;
+      } else {
+        parameters[name] = std::get<std::string>(value);
+      }
+    }
+    made["diagram_hash"] = provenance->diagram_hash;
+    made["parameters"] = parameters;
+  }
   return {
       {"diagram", diagram_name},
+      {"provenance", made},
       {"blocks", blocks},
       {"settling_times", settling},
       {"status", to_string(summary.status)},

@@ -51,16 +51,19 @@ void write_variable(mat_t* file, matvar_t* var, const std::string& what) {
   if (status != 0) throw std::runtime_error("cannot write MAT variable '" + what + "'");
 }
 
-// The run struct: the solver, the run's times, the solver's own settings, then the outcome.
-void write_run_struct(mat_t* file, const SimulationSettings& settings, const RunSummary& summary) {
+// The run struct: terminus, the diagram, the solver, the run's times, the solver's own
+// settings, then the outcome; and the parameters, each a field of `parameters`.
+void write_run_struct(mat_t* file, const SimulationSettings& settings, const RunSummary& summary, const Provenance& provenance) {
   const auto used = solver_settings(settings);
-  std::vector<const char*> fields{"solver", "start", "stop"};
+  std::vector<const char*> fields{"terminus_version", "diagram_hash", "solver", "start", "stop"};
   for (const auto& [setting, value] : used) fields.push_back(setting->name);
   for (const char* f : {"status", "message", "end_time", "steps", "rejected_steps", "derivative_evaluations", "wall_time_s"})
     fields.push_back(f);
   size_t dims[2] = {1, 1};
   matvar_t* run = Mat_VarCreateStruct("run", 2, dims, fields.data(), static_cast<unsigned>(fields.size()));
   if (!run) throw std::runtime_error("cannot create MAT struct 'run'");
+  Mat_VarSetStructFieldByName(run, "terminus_version", 0, text("terminus_version", terminus_version()));
+  Mat_VarSetStructFieldByName(run, "diagram_hash", 0, text("diagram_hash", provenance.diagram_hash));
   Mat_VarSetStructFieldByName(run, "solver", 0, text("solver", settings.solver));
   Mat_VarSetStructFieldByName(run, "start", 0, scalar("start", settings.start));
   Mat_VarSetStructFieldByName(run, "stop", 0, scalar("stop", settings.stop));
@@ -74,6 +77,23 @@ void write_run_struct(mat_t* file, const SimulationSettings& settings, const Run
                               scalar("derivative_evaluations", static_cast<double>(summary.stats.derivative_evaluations)));
   Mat_VarSetStructFieldByName(run, "wall_time_s", 0, scalar("wall_time_s", summary.wall_seconds));
   write_variable(file, run, "run");
+  std::vector<std::string> names;
+  for (const auto& [name, value] : provenance.parameters) names.push_back(matlab_identifier(name));
+  std::vector<const char*> parameter_fields;
+  for (const auto& n : names) parameter_fields.push_back(n.c_str());
+  matvar_t* parameters = Mat_VarCreateStruct("parameters", 2, dims, parameter_fields.data(), static_cast<unsigned>(parameter_fields.size()));
+  if (!parameters) throw std::runtime_error("cannot create MAT struct 'parameters'");
+  size_t k = 0;
+  for (const auto& [name, value] : provenance.parameters) {
+    const char* field = names[k++].c_str();
+    if (const auto* m = std::get_if<Matrix>(&value)) {
+      size_t m_dims[2] = {static_cast<size_t>(m->rows()), static_cast<size_t>(m->cols())};
+      Mat_VarSetStructFieldByName(parameters, field, 0, Mat_VarCreate(field, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, m_dims, const_cast<double*>(m->data()), 0));
+    } else {
+      Mat_VarSetStructFieldByName(parameters, field, 0, text(field, std::get<std::string>(value)));
+    }
+  }
+  write_variable(file, parameters, "parameters");
 }
 
 // Samples [first, first + k) of a channel's buffered values (one sample after another) as a
@@ -180,7 +200,7 @@ void MatFileSink::finish(const RunSummary& summary) {
         write_variable(file_, doubles(name, sample_first_dims(k, c.shape), sample_first(c, 0, k, data)), name);
       }
     }
-    write_run_struct(file_, settings_, summary);
+    write_run_struct(file_, settings_, summary, provenance_);
   } catch (...) {
     discard();
     throw;

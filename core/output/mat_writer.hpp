@@ -1,6 +1,7 @@
 // MAT-file output (libmatio, MATLAB level 5) for Octave and MATLAB users.
 #pragma once
 
+#include "core/provenance.hpp"
 #include "core/simulation.hpp"
 
 #include <functional>
@@ -33,6 +34,9 @@ class MatFileSink final : public LogSink {
   void begin(const std::vector<LogChannel>& channels) override;
   void write(double t, const std::vector<const double*>& values) override;
   void finish(const RunSummary& summary) override;
+  // How the run was made (version, diagram hash, parameters): run.terminus_version,
+  // run.diagram_hash and a struct `parameters`, one field per parameter.
+  void record(Provenance provenance) { provenance_ = std::move(provenance); }
 
  private:
   // MAT 7.3: the buffered samples, appended; k samples appended.
@@ -42,6 +46,7 @@ class MatFileSink final : public LogSink {
 
   std::string path_, temporary_;
   SimulationSettings settings_;
+  Provenance provenance_;
   size_t memory_budget_, sample_bytes_ = 0;
   mat_t* file_ = nullptr;             // open once the log went past the budget (MAT 7.3), or in finish()
   std::vector<LogChannel> channels_;  // each channel's buffered values

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <set>
 #include <nlohmann/json.hpp>
 
@@ -127,6 +128,43 @@ TEST(Plot, OverlaysOneSignalOfSeveralRunsFromCsvAndMat) {
   auto several = run_cli("plot " + terminal + " " + asymptotic + " -o " + svg_path);
   EXPECT_EQ(several.exit_code, 2);
   EXPECT_THAT(several.err, HasSubstr("give --signal NAME"));
+}
+
+// A run's JSON and MAT say how it was made: terminus's version, the hash of the diagram's
+// text with the files it uses, every parameter after --set; and a line added above a subsystem
+// instance changes no key (its blocks are named after the definition's first name).
+TEST(Provenance, JsonAndMatRecordVersionHashAndParametersAndKeysStay) {
+  auto dir = scratch_directory("provenance");
+  std::filesystem::create_directories(dir / "lib");
+  write_file(dir / "lib" / "znn.tdl", slurp(source_path("diagrams/lib/znn.tdl")));
+  const std::string body = slurp(source_path("diagrams/inverse_terminal.tdl"));
+  const auto a = write_file(dir / "a.tdl", body);
+  const auto b = write_file(dir / "b.tdl", "w = 3*sin(t) + cos(2*t)\nlog w\n" + body);
+  auto run_json = [&](const std::string& file) {
+    auto r = run_cli("run " + file + " --stop 0.1 --set kappa=8 --json");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const nlohmann::json ja = run_json(a), jb = run_json(b);
+  EXPECT_EQ(ja["provenance"]["parameters"]["kappa"], 8.0);
+  EXPECT_EQ(ja["provenance"]["parameters"]["delta"], 0.5);
+  EXPECT_EQ(ja["provenance"]["terminus_version"], "0.1.0");
+  EXPECT_THAT(ja["provenance"]["diagram_hash"].template get<std::string>(), ::testing::MatchesRegex("fnv1a64:[0-9a-f]{16}"));
+  EXPECT_NE(ja["provenance"]["diagram_hash"], jb["provenance"]["diagram_hash"]);
+  EXPECT_EQ(ja["solver"]["name"], "ode4");
+  std::vector<std::string> keys_a, keys_b;
+  for (const auto& [k, v] : ja["blocks"].items()) keys_a.push_back(k);
+  for (const auto& [k, v] : jb["blocks"].items()) keys_b.push_back(k);
+  EXPECT_EQ(keys_a, keys_b);
+  EXPECT_NE(std::find(keys_a.begin(), keys_a.end(), "X/J"), keys_a.end());
+  // the hash covers the used file: the same diagram over a changed library hashes otherwise
+  write_file(dir / "lib" / "znn.tdl", slurp(source_path("diagrams/lib/znn.tdl")) + "# changed\n");
+  EXPECT_NE(run_json(a)["provenance"]["diagram_hash"], ja["provenance"]["diagram_hash"]);
+  const std::string mat = (dir / "a.mat").string();
+  ASSERT_EQ(run_cli("run " + a + " --stop 0.1 --set kappa=8 -q --out " + mat).exit_code, 0);
+  const std::string out = shell("octave --no-gui --norc -q --eval \"load('" + mat +
+                                "'); printf('%g %g %s %s\\n', parameters.kappa, parameters.delta, run.terminus_version, run.diagram_hash);\"");
+  EXPECT_THAT(out, HasSubstr("8 0.5 0.1.0 fnv1a64:"));
 }
 
 TEST(Graphviz, DotRendersTheGraphWithoutWarningsWithSubsystemClusters) {
