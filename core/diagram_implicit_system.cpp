@@ -221,19 +221,20 @@ ImplicitSystem::Cost DiagramImplicitSystem::start(double t, const Vector& x, Vec
 // depends on x.
 bool DiagramImplicitSystem::coupled(Index q, const Jacobian& j) const {
   const Index n = state_size();
-  bool reaches_solve = false;
-  for (Index r = n; r < size(); ++r)
-    if (index(r) == 1 && j(r, n + q) != 0.0) reaches_solve = true;
+  bool reaches_solve = false;  // a nonzero of w_q's column in an index-1 constraint's row
   double dot = 0, row_norm = 0, column_norm = 0;
   if (j.sparse) {
     for (SparseMatrix::InnerIterator it(j.values, n + q); it; ++it)
       if (it.row() < n) {
         dot += j.values.coeff(n + q, it.row()) * it.value();
         column_norm += it.value() * it.value();
+      } else if (it.value() != 0.0 && index(it.row()) == 1) {
+        reaches_solve = true;
       }
     for (const Index* c = parts_->pattern.begin(n + q); c != parts_->pattern.end(n + q); ++c)
       if (*c < n) row_norm += j.values.coeff(n + q, *c) * j.values.coeff(n + q, *c);
   } else {
+    for (Index r = n; r < size() && !reaches_solve; ++r) reaches_solve = j.dense(r, n + q) != 0.0 && index(r) == 1;
     const auto row = j.dense.row(n + q).head(n);
     const auto column = j.dense.col(n + q).head(n);
     dot = row.dot(column);
