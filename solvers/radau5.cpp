@@ -51,10 +51,12 @@ struct NewtonRate {
   }
 };
 
-// A factorisation that KLU cannot hold in memory (std::runtime_error from linear/sparse_lu)
-// stops the run as a fault at t; an interrupt passes through.
+// A factorisation, its time added to `seconds`. One that KLU cannot hold in memory
+// (std::runtime_error from linear/sparse_lu) stops the run as a fault at t; an interrupt
+// passes through.
 template <class Factor>
-void factor_or_fail(double t, const std::string& solver, Factor&& factor) {
+void factor_or_fail(double t, const std::string& solver, double& seconds, Factor&& factor) {
+  const auto begun = std::chrono::steady_clock::now();
   try {
     factor();
   } catch (const RunInterrupted&) {
@@ -62,6 +64,7 @@ void factor_or_fail(double t, const std::string& solver, Factor&& factor) {
   } catch (const std::runtime_error& e) {
     throw SimulationError(t, solver + ": " + e.what() + "; use an explicit solver (ode4 with a step) or a smaller network");
   }
+  seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
 }
 }  // namespace
 
@@ -215,9 +218,7 @@ void Radau5Solver::form_jacobian() {
 // E1 = gamma/h M - J (real) and E2 = (alpha + i beta)/h M - J (complex), M = diag(I, 0).
 void Radau5Solver::factor(double h) {
   const Coefficients& k = coefficients();
-  const auto begun = std::chrono::steady_clock::now();
-  factor_or_fail(t_, name(), [&] { newton_.factor(jacobian_, k.gamma / h, {k.alpha / h, k.beta / h}); });
-  stats_.factorisation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
+  factor_or_fail(t_, name(), stats_.factorisation_seconds, [&] { newton_.factor(jacobian_, k.gamma / h, {k.alpha / h, k.beta / h}); });
   stats_.factorisations += 2;
   factored_h_ = h;
 }
@@ -377,9 +378,7 @@ Radau5Solver::Outcome Radau5Solver::solve_coupled_stages(double h) {
       for (int j = 0; j < 3; ++j) r.head(n_) -= (k.a_inverse(i, j) / h) * z_[j].head(n_);
     }
     if (refactor) {
-      const auto begun = std::chrono::steady_clock::now();
-      factor_or_fail(t_, name(), [&] { newton_.factor_coupled(stage_slopes_); });
-      stats_.factorisation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
+      factor_or_fail(t_, name(), stats_.factorisation_seconds, [&] { newton_.factor_coupled(stage_slopes_); });
       ++stats_.factorisations;
     }
     newton_.solve_coupled(coupled_rhs_);
