@@ -2,6 +2,17 @@
 
 namespace terminus {
 
+namespace {
+
+// A matrix as its rows: [[a, b], [c, d]].
+nlohmann::json rows_of(const Matrix& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Index i = 0; i < m.rows(); ++i) rows.push_back(std::vector<double>(m.row(i).begin(), m.row(i).end()));
+  return rows;
+}
+
+}  // namespace
+
 nlohmann::json run_summary_json(const std::string& diagram_name, const SimulationSettings& settings,
                                 const RunSummary& summary, const SimulationLog& log, const CompiledDiagram* compiled,
                                 const Provenance* provenance) {
@@ -17,13 +28,7 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
     json entry = {{"rows", c.shape.rows}, {"cols", c.shape.cols}};
     if (c.samples() > 0) {
       Matrix last = c.sample(c.samples() - 1);
-      json rows = json::array();
-      for (Index i = 0; i < last.rows(); ++i) {
-        json row = json::array();
-        for (Index j = 0; j < last.cols(); ++j) row.push_back(last(i, j));
-        rows.push_back(row);
-      }
-      entry["final"] = rows;
+      entry["final"] = rows_of(last);
       entry["norm"] = last.norm();
     }
     signals[c.name] = entry;
@@ -57,9 +62,7 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
           parameters[name] = (*m)(0, 0);
           continue;
         }
-        json rows = json::array();
-        for (Index i = 0; i < m->rows(); ++i) rows.push_back(std::vector<double>(m->row(i).begin(), m->row(i).end()));
-        parameters[name] = rows;
+        parameters[name] = rows_of(*m);
       } else {
         parameters[name] = std::get<std::string>(value);
       }
