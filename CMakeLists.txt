@@ -30,6 +30,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(orocos_kdl REQUIRED)
+# Boost.Math's adaptive quadrature (headers only): settling times by quadrature of S.
+find_package(Boost 1.74 REQUIRED)
 find_path(MATIO_INCLUDE_DIR matio.h REQUIRED)
 find_library(MATIO_LIBRARY matio REQUIRED)
 
@@ -82,7 +84,7 @@ target_compile_options(terminus_solvers PRIVATE ${TERMINUS_WARNINGS})
 file(GLOB TERMINUS_BLOCK_SOURCES CONFIGURE_DEPENDS blocks/*.cpp blocks/*/*.cpp)
 add_library(terminus_blocks STATIC ${TERMINUS_BLOCK_SOURCES})
 target_link_libraries(terminus_blocks PUBLIC terminus_core terminus_linear PRIVATE ${orocos_kdl_LIBRARIES})
-target_include_directories(terminus_blocks SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_include_directories(terminus_blocks SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
 target_compile_options(terminus_blocks PRIVATE ${TERMINUS_WARNINGS})
 
 add_library(terminus INTERFACE)

@@ -7,7 +7,7 @@ SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 PACKAGES = cmake make g++ pkg-config clang libclang-rt-14-dev \
   libeigen3-dev libsuitesparse-dev libopenblas0-pthread \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox \
-  liborocos-kdl-dev libmatio-dev libjemalloc-dev graphviz octave python3-scipy python3-numpy
+  liborocos-kdl-dev libboost-dev libmatio-dev libjemalloc-dev graphviz octave python3-scipy python3-numpy
 
 FUZZ_SECONDS ?= 600
 PROPERTY_SECONDS ?= 600

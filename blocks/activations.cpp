@@ -3,11 +3,11 @@
 //
 // The family is one table: each activation below is a law that declares its parameters (with
 // default, range and help), gives S and S' (for der() and Jacobians) and, where it has them,
-// its square-root coordinates and its settling-time law. ActivationBlock<Law> makes a block
-// of each, and TERMINUS_REGISTER_ACTIVATION reads the block's documentation off the law, so
-// adding an activation is adding a law to this file (and its formula to the tests).
+// its square-root coordinates; the error monitor predicts its settling time from S alone.
+// ActivationBlock<Law> makes a block of each, and TERMINUS_REGISTER_ACTIVATION reads the
+// block's documentation off the law, so adding an activation is adding a law to this file
+// (and its formula to the tests).
 #include "blocks/activation.hpp"
-#include "blocks/settling_time.hpp"
 #include "core/registry.hpp"
 
 #include <algorithm>
@@ -18,16 +18,6 @@ namespace terminus {
 namespace {
 
 double sgn(double e) { return static_cast<double>((e > 0) - (e < 0)); }
-constexpr double no_closed_form = std::numeric_limits<double>::quiet_NaN();
-
-double largest(const Matrix& e) { return e.size() ? e.cwiseAbs().maxCoeff() : 0.0; }
-
-// E(t) = E(0) exp(-gain t) for S(e) = e: |E| reaches the tolerance at log(|E(0)| / tol) / gain.
-double exponential_settling(double gain, const Matrix& e0, double tolerance) {
-  const double norm = e0.norm();
-  return norm > tolerance ? std::log(norm / tolerance) / gain : 0.0;
-}
-
 // What `terminus blocks NAME` prints above the parameters.
 struct ActivationText {
   const char* name;
@@ -73,7 +63,8 @@ class PowerCoordinates final : public SquareRootCoordinates {
 
 // The one block of the family. A law has `text`, a constructor from Params that declares its
 // parameters, value(e) and slope(e); optionally `linear` (S(e) = e: der() at every order),
-// a SlopeCap `cap`, coordinates() and settling_time(gain, E(0), tolerance).
+// a SlopeCap `cap` and coordinates(). Its settling times come from value() alone
+// (blocks/settling_time.hpp).
 template <class Law>
 class ActivationBlock final : public Activation {
  public:
@@ -107,11 +98,8 @@ class ActivationBlock final : public Activation {
     if constexpr (requires { law_.coordinates(); }) return law_.coordinates();
     return nullptr;
   }
-  double settling_time(double gain, const Matrix& initial_error, double tolerance) const override {
-    if constexpr (requires { law_.settling_time(gain, initial_error, tolerance); })
-      return law_.settling_time(gain, initial_error, tolerance);
-    return no_closed_form;
-  }
+  double law(double e) const override { return law_.value(e); }
+  bool homogeneous() const override { return is_linear; }
   std::vector<BlockStatistic> statistics() const override {
     if constexpr (requires { law_.cap; }) return {{"slope_capped", static_cast<double>(law_.cap.count())}};
     return {};
@@ -155,7 +143,6 @@ struct Linear {
   explicit Linear(const Params&) {}
   double value(double e) const { return e; }
   double slope(double) const { return 1.0; }
-  double settling_time(double gain, const Matrix& e0, double tolerance) const { return exponential_settling(gain, e0, tolerance); }
 };
 TERMINUS_REGISTER_ACTIVATION(Linear);
 
@@ -172,10 +159,6 @@ struct Power {
   double slope(double e) const { return p * std::pow(p < 1 ? cap(e) : std::abs(e), p - 1); }
   // For 0 < p < 1, e = |w|^(1/p) sgn(w) and S(phi(w)) = w.
   const SquareRootCoordinates* coordinates() const { return p < 1 ? &square_root : nullptr; }
-  double settling_time(double gain, const Matrix& e0, double tolerance) const {
-    if (p < 1) return power_settling_time(gain, p, largest(e0));
-    return p == 1 ? exponential_settling(gain, e0, tolerance) : no_closed_form;
-  }
 
   double p;
   SlopeCap cap;
@@ -265,7 +248,6 @@ struct SignBiPower {
   }
   // e = |w|^(1/r) sgn(w): S(phi(w)) = (w + |w|^(1/r^2) sgn(w)) / 2.
   const SquareRootCoordinates* coordinates() const { return &square_root; }
-  double settling_time(double gain, const Matrix& e0, double) const { return sign_bi_power_settling_bound(gain, r, largest(e0)); }
 
   double r;
   SlopeCap cap;
@@ -308,9 +290,6 @@ struct Tunable {
         cap(p) {}
   double value(double e) const { return k1 * std::pow(std::abs(e), r) * sgn(e) + k2 * e; }
   double slope(double e) const { return k1 * r * std::pow(cap(e), r - 1) + k2; }
-  double settling_time(double gain, const Matrix& e0, double) const {
-    return tunable_settling_time(gain, r, k1, k2, largest(e0));
-  }
 
   double r, k1, k2;
   SlopeCap cap;
@@ -347,7 +326,6 @@ struct Terminal {
     return inverse_delta / (2.0 * std::sqrt(a) * b * std::sqrt(b));
   }
   const SquareRootCoordinates* coordinates() const { return &square_root; }
-  double settling_time(double gain, const Matrix& e0, double) const { return terminal_settling_time(gain, delta, largest(e0)); }
 
   // e = phi(w) = w|w|, so S(phi(w)) = w / sqrt(w^2 + 1/delta): smooth, with slope 1/sqrt(1/delta) at 0.
   class SquareRoot final : public SquareRootCoordinates {

@@ -1,9 +1,42 @@
 #include "blocks/settling_time.hpp"
 
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+
 #include <cmath>
 #include <limits>
 
 namespace terminus {
+
+namespace {
+constexpr double infinite = std::numeric_limits<double>::infinity();
+// Below from * tail_from, integral_0 de / S(e) is taken from S's power law there.
+constexpr double tail_from = 1e-12;
+}  // namespace
+
+double descent_time(const std::function<double(double)>& s, double gain, double from, double to) {
+  if (!(from > to)) return 0.0;
+  const double floor = to > 0 ? to : from * tail_from;
+  bool stalls = false;
+  // d t = de / (gain S(e)) = e / (gain S(e)) d(ln e)
+  auto integrand = [&](double log_e) {
+    const double e = std::exp(log_e), v = s(e);
+    if (!(v > 0)) stalls = true;
+    return v > 0 ? e / (gain * v) : 0.0;
+  };
+  double t = 0;
+  if (floor < from) {
+    double error = 0;
+    t = boost::math::quadrature::gauss_kronrod<double, 15>::integrate(integrand, std::log(floor), std::log(from), 30, 1e-13, &error);
+  }
+  if (stalls || !std::isfinite(t)) return infinite;
+  if (to > 0) return t;
+  // S(e) ~ k e^p below the floor: p from two points, integral_0^f de / (gain k e^p) = f / ((1 - p) gain S(f)).
+  const double f = floor, sf = s(f), sh = s(f / 2);
+  if (!(sf > 0) || !(sh > 0)) return infinite;
+  const double p = std::log(sf / sh) / std::log(2.0);
+  if (!(p < 1 - 1e-6)) return infinite;
+  return t + f / ((1 - p) * gain * sf);
+}
 
 double terminal_settling_time(double gain, double delta, double e0) {
   if (e0 == 0) return 0.0;

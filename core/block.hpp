@@ -183,6 +183,13 @@ inline constexpr const char* measured = "measured_settling_time";
 inline constexpr const char* predicted = "predicted_settling_time";
 inline constexpr const char* tolerance = "tolerance";
 inline constexpr const char* initial_max_abs = "initial_max_abs";
+// A crossing counts as settling only if the error then stayed below the tolerance for at least
+// this fraction of the run: one in the run's last moments says nothing about staying there.
+inline constexpr double settled_for_at_least = 0.05;
+// Below the tolerance at the run's end, but only since this time: too late to call it settled.
+inline constexpr const char* below_since = "below_since";
+// Where the activation converges in finite time: when the largest element reaches 0 (eq. (18)).
+inline constexpr const char* time_to_zero = "time_to_zero";
 }  // namespace settling_statistics
 
 // The conditioning that a block solving linear systems reports (solve): the smallest

@@ -128,4 +128,10 @@ std::string Diagram::signal_name(SignalRef s) const {
   return n;
 }
 
+std::string Diagram::user_name(int id) const {
+  for (const auto& l : logs_)
+    if (l.signal == SignalRef{id, 0, 0}) return l.name;
+  return block(id).name;
+}
+
 }  // namespace terminus

@@ -88,6 +88,9 @@ class Diagram {
   DiagramBlock& block(int id) { return blocks_.at(id); }
   const std::vector<LoggedSignal>& logs() const { return logs_; }
 
+  // The name the user logs the block's output under (J_E, for the monitor `J` of instance X),
+  // else the block's own name (X/J).
+  std::string user_name(int block) const;
   // "E", "A.dy", "der(X)": a readable name for a signal reference.
   std::string signal_name(SignalRef s) const;
 

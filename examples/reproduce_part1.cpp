@@ -57,7 +57,7 @@ Network run(const fs::path& diagrams, const fs::path& results, const std::string
     if (d.block(b).type == "error_monitor")
       for (const auto& s : d.block(b).block->statistics()) {
         if (s.name == settling_statistics::measured) n.measured = s.value;
-        if (s.name == settling_statistics::predicted && !rho) n.predicted = s.value;
+        if (s.name == settling_statistics::time_to_zero && !rho) n.predicted = s.value;  // eq. (18)
       }
   const SimulationLog& log = sim.log();
   const LogChannel& j = *log.find("J_E");

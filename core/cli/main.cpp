@@ -16,7 +16,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
+#include <map>
 #include <mutex>
 #include <thread>
 #include <unistd.h>
@@ -157,6 +159,37 @@ void print_summary(const std::string& file, const SimulationSettings& s, const R
     std::printf("\n");
   }
   if (out.empty() && !log.channels.empty()) std::printf("  (only the final values were kept: --out FILE.csv or FILE.mat writes every sample)\n");
+}
+
+// Each settling time measured (error monitors), beside what the design formula predicts.
+void print_settling(const CompiledDiagram& compiled) {
+  const Diagram& d = compiled.diagram();
+  namespace names = settling_statistics;
+  for (int b = 0; b < d.size(); ++b) {
+    std::map<std::string, double> stat;
+    for (const auto& s : d.block(b).block->statistics()) stat[s.name] = s.value;
+    if (!stat.count(names::measured)) continue;
+    std::string line = "  " + d.user_name(b) + (d.user_name(b) == d.block(b).name ? " " : " (" + d.block(b).name + ") ");
+    char text[160];
+    if (!std::isnan(stat[names::measured])) {
+      std::snprintf(text, sizeof text, "settles at %.6g s (below %g from then on)", stat[names::measured], stat[names::tolerance]);
+    } else if (stat.count(names::below_since)) {
+      std::snprintf(text, sizeof text, "not settled in the run (below %g only since %.6g s, in the run's last %g%%)", stat[names::tolerance],
+                    stat[names::below_since], 100 * names::settled_for_at_least);
+    } else {
+      std::snprintf(text, sizeof text, "not settled in the run (not below %g at its end)", stat[names::tolerance]);
+    }
+    line += text;
+    if (stat.count(names::predicted)) {
+      std::snprintf(text, sizeof text, "; predicted %.6g s", stat[names::predicted]);
+      line += text;
+    }
+    if (stat.count(names::time_to_zero)) {
+      std::snprintf(text, sizeof text, ", every element 0 at %.6g s", stat[names::time_to_zero]);
+      line += text;
+    }
+    std::printf("%s\n", line.c_str());
+  }
 }
 
 // A linear system solved badly conditioned at some accepted step is said, with when.
@@ -300,7 +333,10 @@ int run(const DiagramOptions& d, const RunOptions& o) {
   if (o.json)
     std::cout << run_summary_json(d.file, s, r, sim.log(), compiled.get(), &provenance).dump(2) << "\n";
   else if (!o.quiet)
+  {
     print_summary(d.file, s, r, sim.log(), o.out);
+    print_settling(*compiled);
+  }
   if (r.status != RunStatus::completed) {
     std::fprintf(stderr, "error: %s\n", r.message.c_str());
     return exit_simulation_failed;
@@ -387,7 +423,7 @@ std::pair<std::string, std::vector<std::string>> sweep_values(const std::string&
 struct SweepCase {
   std::vector<std::pair<std::string, std::string>> params;
   std::string status, message;
-  std::vector<std::pair<std::string, double>> final_norms, settling_times;
+  std::vector<std::pair<std::string, double>> final_norms, settling_times, predicted_times;
   long steps = 0;
   double wall = 0;
 };
@@ -443,7 +479,8 @@ int sweep(const DiagramOptions& d, const std::string& out_prefix, int jobs, bool
       const Diagram& diagram = compiled->diagram();
       for (int b = 0; b < diagram.size(); ++b)
         for (const auto& stat : diagram.block(b).block->statistics())
-          if (stat.name == settling_statistics::measured) c.settling_times.push_back({diagram.block(b).name, stat.value});
+          if (stat.name == settling_statistics::measured) c.settling_times.push_back({diagram.user_name(b), stat.value});
+          else if (stat.name == settling_statistics::predicted) c.predicted_times.push_back({diagram.user_name(b), stat.value});
     }
   };
   std::signal(SIGINT, on_signal);
@@ -452,12 +489,14 @@ int sweep(const DiagramOptions& d, const std::string& out_prefix, int jobs, bool
   for (auto& t : threads) t.join();
   std::signal(SIGINT, SIG_DFL);
 
-  // The table: one row per case, as CSV and Markdown.
+  // The table: one row per case, as CSV (every digit, to read back) and Markdown (six
+  // significant digits, to read).
   std::vector<std::string> header;
   for (const auto& [name, values] : axes) header.push_back(name);
   if (!cases.empty()) {
     for (const auto& [name, v] : cases[0].final_norms) header.push_back("|" + name + "|(end)");
     for (const auto& [name, v] : cases[0].settling_times) header.push_back("settling " + name);
+    for (const auto& [name, v] : cases[0].predicted_times) header.push_back("predicted " + name);
   }
   header.insert(header.end(), {"steps", "wall_s", "status"});
   auto csv_field = [](const std::string& f) { return f.find_first_of(",\"") == std::string::npos ? f : "\"" + f + "\""; };
@@ -472,15 +511,28 @@ int sweep(const DiagramOptions& d, const std::string& out_prefix, int jobs, bool
   md << "|\n";
   bool all_completed = true;
   for (const auto& c : cases) {
-    std::vector<std::string> row;
-    for (const auto& [name, v] : c.params) row.push_back(v);
-    for (const auto& [name, v] : c.final_norms) row.push_back(format_number(v));
-    for (const auto& [name, v] : c.settling_times) row.push_back(format_number(v));
-    row.insert(row.end(), {std::to_string(c.steps), format_number(c.wall), c.status});
+    std::vector<std::string> row, readable;
+    auto number = [&](double v) {
+      row.push_back(format_number(v));
+      char text[32];
+      std::snprintf(text, sizeof text, "%.6g", v);
+      readable.push_back(text);
+    };
+    auto word = [&](const std::string& w) {
+      row.push_back(w);
+      readable.push_back(w);
+    };
+    for (const auto& [name, v] : c.params) word(v);
+    for (const auto& [name, v] : c.final_norms) number(v);
+    for (const auto& [name, v] : c.settling_times) number(v);
+    for (const auto& [name, v] : c.predicted_times) number(v);
+    word(std::to_string(c.steps));
+    number(c.wall);
+    word(c.status);
     all_completed = all_completed && c.status == "completed";
     for (size_t k = 0; k < row.size(); ++k) {
       csv << (k ? "," : "") << csv_field(row[k]);
-      md << "| " << row[k] << " ";
+      md << "| " << readable[k] << " ";
     }
     csv << "\n";
     md << "|\n";

@@ -44,10 +44,9 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
       for (const auto& s : stats) entry[s.name] = s.value;
       namespace names = settling_statistics;
       if (entry.contains(names::measured)) {
-        json s = {{"block", d.block(b).name}, {"measured", entry[names::measured]}};
-        if (entry.contains(names::predicted)) s["predicted"] = entry[names::predicted];
-        if (entry.contains(names::tolerance)) s["tolerance"] = entry[names::tolerance];
-        if (entry.contains(names::initial_max_abs)) s["initial_max_abs"] = entry[names::initial_max_abs];
+        json s = {{"block", d.block(b).name}, {"signal", d.user_name(b)}, {"measured", entry[names::measured]}};
+        for (const char* name : {names::predicted, names::time_to_zero, names::below_since, names::tolerance, names::initial_max_abs})
+          if (entry.contains(name)) s[name == names::predicted ? "predicted" : name] = entry[name];
         settling.push_back(s);
       }
       blocks[d.block(b).name] = entry;

@@ -1,7 +1,9 @@
 // Activation functions: S against its formula, S' against a central difference,
 // oddness, and the settling times of dE/dt = -gain S(E) against an independent
 // numerical integration of the scalar ODE.
+#include "blocks/activation.hpp"
 #include "blocks/settling_time.hpp"
+#include "core/registry.hpp"
 #include "tests/support/block_harness.hpp"
 #include "tests/support/derivative_samples.hpp"
 #include "tests/support/diagram_helpers.hpp"
@@ -130,16 +132,22 @@ TEST(Terminal, SlopeIsCappedAtEpsilonAndCounted) {
   EXPECT_TRUE(std::isfinite(slope(1)));
 }
 
-// Integrates de/dt = -gain S(e) from e0 with classic RK4 and tiny steps until e crosses
-// (or reaches) zero: an independent check of the closed-form settling times.
-double integrate_settling(const std::function<double(double)>& s, double gain, double e0) {
+// Integrates de/dt = -gain S(e) from e0 with classic RK4 until e falls to `level` (placed
+// linearly in ln e between the two steps around it), or reaches zero: an independent check of
+// descent_time(). Each step moves e by about a thousandth of itself (h = 1e-3 e / (gain S(e)))
+// but is at least 1e-7, so that a slow tail and a fast start are both resolved and a
+// finite-time law crosses 0.
+double integrate_settling(const std::function<double(double)>& s, double gain, double e0, double level = 0) {
   double e = e0, t = 0;
-  const double h = 1e-6;
-  while (e > 0 && t < 100) {
-    auto f = [&](double x) { return -gain * s(std::max(x, 0.0)); };
+  auto f = [&](double x) { return -gain * s(std::max(x, 0.0)); };
+  while (e > level && t < 1e12) {
+    const double h = std::max(1e-3 * e / (gain * s(e)), 1e-7);
     double k1 = f(e), k2 = f(e + h / 2 * k1), k3 = f(e + h / 2 * k2), k4 = f(e + h * k3);
     double next = e + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-    if (next <= 0) return t + h * e / (e - next);
+    if (next <= level) {
+      if (level == 0 || next <= 0) return t + h * (e - level) / (e - next);
+      return t + h * std::log(e / level) / std::log(e / next);
+    }
     e = next;
     t += h;
   }
@@ -154,16 +162,62 @@ TEST(SettlingTime, Eq18MatchesTheScalarOdeAndThePapersNumber) {
   }
 }
 
-TEST(SettlingTime, PowerTypeAndTunableAreExactAndSignBiPowerIsABound) {
-  auto power = [](double e) { return std::pow(e, 0.5); };
-  EXPECT_NEAR(power_settling_time(2, 0.5, 1.5), integrate_settling(power, 2, 1.5), 1e-4);
+// The quadrature from S alone against every closed form the library knows, to e = 0.
+TEST(SettlingTime, QuadratureOfSGivesEveryClosedForm) {
+  for (auto [kappa, delta, e0] : std::vector<std::tuple<double, double, double>>{{5, 0.5, 1}, {8, 0.3, 2}, {3, 0.9, 0.2}, {5, 0.5, 1e-9}}) {
+    auto s = [delta = delta](double e) { return std::sqrt(e / (e + 1 / delta)); };
+    const double closed = terminal_settling_time(kappa, delta, e0);
+    EXPECT_NEAR(descent_time(s, kappa, e0, 0), closed, 1e-11 * closed) << kappa << " " << delta << " " << e0;
+  }
+  for (double p : {0.1, 0.5, 0.9, 0.99}) {
+    auto s = [p](double e) { return std::pow(e, p); };
+    EXPECT_NEAR(descent_time(s, 2, 1.5, 0), power_settling_time(2, p, 1.5), 1e-10 * power_settling_time(2, p, 1.5)) << p;
+  }
   auto tunable = [](double e) { return 2 * std::pow(e, 0.3) + 3 * e; };
-  EXPECT_NEAR(tunable_settling_time(1.5, 0.3, 2, 3, 1.2), integrate_settling(tunable, 1.5, 1.2), 1e-4);
-  auto tunable_without_linear = [](double e) { return 2 * std::pow(e, 0.3); };
-  EXPECT_NEAR(tunable_settling_time(1.5, 0.3, 2, 0, 1.2), integrate_settling(tunable_without_linear, 1.5, 1.2), 1e-4);
+  EXPECT_NEAR(descent_time(tunable, 1.5, 1.2, 0), tunable_settling_time(1.5, 0.3, 2, 3, 1.2), 1e-11);
+  // Asymptotic laws never reach 0; to a level they take ln(e0 / level) / gain, for S(e) = e.
+  auto linear = [](double e) { return e; };
+  EXPECT_TRUE(std::isinf(descent_time(linear, 2, 1.0, 0)));
+  EXPECT_TRUE(std::isinf(descent_time([](double e) { return e * e * e; }, 2, 1.0, 0)));
+  EXPECT_NEAR(descent_time(linear, 2, 1.0, 1e-6), std::log(1e6) / 2, 1e-12);
+  // S vanishing on the way: e stalls there.
+  EXPECT_TRUE(std::isinf(descent_time([](double e) { return e > 0.5 ? e - 0.5 : 0.0; }, 1, 1.0, 1e-3)));
+  EXPECT_EQ(descent_time(linear, 2, 1e-7, 1e-6), 0.0);  // already below
+  // Sign-bi-power's closed form is only a bound; the quadrature is the value.
   auto sbp = [](double e) { return 0.5 * (std::pow(e, 0.4) + std::pow(e, 2.5)); };
-  const double actual = integrate_settling(sbp, 3, 2.0);
-  EXPECT_GT(sign_bi_power_settling_bound(3, 0.4, 2.0), actual);
+  EXPECT_GT(sign_bi_power_settling_bound(3, 0.4, 2.0), descent_time(sbp, 3, 2.0, 0));
+  EXPECT_NEAR(descent_time(sbp, 3, 2.0, 0), integrate_settling(sbp, 3, 2.0), 1e-6);
+}
+
+// Every activation of the library, at its default parameters and at some others, and one the
+// library does not have: the quadrature of its S to 0 (finite-time laws) and to a level,
+// against a direct integration of the scalar design formula.
+TEST(SettlingTime, EveryActivationAgreesWithTheScalarDesignFormula) {
+  const BlockRegistry& registry = BlockRegistry::instance();
+  std::vector<std::pair<std::string, Params>> cases;
+  for (const auto& name : registry.names())
+    if (registry.doc(name).family == "activations") cases.push_back({name, {}});
+  cases.push_back({"power_activation", {{"p", Matrix::Constant(1, 1, 0.6)}}});
+  cases.push_back({"weighted_sign_bi_power", {{"k2", Matrix::Constant(1, 1, 0.0)}, {"k3", Matrix::Constant(1, 1, 0.0)}}});
+  cases.push_back({"tunable", {{"k2", Matrix::Constant(1, 1, 0.0)}}});
+  cases.push_back({"saturation", {{"limit", Matrix::Constant(1, 1, 0.3)}}});
+  EXPECT_GE(cases.size(), 11u + 4u);
+  const double gain = 3, e0 = 1.5, level = 1e-3;
+  for (const auto& [name, params] : cases) {
+    auto block = registry.create(name, params);
+    const auto* activation = dynamic_cast<const Activation*>(block.get());
+    ASSERT_NE(activation, nullptr) << name;
+    auto s = [activation](double e) { return activation->law(e); };
+    const double to_level = integrate_settling(s, gain, e0, level);
+    EXPECT_NEAR(descent_time(s, gain, e0, level), to_level, 1e-6 * to_level) << name;
+    const double to_zero = descent_time(s, gain, e0, 0);
+    if (std::isfinite(to_zero)) EXPECT_NEAR(to_zero, integrate_settling(s, gain, e0), 1e-5 * to_zero) << name;
+    else EXPECT_LE(s(1e-9) / 1e-9, 1.01 * s(1e-8) / 1e-8) << name << ": asymptotic, so S(e)/e stays bounded at 0";
+  }
+  // A law the library does not ship: S(e) = atan(e) + e^(1/3), finite-time.
+  auto own = [](double e) { return std::atan(e) + std::cbrt(e); };
+  EXPECT_NEAR(descent_time(own, gain, e0, 0), integrate_settling(own, gain, e0), 1e-6);
+  EXPECT_NEAR(descent_time(own, gain, e0, level), integrate_settling(own, gain, e0, level), 1e-6);
 }
 
 }  // namespace

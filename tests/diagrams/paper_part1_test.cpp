@@ -77,7 +77,9 @@ TEST_P(TerminalNetwork, FollowsTheExactErrorTrajectoryAndSettlesAtEq18) {
   std::printf("%s: max |J_E - exact| = %.3g, settling %.6f s (eq. (18): %.6f s, %.3f%%), max |X - X*| after t_s = %.3g\n",
               GetParam().c_str(), trajectory, measured, predicted, 100 * std::abs(measured - predicted) / predicted, solution);
   EXPECT_LT(trajectory, 1e-7);
-  EXPECT_NEAR(r.monitor["predicted_settling_time"], 0.6098, 5e-5);
+  EXPECT_NEAR(r.monitor["time_to_zero"], 0.6098, 5e-5);
+  // the time |E|_F takes to 1e-6, by quadrature of S: the measurement's own definition
+  EXPECT_LT(std::abs(measured - r.monitor["predicted_settling_time"]), 1e-3 * r.monitor["predicted_settling_time"]);
   EXPECT_LT(std::abs(measured - predicted), 0.005 * predicted);
   EXPECT_LT(solution, 1e-7);
 }
@@ -120,8 +122,9 @@ TEST_P(OtherGains, SettlingTimeStillMatchesEq18) {
   const double measured = r.monitor["measured_settling_time"];
   std::printf("kappa = %g, delta = %g: settling %.6f s, eq. (18) %.6f s (%.3f%%), max |J_E - exact| = %.3g\n", g.kappa, g.delta, measured,
               predicted, 100 * std::abs(measured - predicted) / predicted, terminal_trajectory_error(r, g.kappa, g.delta));
-  EXPECT_DOUBLE_EQ(r.monitor["predicted_settling_time"], predicted);
+  EXPECT_NEAR(r.monitor["time_to_zero"], predicted, 1e-11 * predicted);
   EXPECT_LT(std::abs(measured - predicted), 0.005 * predicted);
+  EXPECT_LT(std::abs(measured - r.monitor["predicted_settling_time"]), 1e-3 * r.monitor["predicted_settling_time"]);
   EXPECT_LT(terminal_trajectory_error(r, g.kappa, g.delta), 1e-7);
 }
 
@@ -149,7 +152,8 @@ TEST(PaperCli, JsonReportsMeasuredAndPredictedSettlingTime) {
   ASSERT_EQ(j["settling_times"].size(), 1u);
   const auto& s = j["settling_times"][0];
   const double measured = s["measured"], predicted = s["predicted"];
-  EXPECT_NEAR(predicted, terminal_settling_time(5, 0.5, 1.0), 1e-12);  // from the actual |E(0)| = 1
+  EXPECT_NEAR(s["time_to_zero"].get<double>(), terminal_settling_time(5, 0.5, 1.0), 1e-11);  // eq. (18) from the actual |E(0)| = 1
+  EXPECT_EQ(s["signal"], "J_E");
   EXPECT_DOUBLE_EQ(s["initial_max_abs"].get<double>(), 1.0);
   EXPECT_LT(std::abs(measured - predicted), 0.005 * predicted);
 }
