@@ -687,17 +687,26 @@ TERMINUS_REGISTER_BLOCK(Selection, {.name = "index",
                                 .family = "math"});
 
 // reshape — the elements of u, column-major, as a rows x cols matrix (MATLAB's reshape);
-// vec(u) is reshape(u, numel(u), 1).
+// vec(u) is reshape(u, numel(u), 1); reshape_as(u, X), which the language writes
+// reshape(u, size(X)), takes X's shape, so that a subsystem need not be told it.
 class Reshape final : public Block {
  public:
-  explicit Reshape(const Params& p, bool vec) {
-    if (!vec) {
+  enum class To { sizes, column, like };
+  explicit Reshape(const Params& p, To to) {
+    if (to == To::sizes) {
       rows_ = p.integer("rows", 1, 0, 1L << 40);
       cols_ = p.integer("cols", 1, 0, 1L << 40);
     }
     u_ = declare_input("u");
-    y_ = declare_output("y", [this, vec](const ShapeQuery& q) {
-      if (vec) return Shape::dense(q[u_].size(), 1);
+    if (to == To::like) like_ = declare_input("like", Feedthrough::none);  // its shape only
+    y_ = declare_output("y", [this, to](const ShapeQuery& q) {
+      if (to == To::column) return Shape::dense(q[u_].size(), 1);
+      if (to == To::like) {
+        const Shape like = q[like_];
+        if (like.size() != q[u_].size())
+          throw ShapeError("cannot reshape " + std::to_string(q[u_].size()) + " elements into the " + like.str() + " of size(X)", {u_, like_});
+        return Shape::dense(like.rows, like.cols);
+      }
       if (rows_ * cols_ != q[u_].size())
         throw ShapeError("cannot reshape " + std::to_string(q[u_].size()) + " elements into " + std::to_string(rows_) + "x" +
                              std::to_string(cols_),
@@ -715,7 +724,7 @@ class Reshape final : public Block {
  private:
   static void copy(const Matrix& u, Matrix& y) { std::copy(u.data(), u.data() + u.size(), y.data()); }
   long rows_ = 0, cols_ = 0;
-  InputPort u_;
+  InputPort u_, like_;
   OutputPort y_;
 };
 
@@ -728,7 +737,7 @@ const bool reshape_registered = [] {
                                  .outputs = {{"y", "rows x cols"}},
                                  .params = {{"rows", "1", "rows"}, {"cols", "1", "columns"}},
                                  .family = "math"},
-                                [](const Params& p) -> std::unique_ptr<Block> { return std::make_unique<Reshape>(p, false); });
+                                [](const Params& p) -> std::unique_ptr<Block> { return std::make_unique<Reshape>(p, Reshape::To::sizes); });
   BlockRegistry::instance().add({.name = "vec",
                                  .summary = "the columns of u stacked into one column",
                                  .formula = "y = u(:)",
@@ -736,7 +745,15 @@ const bool reshape_registered = [] {
                                  .inputs = {{"u", "any dense shape"}},
                                  .outputs = {{"y", "numel(u) x 1"}},
                                  .family = "math"},
-                                [](const Params& p) -> std::unique_ptr<Block> { return std::make_unique<Reshape>(p, true); });
+                                [](const Params& p) -> std::unique_ptr<Block> { return std::make_unique<Reshape>(p, Reshape::To::column); });
+  BlockRegistry::instance().add({.name = "reshape_as",
+                                 .summary = "the elements of u in the shape of another signal: reshape(u, size(X)) in the language",
+                                 .formula = "y = reshape(u, size(like))",
+                                 .derivative_rule = "dy = reshape(du, size(like))",
+                                 .inputs = {{"u", "any dense shape"}, {"like", "the same number of elements; only its shape is read"}},
+                                 .outputs = {{"y", "shape of like, dense"}},
+                                 .family = "math"},
+                                [](const Params& p) -> std::unique_ptr<Block> { return std::make_unique<Reshape>(p, Reshape::To::like); });
   return true;
 }();
 

@@ -256,6 +256,10 @@ class Block {
   // ordinary context at the point. A block linear in (x, u) calls output() and
   // state_derivative() on `tangent`.
   virtual bool has_tangent_rule() const { return false; }
+  // True for a block whose outputs' time derivatives are 0 whatever its inputs' are (X held for
+  // der(), core/held_derivative.hpp): its derivative nodes read no derivative of its inputs, and
+  // its derivative rule is not its tangent rule (its tangent is its input's).
+  virtual bool holds_derivatives() const { return false; }
   virtual void output_tangent(const Context& /*value*/, const Context& /*tangent*/) {}
   virtual void state_derivative_tangent(const Context& /*value*/, const Context& /*tangent*/) {}
   // Which elements of a result (an output, or a state's derivative) may depend on which of

@@ -5,6 +5,8 @@
 #include "core/limits.hpp"
 #include "core/loop_cut.hpp"
 #include "core/context_wiring.hpp"
+#include "core/held_derivative.hpp"
+#include "core/signal_jacobian.hpp"
 #include "core/error.hpp"
 
 #include <algorithm>
@@ -45,6 +47,7 @@ class Compiler {
     note_cuts();
     allocate_and_wire();
     prepare_blocks();
+    bind_jacobians();
     evaluate_constants();
     return std::move(result_);
   }
@@ -278,8 +281,12 @@ class Compiler {
   // A block whose inputs are read after every output is computed: dx/dt, or a constraint's g.
   bool closes_evaluation(int b) { return block(b).state_count() > 0 || block(b).is_algebraic_constraint(); }
 
-  // Inputs' derivative orders that node (b, k) reads: [0, k] with feedthrough, [0, k-1] without.
-  int input_order_limit(int b, int u, int k) { return block(b).feedthrough(u) == Feedthrough::direct ? k : k - 1; }
+  // Inputs' derivative orders that node (b, k) reads: [0, k] with feedthrough, [0, k-1] without;
+  // only values where the block holds its derivatives at 0.
+  int input_order_limit(int b, int u, int k) {
+    if (block(b).holds_derivatives()) return 0;
+    return block(b).feedthrough(u) == Feedthrough::direct ? k : k - 1;
+  }
 
   // The k-th derivative (k >= 1) of block b's outputs is identically zero.
   bool is_zero(int b, int k) {
@@ -611,6 +618,14 @@ class Compiler {
     flush();
   }
 
+  // jacobian(F, X) sweeps the blocks between X and F through their wired buffers.
+  void bind_jacobians() {
+    for (int b = 0; b < d().size(); ++b)
+      if (auto* j = dynamic_cast<SignalJacobian*>(&block(b)))
+        if (std::string why = j->bind(*result_, b); !why.empty()) block_error(b, "jacobian(F, X): " + why);
+    flush();
+  }
+
   void evaluate_constants() {
     CompiledDiagram& r = *result_;
     for (const auto& node : r.constants_) {
@@ -648,6 +663,9 @@ class Compiler {
 };
 
 std::unique_ptr<CompiledDiagram> compile(Diagram diagram, const CompileOptions& options) {
+  std::vector<Diagnostic> errors;
+  expand_held_derivatives(diagram, errors);  // a pass on the diagram, before the compiler's own
+  if (!errors.empty()) throw DiagramError(std::move(errors));
   std::unique_ptr<CompiledDiagram> compiled = Compiler(std::move(diagram), options).run();
   if (!compiled->algebraic_blocks_.empty()) compiled->algebraic_ = std::make_unique<AlgebraicSolve>(*compiled);
   return compiled;

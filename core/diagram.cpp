@@ -20,7 +20,9 @@ std::unique_ptr<Block> Diagram::create(const std::string& type, const std::strin
 }
 
 int Diagram::add(const std::string& type, const std::string& name, const Params& params, BlockInfo info) {
-  return add(create(type, name, params, info), type, name, std::move(info));
+  const int id = add(create(type, name, params, info), type, name, std::move(info));
+  blocks_.back().params = std::make_shared<const Params>(params);
+  return id;
 }
 
 int Diagram::add_preferring(const std::string& type, const std::string& wanted, const std::string& stem, const Params& params,
@@ -34,7 +36,9 @@ int Diagram::add_preferring(const std::string& type, const std::string& wanted, 
     index_.erase(name);
     throw;
   }
-  return append(std::move(block), type, std::move(name), std::move(info));
+  const int id = append(std::move(block), type, std::move(name), std::move(info));
+  blocks_.back().params = std::make_shared<const Params>(params);
+  return id;
 }
 
 int Diagram::add(std::unique_ptr<Block> block, const std::string& type, const std::string& name, BlockInfo info) {
@@ -133,5 +137,49 @@ std::string Diagram::user_name(int id) const {
     if (l.signal == SignalRef{id, 0, 0}) return l.name;
   return block(id).name;
 }
+
+std::vector<char> Diagram::between(SignalRef x, int f) const {
+  const Diagram& d = *this;
+  const int n = d.size();
+  std::vector<std::vector<int>> consumers(static_cast<size_t>(n));
+  for (int c = 0; c < n; ++c)
+    for (const auto& in : d.block(c).inputs)
+      if (in) consumers[static_cast<size_t>(in->block)].push_back(c);
+  auto feeds = [&](int c, auto&& reads) {
+    const DiagramBlock& e = d.block(c);
+    for (int u = 0; u < e.block->input_count(); ++u)
+      if (e.inputs[u] && e.block->feedthrough(u) == Feedthrough::direct && reads(*e.inputs[u])) return true;
+    return false;
+  };
+  std::vector<char> after(static_cast<size_t>(n), 0), before(static_cast<size_t>(n), 0);
+  std::vector<int> work;
+  auto reach = [&](int c) {
+    if (!after[static_cast<size_t>(c)] && c != x.block &&
+        feeds(c, [&](SignalRef s) { return (s.block == x.block && s.port == x.port) || after[static_cast<size_t>(s.block)]; })) {
+      after[static_cast<size_t>(c)] = 1;
+      work.push_back(c);
+    }
+  };
+  for (int c : consumers[static_cast<size_t>(x.block)]) reach(c);
+  while (!work.empty()) {
+    const int b = work.back();
+    work.pop_back();
+    for (int c : consumers[static_cast<size_t>(b)]) reach(c);
+  }
+  work = {f};
+  before[static_cast<size_t>(f)] = 1;
+  while (!work.empty()) {
+    const DiagramBlock& e = d.block(work.back());
+    work.pop_back();
+    for (int u = 0; u < e.block->input_count(); ++u)
+      if (e.inputs[u] && e.block->feedthrough(u) == Feedthrough::direct && !before[static_cast<size_t>(e.inputs[u]->block)]) {
+        before[static_cast<size_t>(e.inputs[u]->block)] = 1;
+        work.push_back(e.inputs[u]->block);
+      }
+  }
+  for (int b = 0; b < n; ++b) after[static_cast<size_t>(b)] = after[static_cast<size_t>(b)] && before[static_cast<size_t>(b)];
+  return after;
+}
+
 
 }  // namespace terminus

@@ -50,6 +50,9 @@ struct DiagramBlock {
   BlockInfo info;
   std::vector<std::optional<SignalRef>> inputs;  // the source driving each input port
   std::vector<SourceLocation> input_locations;   // where each connection was written
+  // A registry block's parameters, to build another like it (der(F, hold = X) copies the
+  // blocks between X and F); empty for a block built in C++.
+  std::shared_ptr<const Params> params;
 };
 
 struct LoggedSignal {
@@ -91,6 +94,10 @@ class Diagram {
   // The name the user logs the block's output under (J_E, for the monitor `J` of instance X),
   // else the block's own name (X/J).
   std::string user_name(int block) const;
+  // [block]: whether its value depends on signal x at the same instant (through inputs that
+  // feed through) and block f's value depends on it: the blocks between x and f, f among them
+  // where it depends on x at all.
+  std::vector<char> between(SignalRef x, int f) const;
   // "E", "A.dy", "der(X)": a readable name for a signal reference.
   std::string signal_name(SignalRef s) const;
 

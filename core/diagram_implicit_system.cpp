@@ -107,6 +107,8 @@ void DiagramImplicitSystem::build() {
       add_unknowns(Parts::Kind::linear_solve, nullptr, ls.rhs.index, buffer(*e.inputs[ls.matrix.index]));
     } else if (b.state_count() > 0) {
       if (!b.has_tangent_rule()) not_exact(diagram_.describe_block(s.block_id) + " has no tangent rule");
+    } else if (b.holds_derivatives()) {
+      not_exact(diagram_.describe_block(s.block_id) + " holds its input fixed for der() (der(F, hold = X))");
     } else if (b.derivative_order() < 1 || b.depends_on_time()) {
       not_exact(diagram_.describe_block(s.block_id) +
                 (b.depends_on_time() ? " depends on t as well as on the state" : " has no derivative rule"));

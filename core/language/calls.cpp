@@ -1,5 +1,5 @@
 // Calls: a block of the registry (positional arguments past its inputs are its parameters
-// in documented order), a built-in (der, eye, zeros, ones, norm), indexing, and a
+// in documented order), a built-in (der, jacobian, eye, zeros, ones, norm), indexing, and a
 // subsystem instance with its own scope.
 #include "core/language/lowerer.hpp"
 #include "core/language/operators.hpp"
@@ -52,10 +52,24 @@ Value Lowerer::call(const Expr& e, Scope& s, const std::string& hint) {
                                 " argument" + (high == 1 ? "" : "s") + ", " + std::to_string(positional.size()) + " given");
   };
   if (f == "der") {
-    no_named();
+    for (size_t i = 0; i < named.size(); ++i)
+      if (named[i].first != "hold") fail(named_at[i], "der takes one named argument, hold (der(F, hold = X))");
     arity(1, 2);
     int n = positional.size() == 2 ? static_cast<int>(constant_integer(*positional[1], s, "the order of der", 1, 16)) : 1;
-    return derivative(lower(*positional[0], s), n, e.location, *this);
+    if (named.empty()) return derivative(lower(*positional[0], s), n, e.location, *this);
+    return held_derivative(s, hint, e, *positional[0], *named[0].second, n);
+  }
+  // reshape(u, size(X)): X's shape, inferred, so a subsystem is shape-generic.
+  if (f == "reshape" && positional.size() == 2 && named.empty() && positional[1]->kind == Expr::Kind::call &&
+      positional[1]->args[0]->kind == Expr::Kind::name && positional[1]->args[0]->text == "size") {
+    const Expr& size = *positional[1];
+    if (size.args.size() != 2 || !size.arg_names[1].empty()) fail(size.location, "size takes one signal here: reshape(u, size(X))");
+    return operation(s, "reshape_as", hint, {}, e, {positional[0], size.args[1].get()});
+  }
+  if (f == "jacobian") {
+    no_named();
+    arity(2, 2);
+    return jacobian(s, hint, e, *positional[0], *positional[1]);
   }
   if (f == "eye" || f == "zeros" || f == "ones") {
     no_named();
@@ -120,7 +134,7 @@ Value Lowerer::call(const Expr& e, Scope& s, const std::string& hint) {
   }
   std::vector<std::string> candidates = BlockRegistry::instance().names();
   for (const auto& [n, sub] : subsystems_) candidates.push_back(n);
-  for (const char* builtin : {"der", "eye", "zeros", "ones"}) candidates.push_back(builtin);
+  for (const char* builtin : {"der", "jacobian", "eye", "zeros", "ones"}) candidates.push_back(builtin);
   std::string suggestion = closest_match(f, candidates);
   fail(callee.location, "unknown block or function '" + f + "'" + (suggestion.empty() ? "" : "; did you mean '" + suggestion + "'?"));
 }

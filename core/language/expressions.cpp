@@ -1,5 +1,7 @@
 // Operators, matrix literals, fields and der(): each operator lowers to the block the
 // operator table (operators.hpp) names.
+#include "core/held_derivative.hpp"
+#include "core/signal_jacobian.hpp"
 #include "core/language/lowerer.hpp"
 #include "core/language/operators.hpp"
 
@@ -144,6 +146,35 @@ Value Lowerer::derivative(Value v, int n, const SourceLocation& where, Lowerer& 
     case Value::Kind::poisoned: throw Abort{};
   }
   throw Abort{};
+}
+
+Value Lowerer::held_derivative(Scope& s, const std::string& hint, const Expr& e, const Expr& f, const Expr& held, int n) {
+  return core_block(s, hint, e, std::make_unique<HeldDerivative>(n), "der_hold", {&f, &held});
+}
+
+Value Lowerer::jacobian(Scope& s, const std::string& hint, const Expr& e, const Expr& f, const Expr& x) {
+  return core_block(s, hint, e, std::make_unique<SignalJacobian>(), "jacobian", {&f, &x});
+}
+
+// A block of the language itself (not of the registry), named after what it defines.
+Value Lowerer::core_block(Scope& s, const std::string& hint, const Expr& e, std::unique_ptr<Block> block, const std::string& type,
+                          const std::vector<const Expr*>& operands) {
+  if (target_->constant_only) fail(e.location, type + "() is not a constant");
+  std::vector<Value> inputs;
+  std::vector<SourceLocation> where;
+  lower_operands(s, operands, inputs, where);
+  for (const Value& v : inputs)
+    if (v.kind == Value::Kind::multi) fail(e.location, "an argument has several outputs (" + output_list(v) + "); pick one first");
+  BlockInfo info;
+  info.location = e.location;
+  info.label = hint.empty() ? text_of(e) : hint;
+  info.scope = s.path;
+  info.call_sites = s.call_sites;
+  Diagram& d = *target_->diagram;
+  const std::string wanted = s.prefix + hint;
+  const int id = d.add(std::move(block), type, !hint.empty() && d.find(wanted) < 0 ? wanted : d.fresh_name(s.prefix + type), info);
+  for (size_t i = 0; i < inputs.size(); ++i) connect(inputs[i], {id, static_cast<int>(i)}, where[i]);
+  return block_value(id);
 }
 
 }  // namespace terminus::language::detail

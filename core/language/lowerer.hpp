@@ -137,6 +137,12 @@ class Lowerer {
   Value field(const Expr& e, Scope& s);
   Value pick(const Value& base, const std::string& field, const SourceLocation& where);
   static Value derivative(Value v, int n, const SourceLocation& where, Lowerer& self);
+  // der(F, n, hold = X): the partial time derivative with X fixed (core/held_derivative.hpp).
+  Value held_derivative(Scope& s, const std::string& hint, const Expr& e, const Expr& f, const Expr& held, int n);
+  // jacobian(F, X): d vec(F) / d vec(X) (core/signal_jacobian.hpp).
+  Value jacobian(Scope& s, const std::string& hint, const Expr& e, const Expr& f, const Expr& x);
+  Value core_block(Scope& s, const std::string& hint, const Expr& e, std::unique_ptr<Block> block, const std::string& type,
+                   const std::vector<const Expr*>& operands);
 
   // ---- calls.cpp
   Value call(const Expr& e, Scope& s, const std::string& hint);

@@ -37,7 +37,8 @@ TERMINUS_DERIVATIVE_SAMPLES(
     {"concat", "y = [U, w; w', s]"},
     {"index", "y = V(2, :) + V(:, 1)'"},
     {"reshape", "y = reshape(V, rows = 1, cols = 4)"},
-    {"vec", "y = vec(V)"});
+    {"vec", "y = vec(V)"},
+    {"reshape_as", "y = reshape(V, size(vec(U)))"});
 
 Matrix m2(double a, double b, double c, double d) { return (Matrix(2, 2) << a, b, c, d).finished(); }
 
