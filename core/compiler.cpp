@@ -46,8 +46,8 @@ class Compiler {
     flush();
     note_cuts();
     allocate_and_wire();
+    attach_jacobians();
     prepare_blocks();
-    bind_jacobians();
     evaluate_constants();
     return std::move(result_);
   }
@@ -618,12 +618,10 @@ class Compiler {
     flush();
   }
 
-  // jacobian(F, X) sweeps the blocks between X and F through their wired buffers.
-  void bind_jacobians() {
+  // jacobian(F, X) sweeps the blocks between X and F through their wired buffers (in its prepare()).
+  void attach_jacobians() {
     for (int b = 0; b < d().size(); ++b)
-      if (auto* j = dynamic_cast<SignalJacobian*>(&block(b)))
-        if (std::string why = j->bind(*result_, b); !why.empty()) block_error(b, "jacobian(F, X): " + why);
-    flush();
+      if (auto* j = dynamic_cast<SignalJacobian*>(&block(b))) j->attach(*result_, b);
   }
 
   void evaluate_constants() {

@@ -37,34 +37,8 @@ void DiagramImplicitSystem::build_pattern() {
     }
     return p;
   };
-  // rows += what the result depends on through `d` on an argument whose pattern is p.
   auto gather = [&](const Block& b, const Context& c, PortRef result, PortRef argument, const RowPattern& p) {
-    const Index r = static_cast<Index>(rows.size()), a = p.rows();
-    Dependence d = b.dependence(c, result, argument);
-    if (d == Dependence::elementwise && a != 1 && a != r) d = Dependence::all;
-    if (d == Dependence::none) return true;
-    if (d == Dependence::elementwise) {
-      for (Index i = 0; i < r; ++i) rows[static_cast<size_t>(i)].insert(rows[static_cast<size_t>(i)].end(), p.begin(a == 1 ? 0 : i), p.end(a == 1 ? 0 : i));
-      return true;
-    }
-    if (d == Dependence::pattern) {
-      std::vector<std::vector<Index>> map;
-      b.dependence_pattern(c, result, argument, map);
-      if (static_cast<Index>(map.size()) != r) return false;
-      for (Index i = 0; i < r; ++i)
-        for (Index j : map[static_cast<size_t>(i)]) {
-          if (j < 0 || j >= a) return false;
-          rows[static_cast<size_t>(i)].insert(rows[static_cast<size_t>(i)].end(), p.begin(j), p.end(j));
-        }
-      return true;
-    }
-    all.assign(p.columns.begin(), p.columns.end());
-    std::sort(all.begin(), all.end());
-    all.erase(std::unique(all.begin(), all.end()), all.end());
-    total += static_cast<double>(r) * static_cast<double>(all.size());
-    if (total > budget) return false;
-    for (auto& row : rows) row.insert(row.end(), all.begin(), all.end());
-    return true;
+    return gather_dependence(b, c, result, argument, p, rows, total, budget, all);
   };
   auto finish = [&](RowPattern& p) {
     for (auto& row : rows) {

@@ -2,6 +2,8 @@
 
 #include "core/compiled_diagram.hpp"
 #include "core/context_wiring.hpp"
+#include "core/limits.hpp"
+#include "core/sparsity.hpp"
 
 #include <map>
 #include <tuple>
@@ -11,7 +13,10 @@ namespace terminus {
 SignalJacobian::SignalJacobian() {
   f_ = declare_input("F");
   x_ = declare_input("X");
-  j_ = declare_output("J", [this](const ShapeQuery& q) { return Shape::dense(q[f_].size(), q[x_].size()); });
+  j_ = declare_output("J", [this](const ShapeQuery& q) {
+    const Index rows = q[f_].size(), cols = q[x_].size();
+    return cols >= sparse_from ? Shape{rows, cols, true} : Shape::dense(rows, cols);
+  });
 }
 
 SignalJacobian::~SignalJacobian() = default;
@@ -20,17 +25,30 @@ void SignalJacobian::check_shapes(const ShapeQuery& q) const {
   if (q[x_].sparse) throw ShapeError("jacobian(F, X) with respect to a sparse X is not supported", {x_});
 }
 
-std::string SignalJacobian::bind(CompiledDiagram& compiled, int self) {
+void SignalJacobian::prepare(const Context& c) {
+  bind();
+  if (c.output_shape(j_).sparse) build_pattern(c.out_sparse(j_));
+}
+
+std::vector<BlockStatistic> SignalJacobian::statistics() const {
+  if (colour_columns_.empty()) return {};
+  return {{"colours", static_cast<double>(colour_columns_.size())}};
+}
+
+void SignalJacobian::bind() {
+  CompiledDiagram& compiled = *diagram_;
+  const int self = self_;
   const Diagram& d = compiled.diagram();
+  auto fail = [](const std::string& why) { throw std::runtime_error("jacobian(F, X): " + why); };
   const SignalRef f = *d.block(self).inputs[0], x = *d.block(self).inputs[1];
-  if (x.order != 0) return "jacobian(F, X) with respect to " + d.signal_name(x) + ": take it with respect to a signal, not its derivative";
+  if (x.order != 0) fail("with respect to " + d.signal_name(x) + ": take it with respect to a signal, not its derivative");
   if (f == x) {
     identity_ = true;
-    return "";
+    return;
   }
   const std::vector<char> between = d.between(x, f.block);
-  if (!between[static_cast<size_t>(f.block)]) return "";  // F does not depend on X: J = 0
-  if (f.order != 0) return "jacobian(" + d.signal_name(f) + ", X): of a signal, not its derivative";
+  if (!between[static_cast<size_t>(f.block)]) return;  // F does not depend on X: J = 0
+  if (f.order != 0) fail("of " + d.signal_name(f) + ": of a signal, not its derivative");
   auto new_signal = [&](const Shape& s) {
     storage_.push_back(std::make_unique<Signal>());
     storage_.back()->allocate(s);
@@ -48,9 +66,8 @@ std::string SignalJacobian::bind(CompiledDiagram& compiled, int self) {
     const DiagramBlock& e = d.block(node.block);
     Block& b = *e.block;
     const std::string which = compiled.describe_block(node.block);
-    if (b.state_count() > 0) return which + ", between X and F, has state";
-    if (b.derivative_order() < 1 || b.depends_on_time() || b.holds_derivatives())
-      return which + ", between X and F, has no tangent rule";
+    if (b.state_count() > 0) fail(which + ", between X and F, has state");
+    if (b.derivative_order() < 1 || b.depends_on_time() || b.holds_derivatives()) fail(which + ", between X and F, has no tangent rule");
     Context& c = contexts_.emplace_back();
     ContextWiring w(c);
     w.inputs(b.input_count());
@@ -58,7 +75,7 @@ std::string SignalJacobian::bind(CompiledDiagram& compiled, int self) {
     for (int u = 0; u < b.input_count(); ++u) {
       const SignalRef in = *e.inputs[u];
       auto t = tangent_of.find({in.block, in.port});
-      if (t != tangent_of.end() && in.order > 0) return which + " reads der(" + d.signal_name({in.block, in.port, 0}) + "), which depends on X";
+      if (t != tangent_of.end() && in.order > 0) fail(which + " reads der(" + d.signal_name({in.block, in.port, 0}) + "), which depends on X");
       w.input(u, 0, &compiled.buffer(in), false);
       if (t != tangent_of.end() && b.feedthrough(u) == Feedthrough::direct) {
         w.input(u, 1, t->second, false);
@@ -70,7 +87,7 @@ std::string SignalJacobian::bind(CompiledDiagram& compiled, int self) {
     }
     for (int p = 0; p < b.output_count(); ++p) {
       const Shape shape = compiled.shape({node.block, p, 0});
-      if (shape.sparse) return which + ", between X and F, has a sparse output";
+      if (shape.sparse) fail(which + ", between X and F, has a sparse output");
       Signal* t = new_signal(shape);
       tangent_of[{node.block, p}] = t;
       w.output(p, 0, &compiled.buffer({node.block, p, 0}));
@@ -78,12 +95,84 @@ std::string SignalJacobian::bind(CompiledDiagram& compiled, int self) {
     }
     w.point(compiled.point());
     steps_.push_back({&b, &c});
+    order_.push_back({node.block, 0});
   }
   result_ = tangent_of.at({f.block, f.port});
-  return "";
+}
+
+// Which elements of X each element of every signal between X and F may depend on, from the
+// blocks' declared dependences; then J's pattern and the colouring of its columns.
+void SignalJacobian::build_pattern(SparseMatrix& j) {
+  const Index rows = j.rows(), cols = j.cols();
+  std::vector<Eigen::Triplet<double, int>> entries;
+  if (result_) {
+    CompiledDiagram& compiled = *diagram_;
+    const Diagram& d = compiled.diagram();
+    const SignalRef x = *d.block(self_).inputs[1], f = *d.block(self_).inputs[0];
+    std::map<std::pair<int, int>, RowPattern> of;
+    RowPattern identity;
+    std::vector<Index> one;
+    for (Index i = 0; i < cols; ++i) {
+      one.push_back(i);
+      identity.append_row(one);
+    }
+    of[{x.block, x.port}] = std::move(identity);
+    const double budget = std::min(limits::sparse_nonzeros, 0.5 * static_cast<double>(rows) * static_cast<double>(cols) + static_cast<double>(rows));
+    double total = 0;
+    std::vector<std::vector<Index>> gathered;
+    std::vector<Index> scratch;
+    for (const auto& [block, unused] : order_) {
+      const DiagramBlock& e = d.block(block);
+      const Context& c = compiled.context(block);
+      for (int p = 0; p < e.block->output_count(); ++p) {
+        gathered.assign(static_cast<size_t>(compiled.shape({block, p, 0}).size()), {});
+        for (int u = 0; u < e.block->input_count(); ++u) {
+          auto source = of.find({e.inputs[u]->block, e.inputs[u]->port});
+          if (source == of.end() || e.inputs[u]->order != 0 || e.block->feedthrough(u) != Feedthrough::direct) continue;
+          if (!gather_dependence(*e.block, c, PortRef::output(OutputPort{p}), PortRef::input(InputPort{u}), source->second, gathered, total, budget, scratch))
+            throw std::runtime_error("jacobian(F, X): J (" + std::to_string(rows) + "x" + std::to_string(cols) + ") would be too full for a sparse matrix: " +
+                                     compiled.describe_block(block) + " may make every element depend on every element of X");
+        }
+        RowPattern& pattern = of[{block, p}];
+        for (auto& row : gathered) pattern.append_row(row);
+      }
+    }
+    const RowPattern& pattern = of.at({f.block, f.port});
+    for (Index r = 0; r < pattern.rows(); ++r)
+      for (const Index* c = pattern.begin(r); c != pattern.end(r); ++c) entries.emplace_back(static_cast<int>(r), static_cast<int>(*c), 0.0);
+    std::vector<int> colour;
+    const int colours = colour_columns(pattern, cols, colour);
+    colour_columns_.assign(static_cast<size_t>(colours), {});
+    for (Index k = 0; k < cols; ++k) colour_columns_[static_cast<size_t>(colour[static_cast<size_t>(k)])].push_back(k);
+    j.resize(rows, cols);
+    j.setFromTriplets(entries.begin(), entries.end());
+    j.makeCompressed();
+    colour_entries_.assign(static_cast<size_t>(colours), {});
+    for (Index k = 0; k < cols; ++k)
+      for (Index v = j.outerIndexPtr()[k]; v < j.outerIndexPtr()[k + 1]; ++v)
+        colour_entries_[static_cast<size_t>(colour[static_cast<size_t>(k)])].emplace_back(j.innerIndexPtr()[v], v);
+    return;
+  }
+  if (identity_)
+    for (Index k = 0; k < cols; ++k) entries.emplace_back(static_cast<int>(k), static_cast<int>(k), 1.0);
+  j.resize(rows, cols);
+  j.setFromTriplets(entries.begin(), entries.end());
+  j.makeCompressed();
 }
 
 void SignalJacobian::output(const Context& c) {
+  if (c.output_shape(j_).sparse) {
+    if (!result_) return;  // 0, or the identity: fixed in prepare()
+    double* values = c.out_sparse(j_).valuePtr();
+    Matrix& seed = seed_->dense;
+    for (size_t k = 0; k < colour_columns_.size(); ++k) {
+      for (Index column : colour_columns_[k]) seed(column) = 1;
+      for (const Step& s : steps_) s.block->output_derivative(*s.tangent, 1);
+      for (const auto& [row, value] : colour_entries_[k]) values[value] = result_->dense(row);
+      for (Index column : colour_columns_[k]) seed(column) = 0;
+    }
+    return;
+  }
   Matrix& j = c.out(j_);
   if (identity_ || !result_) {
     j.setZero();

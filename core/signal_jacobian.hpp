@@ -1,10 +1,12 @@
 // jacobian(F, X): the exact d vec(F) / d vec(X) of a signal F with respect to a signal X it
 // depends on, at the values of the current evaluation: one tangent sweep per element of X
 // through the blocks between X and F, each block's first-order rule fed tangents in place of
-// time derivatives (as the implicit solvers' Jacobians are). With der(F, hold = X)
+// time derivatives (as the implicit solvers' Jacobians are). From sparse_from elements of X on,
+// J is sparse: its pattern from the blocks' declared dependences, its columns coloured so
+// that one sweep gives every column of a colour (core/sparsity.hpp). With der(F, hold = X)
 // (core/held_derivative.hpp) it is what a Zhang network is designed from: dE/dt = (dE/dX) dX/dt
 // + dE/dt|X. Not a library block: the language places it and the compiler binds it to the
-// compiled diagram's buffers (bind()).
+// compiled diagram's buffers (attach(), then prepare()).
 #pragma once
 
 #include "core/block.hpp"
@@ -20,15 +22,27 @@ class CompiledDiagram;
 
 class SignalJacobian final : public Block {
  public:
+  static constexpr Index sparse_from = 100;  // elements of X
+
   SignalJacobian();
   ~SignalJacobian() override;
   void output(const Context& c) override;
   void check_shapes(const ShapeQuery& q) const override;
-  // After the compiled diagram's buffers are wired: the tangent contexts of the blocks between
-  // X and F. "" when bound, else why it cannot be (a block on the way without a tangent rule).
-  std::string bind(CompiledDiagram& diagram, int self);
+  // Once the compiled diagram's buffers are wired, before any block is prepared.
+  void attach(CompiledDiagram& diagram, int self) {
+    diagram_ = &diagram;
+    self_ = self;
+  }
+  // The tangent contexts of the blocks between X and F (prepared before this block), and a
+  // sparse J's pattern, before the blocks that read J are prepared. Throws std::runtime_error
+  // where J cannot be had (a block on the way without a tangent rule).
+  void prepare(const Context& c) override;
+  // A sparse J's colours: the tangent sweeps one evaluation takes.
+  std::vector<BlockStatistic> statistics() const override;
 
  private:
+  void bind();
+  void build_pattern(SparseMatrix& j);
   struct Step {
     Block* block;
     Context* tangent;
@@ -41,6 +55,11 @@ class SignalJacobian final : public Block {
   Signal* seed_ = nullptr;            // X's tangent: a unit direction
   const Signal* result_ = nullptr;    // F's tangent; nullptr where F does not depend on X
   bool identity_ = false;             // jacobian(X, X)
+  CompiledDiagram* diagram_ = nullptr;
+  int self_ = -1;
+  std::vector<std::pair<int, int>> order_;               // the steps' (block, index into between)
+  std::vector<std::vector<Index>> colour_columns_;       // sparse J: each colour's columns
+  std::vector<std::vector<std::pair<Index, Index>>> colour_entries_;  // and its (row, value index)
 };
 
 }  // namespace terminus

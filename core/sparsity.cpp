@@ -49,4 +49,34 @@ int colour_columns(const RowPattern& pattern, Index columns, std::vector<int>& c
   return colours;
 }
 
+bool gather_dependence(const Block& b, const Context& c, PortRef result, PortRef argument, const RowPattern& p,
+                       std::vector<std::vector<Index>>& rows, double& total, double budget, std::vector<Index>& all) {
+  const Index r = static_cast<Index>(rows.size()), a = p.rows();
+  Dependence d = b.dependence(c, result, argument);
+  if (d == Dependence::elementwise && a != 1 && a != r) d = Dependence::all;
+  if (d == Dependence::none) return true;
+  if (d == Dependence::elementwise) {
+    for (Index i = 0; i < r; ++i) rows[static_cast<size_t>(i)].insert(rows[static_cast<size_t>(i)].end(), p.begin(a == 1 ? 0 : i), p.end(a == 1 ? 0 : i));
+    return true;
+  }
+  if (d == Dependence::pattern) {
+    std::vector<std::vector<Index>> map;
+    b.dependence_pattern(c, result, argument, map);
+    if (static_cast<Index>(map.size()) != r) return false;
+    for (Index i = 0; i < r; ++i)
+      for (Index j : map[static_cast<size_t>(i)]) {
+        if (j < 0 || j >= a) return false;
+        rows[static_cast<size_t>(i)].insert(rows[static_cast<size_t>(i)].end(), p.begin(j), p.end(j));
+      }
+    return true;
+  }
+  all.assign(p.columns.begin(), p.columns.end());
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  total += static_cast<double>(r) * static_cast<double>(all.size());
+  if (total > budget) return false;
+  for (auto& row : rows) row.insert(row.end(), all.begin(), all.end());
+  return true;
+}
+
 }  // namespace terminus

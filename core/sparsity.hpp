@@ -3,6 +3,7 @@
 // share no row have the same colour, and a row's entry in each is its value in the sweep.
 #pragma once
 
+#include "core/block.hpp"
 #include "core/value.hpp"
 
 #include <vector>
@@ -31,5 +32,13 @@ Index value_index(const SparseMatrix& m, Index row, Index column);
 // columns taken in order (a 5-point stencil on a grid gets 5 to 7 colours, a band of width
 // b gets b). `columns` is the pattern's column count. Returns the number of colours.
 int colour_columns(const RowPattern& pattern, Index columns, std::vector<int>& colour);
+
+// rows[i] (one per element of a block's result) += the columns that element may depend on,
+// through the block's declared dependence (Block::dependence) on one argument whose elements
+// depend on the columns in p. A Dependence::all adds r x (p's distinct columns) to `total`;
+// false (gathering should stop) past `budget`, or where the block's pattern does not fit.
+// `scratch` is work space.
+bool gather_dependence(const Block& b, const Context& c, PortRef result, PortRef argument, const RowPattern& p,
+                       std::vector<std::vector<Index>>& rows, double& total, double budget, std::vector<Index>& scratch);
 
 }  // namespace terminus

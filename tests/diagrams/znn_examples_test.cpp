@@ -43,4 +43,22 @@ INSTANTIATE_TEST_SUITE_P(Examples, ZnnExample,
                                            Example{"qp.tdl", "y", "y_true", 1e-7}, Example{"inverse.tdl", "X", "X_true", 1e-7}),
                          [](const auto& info) { return std::string(info.param.file).substr(0, std::string(info.param.file).find('.')); });
 
+// n = 10^4: J sparse (M's tridiagonal pattern, 3 colours), solved by KLU; x logged by its error.
+TEST(ZnnExampleSparse, TenThousandUnknownsMeetTheirClosedFormAndSettleAsPredicted) {
+  RunResult r = run_file(source_path("examples/znn/sparse_system.tdl"));
+  ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
+  auto monitor = block_statistics(*r.compiled, "x/J");
+  const double measured = monitor["measured_settling_time"], predicted = monitor["predicted_settling_time"];
+  const LogChannel& error = *r.log.find("x_error");
+  double worst = 0;
+  for (Index i = 0; i < error.samples(); ++i)
+    if (r.log.times[static_cast<size_t>(i)] >= measured + 0.1) worst = std::max(worst, error.sample(i)(0));
+  const double colours = block_statistics(*r.compiled, "jacobian")["colours"];
+  std::printf("n = 10^4: settles at %.6f s, predicted %.6f s; max |x - x_true| after it %.3g; J in %g coloured sweeps\n", measured,
+              predicted, worst, colours);
+  EXPECT_LT(std::abs(measured - predicted), 1e-3 * predicted);
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_EQ(colours, 3);
+}
+
 }  // namespace
