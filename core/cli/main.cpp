@@ -330,6 +330,12 @@ int run(const DiagramOptions& d, const RunOptions& o) {
     p.title = d.file;
     plot_csv(plot_data, o.plot, p);
   }
+  // A CSV cannot say how it was made without upsetting its readers: FILE.csv.json beside it
+  // holds the run's summary (the diagram's hash, every parameter, the solver and its settings).
+  if (csv_out)
+    write_file_atomically(o.out + ".json", [&](std::ostream& f) {
+      f << run_summary_json(d.file, s, r, sim.log(), compiled.get(), &provenance).dump(2) << "\n";
+    });
   if (o.json)
     std::cout << run_summary_json(d.file, s, r, sim.log(), compiled.get(), &provenance).dump(2) << "\n";
   else if (!o.quiet)

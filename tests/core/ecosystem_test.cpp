@@ -130,7 +130,7 @@ TEST(Plot, OverlaysOneSignalOfSeveralRunsFromCsvAndMat) {
   EXPECT_THAT(several.err, HasSubstr("give --signal NAME"));
 }
 
-// A run's JSON and MAT say how it was made: terminus's version, the hash of the diagram's
+// A run's JSON, MAT and CSV (beside it) say how it was made: terminus's version, the hash of the diagram's
 // text with the files it uses, every parameter after --set; and a line added above a subsystem
 // instance changes no key (its blocks are named after the definition's first name).
 TEST(Provenance, JsonAndMatRecordVersionHashAndParametersAndKeysStay) {
@@ -165,6 +165,14 @@ TEST(Provenance, JsonAndMatRecordVersionHashAndParametersAndKeysStay) {
   const std::string out = shell("octave --no-gui --norc -q --eval \"load('" + mat +
                                 "'); printf('%g %g %s %s\\n', parameters.kappa, parameters.delta, run.terminus_version, run.diagram_hash);\"");
   EXPECT_THAT(out, HasSubstr("8 0.5 0.1.0 fnv1a64:"));
+  // A CSV stays plain (its header first) with its summary beside it, in FILE.csv.json.
+  const std::string csv = (dir / "a.csv").string();
+  ASSERT_EQ(run_cli("run " + a + " --stop 0.1 --set kappa=8 -q --out " + csv).exit_code, 0);
+  EXPECT_EQ(slurp(csv).substr(0, 2), "t,");
+  const auto sidecar = nlohmann::json::parse(slurp(csv + ".json"));
+  EXPECT_EQ(sidecar["provenance"]["parameters"]["kappa"], 8.0);
+  EXPECT_EQ(sidecar["provenance"]["diagram_hash"], run_json(a)["provenance"]["diagram_hash"]);  // (of the changed library)
+  EXPECT_EQ(sidecar["solver"]["step"], 1e-4);
 }
 
 TEST(Graphviz, DotRendersTheGraphWithoutWarningsWithSubsystemClusters) {
