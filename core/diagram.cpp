@@ -3,6 +3,8 @@
 #include "core/error.hpp"
 #include "core/registry.hpp"
 
+#include <map>
+
 namespace terminus {
 
 std::unique_ptr<Block> Diagram::create(const std::string& type, const std::string& name, const Params& params,
@@ -181,5 +183,69 @@ std::vector<char> Diagram::between(SignalRef x, int f) const {
   return after;
 }
 
+
+namespace {
+
+struct NotYet {};  // a shape rule asked for a shape that cannot be had yet
+
+class ShapesSoFar final : public ShapeQuery {
+ public:
+  ShapesSoFar(const Diagram& d, std::map<std::pair<int, int>, std::optional<Shape>>& memo, int block)
+      : d_(d), memo_(memo), block_(block) {}
+  Shape operator[](InputPort u) const override {
+    const auto& in = d_.block(block_).inputs.at(static_cast<size_t>(u.index));
+    if (!in) throw NotYet{};
+    return shape(d_, memo_, in->block, in->port);
+  }
+  bool known(InputPort u) const override {
+    try {
+      (*this)[u];
+      return true;
+    } catch (const NotYet&) {
+      return false;
+    }
+  }
+  Shape output(OutputPort y) const override { return shape(d_, memo_, block_, y.index); }
+  int input_count() const override { return d_.block(block_).block->input_count(); }
+  bool stalled() const override { return false; }
+  const Block& source(InputPort u, int* order) const override {
+    const auto& in = d_.block(block_).inputs.at(static_cast<size_t>(u.index));
+    if (!in) throw NotYet{};
+    if (order) *order = in->order;
+    return *d_.block(in->block).block;
+  }
+
+  static Shape shape(const Diagram& d, std::map<std::pair<int, int>, std::optional<Shape>>& memo, int block, int port) {
+    auto [it, fresh] = memo.try_emplace({block, port});
+    if (!fresh) {
+      if (!it->second) throw NotYet{};  // in progress: it depends on itself
+      return *it->second;
+    }
+    try {
+      const Shape s = d.block(block).block->output_shape_rule(port)(ShapesSoFar(d, memo, block));
+      memo[{block, port}] = s;
+      return s;
+    } catch (...) {
+      memo.erase({block, port});
+      throw NotYet{};
+    }
+  }
+
+ private:
+  const Diagram& d_;
+  std::map<std::pair<int, int>, std::optional<Shape>>& memo_;
+  int block_;
+};
+
+}  // namespace
+
+std::optional<Shape> Diagram::shape_so_far(SignalRef s) const {
+  std::map<std::pair<int, int>, std::optional<Shape>> memo;
+  try {
+    return ShapesSoFar::shape(*this, memo, s.block, s.port);
+  } catch (const NotYet&) {
+    return std::nullopt;
+  }
+}
 
 }  // namespace terminus

@@ -98,6 +98,10 @@ class Diagram {
   // feed through) and block f's value depends on it: the blocks between x and f, f among them
   // where it depends on x at all.
   std::vector<char> between(SignalRef x, int f) const;
+  // The shape of signal s from the shape rules of the blocks upstream of it, as connected so
+  // far (while the language is still building the diagram): nullopt where a rule needs an
+  // input that is not connected yet, or one that depends on itself.
+  std::optional<Shape> shape_so_far(SignalRef s) const;
   // "E", "A.dy", "der(X)": a readable name for a signal reference.
   std::string signal_name(SignalRef s) const;
 

@@ -1,5 +1,6 @@
 // Calls: a block of the registry (positional arguments past its inputs are its parameters
-// in documented order), a built-in (der, jacobian, eye, zeros, ones, norm), indexing, and a
+// in documented order), a built-in (der, jacobian, eye, zeros, ones, norm, rows, cols, numel,
+// size), indexing, and a
 // subsystem instance with its own scope.
 #include "core/language/lowerer.hpp"
 #include "core/language/operators.hpp"
@@ -65,6 +66,11 @@ Value Lowerer::call(const Expr& e, Scope& s, const std::string& hint) {
     const Expr& size = *positional[1];
     if (size.args.size() != 2 || !size.arg_names[1].empty()) fail(size.location, "size takes one signal here: reshape(u, size(X))");
     return operation(s, "reshape_as", hint, {}, e, {positional[0], size.args[1].get()});
+  }
+  if ((f == "rows" || f == "cols" || f == "numel" || f == "size") && !BlockRegistry::instance().has(f)) {
+    no_named();
+    arity(1, 1);
+    return size_of(s, f, hint, e, *positional[0]);
   }
   if (f == "jacobian") {
     no_named();
@@ -134,7 +140,7 @@ Value Lowerer::call(const Expr& e, Scope& s, const std::string& hint) {
   }
   std::vector<std::string> candidates = BlockRegistry::instance().names();
   for (const auto& [n, sub] : subsystems_) candidates.push_back(n);
-  for (const char* builtin : {"der", "jacobian", "eye", "zeros", "ones"}) candidates.push_back(builtin);
+  for (const char* builtin : {"der", "jacobian", "eye", "zeros", "ones", "rows", "cols", "numel", "size"}) candidates.push_back(builtin);
   std::string suggestion = closest_match(f, candidates);
   fail(callee.location, "unknown block or function '" + f + "'" + (suggestion.empty() ? "" : "; did you mean '" + suggestion + "'?"));
 }

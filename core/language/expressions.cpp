@@ -156,6 +156,33 @@ Value Lowerer::jacobian(Scope& s, const std::string& hint, const Expr& e, const 
   return core_block(s, hint, e, std::make_unique<SignalJacobian>(), "jacobian", {&f, &x});
 }
 
+Value Lowerer::size_of(Scope& s, const std::string& f, const std::string& hint, const Expr& e, const Expr& x) {
+  // X is a signal of the network, even inside a constant (eye(rows(X))): lowered there.
+  Target* here = target_;
+  target_ = network_;
+  Value v;
+  try {
+    v = lower(x, s);
+  } catch (...) {
+    target_ = here;
+    throw;
+  }
+  target_ = here;
+  std::optional<Shape> shape;
+  resolve_ready_pending(*network_);
+  if (v.kind == Value::Kind::signal) shape = network_->diagram->shape_so_far(v.signal);
+  if (v.kind == Value::Kind::multi) fail(x.location, f + "() of something with several outputs (" + output_list(v) + "); pick one first");
+  if (!shape)
+    fail(x.location, f + "(" + text_of(x) + "): its shape is not known here: it depends on a signal defined later, or on itself",
+         {"a size is a constant, read off the blocks above it while the diagram is built; reshape(u, size(X)) takes X's shape however it is defined"});
+  Matrix m(1, 1);
+  if (f == "rows") m(0, 0) = static_cast<double>(shape->rows);
+  else if (f == "cols") m(0, 0) = static_cast<double>(shape->cols);
+  else if (f == "numel") m(0, 0) = static_cast<double>(shape->size());
+  else m = (Matrix(1, 2) << static_cast<double>(shape->rows), static_cast<double>(shape->cols)).finished();
+  return constant_block(s, m, hint, e);
+}
+
 // A block of the language itself (not of the registry), named after what it defines.
 Value Lowerer::core_block(Scope& s, const std::string& hint, const Expr& e, std::unique_ptr<Block> block, const std::string& type,
                           const std::vector<const Expr*>& operands) {

@@ -119,6 +119,7 @@ class Lowerer {
   // definitions with no block in between (x = x, a = b with b = a, y = y.out).
   Value resolve(Value v);
   void resolve_pending(Target& t);
+  void resolve_ready_pending(Target& t);
 
   // ---- parameters.cpp: parameters, overrides, constants
   void apply_overrides(Scope& global);
@@ -139,6 +140,8 @@ class Lowerer {
   static Value derivative(Value v, int n, const SourceLocation& where, Lowerer& self);
   // der(F, n, hold = X): the partial time derivative with X fixed (core/held_derivative.hpp).
   Value held_derivative(Scope& s, const std::string& hint, const Expr& e, const Expr& f, const Expr& held, int n);
+  // rows(X), cols(X), numel(X), size(X): constants, from X's shape as its blocks give it so far.
+  Value size_of(Scope& s, const std::string& f, const std::string& hint, const Expr& e, const Expr& x);
   // jacobian(F, X): d vec(F) / d vec(X) (core/signal_jacobian.hpp).
   Value jacobian(Scope& s, const std::string& hint, const Expr& e, const Expr& f, const Expr& x);
   Value core_block(Scope& s, const std::string& hint, const Expr& e, std::unique_ptr<Block> block, const std::string& type,
@@ -179,6 +182,7 @@ class Lowerer {
   std::map<std::string, SubsystemEntry> subsystems_;
   std::vector<std::string> instantiating_;
   Target* target_ = nullptr;
+  Target* network_ = nullptr;  // the diagram being built (target_ may be a constant's scratch one)
   int depth_ = 0;
 };
 

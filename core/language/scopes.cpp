@@ -155,4 +155,30 @@ void Lowerer::resolve_pending(Target& t) {
   t.pending.clear();
 }
 
+// Connects the forward references whose names are defined by now (a size asked of a signal
+// that reads one), leaving the others for resolve_pending().
+void Lowerer::resolve_ready_pending(Target& t) {
+  Target* here = target_;
+  target_ = &t;
+  std::vector<Target::Pending> waiting;
+  for (auto& p : t.pending) {
+    bool ready = true;
+    std::set<std::pair<const Scope*, std::string>> seen;
+    for (Value v = p.forward; ready && v.kind == Value::Kind::forward;) {
+      ready = v.scope->values.count(v.name) && seen.insert({v.scope, v.name}).second;
+      if (ready) v = v.scope->values[v.name];
+    }
+    if (!ready) {
+      waiting.push_back(std::move(p));
+      continue;
+    }
+    try {
+      connect(resolve(p.forward), p.to, p.where);
+    } catch (const Abort&) {
+    }
+  }
+  t.pending = std::move(waiting);
+  target_ = here;
+}
+
 }  // namespace terminus::language::detail

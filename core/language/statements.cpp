@@ -12,6 +12,7 @@ LoadedDiagram Lowerer::lower(const Program& program) {
   Target target;
   target.diagram = &out.diagram;
   target_ = &target;
+  network_ = &target;
   // A definition lowers to a block or two, as a rule (`x = y + 1`: a constant and a sum).
   out.diagram.reserve(static_cast<int>(std::min<size_t>(2 * program.definitions.size(), options_.max_blocks)));
   Scope& global = new_scope();

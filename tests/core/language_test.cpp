@@ -346,4 +346,48 @@ TEST(Errors, LongOperatorChainsAreBoundedNotRecursedWithoutLimit) {
   EXPECT_NEAR(value_at(ok + "\nlog x\n", "x")(0), 2001 * t0, 1e-9);
 }
 
+// rows(X), cols(X), numel(X), size(X): constants from X's shape, wherever a constant goes.
+TEST(Sizes, AreConstantsFromTheShapesOfSignals) {
+  const std::string text =
+      "A = [1, 2, 3; 4, 5, 6] + 0*t\n"
+      "X = integrator(-X, initial = ones(cols(A), 1))\n"
+      "B = eye(rows(A))*rows(A) + zeros(rows(A), rows(A))\n"
+      "y = reshape(X, 1, numel(X))\n"
+      "s = size(A')\n"
+      "log B, y, s\n";
+  EXPECT_EQ(evaluate_logged(text, "B", 0), (2 * Matrix::Identity(2, 2)).eval());
+  EXPECT_EQ(evaluate_logged(text, "y", 0), Matrix::Ones(1, 3));
+  EXPECT_EQ(evaluate_logged(text, "s", 0), (Matrix(1, 2) << 3, 2).finished());
+}
+
+// A Sylvester subsystem without its size as a parameter: 3x2 and 2x2 from one definition,
+// each against A X - X B = C solved directly.
+TEST(Sizes, MakeSubsystemsShapeGeneric) {
+  const std::string subsystem =
+      "subsystem sylvester(A, B, C; gain = 10) -> X\n"
+      "  X = integrator(reshape(dx, rows(A), cols(B)), initial = zeros(rows(A), cols(B)))\n"
+      "  K = kron(eye(cols(B)), A) - kron(B', eye(rows(A)))\n"
+      "  dx = K \\ vec(-gain*(A*X - X*B - C))\n"
+      "end\n";
+  for (int rows : {3, 2}) {
+    const std::string a = rows == 3 ? "[4, 1, 0; 0.5, 3, 0; 0, 0, 2]" : "[4, 1; 0.5, 3]";
+    const std::string c = rows == 3 ? "[1, 2; 3, 4; 5, 6]" : "[1, 2; 3, 4]";
+    auto r = run_text(subsystem + "A = " + a + "\nB = [-1, 0; 0, -2]\nC = " + c + "\nX = sylvester(A, B, C)\nlog X\n"
+                      "simulate stop = 3, solver = ode45, rtol = 1e-10, atol = 1e-12\n");
+    ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
+    const Matrix x = r.log.find("X")->sample(r.log.find("X")->samples() - 1);
+    Matrix A = rows == 3 ? (Matrix(3, 3) << 4, 1, 0, 0.5, 3, 0, 0, 0, 2).finished() : (Matrix(2, 2) << 4, 1, 0.5, 3).finished();
+    Matrix C = rows == 3 ? (Matrix(3, 2) << 1, 2, 3, 4, 5, 6).finished() : (Matrix(2, 2) << 1, 2, 3, 4).finished();
+    const Matrix B = (Matrix(2, 2) << -1, 0, 0, -2).finished();
+    ASSERT_EQ(x.rows(), rows);
+    EXPECT_LT((A * x - x * B - C).cwiseAbs().maxCoeff(), 1e-8) << rows;
+  }
+}
+
+TEST(Sizes, OfASignalWhoseShapeIsNotKnownYetIsALocatedError) {
+  EXPECT_THAT(compile_error("x = integrator(u)\nn = rows(x)\nu = ones(n, 1)\n"),
+              HasSubstr("test.tdl:2:10: error: rows(x): its shape is not known here"));
+  EXPECT_THAT(compile_error("A = eye(2)\nn = rows(A, 1)\n"), HasSubstr("'rows' takes 1 argument, 2 given"));
+}
+
 }  // namespace
