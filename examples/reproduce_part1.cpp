@@ -10,6 +10,7 @@
 #include "core/output/atomic_file.hpp"
 #include "core/output/csv_writer.hpp"
 #include "core/output/gnuplot.hpp"
+#include "core/output/plot.hpp"
 #include "core/simulation.hpp"
 #include "examples/reproduction_support.hpp"
 
@@ -87,25 +88,16 @@ void plot_solution(const Network& n, int rows, int cols, const fs::path& png, co
   run_gnuplot(g.str());
 }
 
-// Fig. 4 / Fig. 6: J_E(t) = |E(t)|_F for the terminal and the asymptotic networks, linear and log.
+// Fig. 4 / Fig. 6: J_E(t) = |E(t)|_F of the terminal and the asymptotic networks on one log
+// axis, the field's figure, drawn as `terminus plot a.csv b.csv ... --signal J_E --logy` draws it.
 void plot_errors(const std::vector<Network>& nets, const fs::path& png, const std::string& title) {
-  std::ostringstream g;
-  g << "set terminal pngcairo size 1000,420 font 'Sans,9'\nset output " << gnuplot_quote(png.string())
-    << "\nset datafile separator ','\nset multiplot layout 1,2 title " << gnuplot_quote(title) << "\nset grid\nset xlabel 't (s)'\n"
-    << "set ylabel 'J_E = |E|_F'\n";
-  for (bool log_scale : {false, true}) {
-    g << (log_scale ? "set logscale y\nset format y '10^{%L}'\nset xrange [0:10]\nset yrange [1e-17:10]\nset title 'log scale'\n"
-                    : "set xrange [0:2]\nset title 'linear scale'\n");
-    g << "plot ";
-    for (size_t k = 0; k < nets.size(); ++k) {
-      auto c = columns(nets[k].csv);
-      g << (k ? ", " : "") << gnuplot_quote(nets[k].csv) << " using 1:" << c["J_E"] << (log_scale ? " every 5" : "") << " with lines lw 2 title "
-        << gnuplot_quote(nets[k].kind);
-    }
-    g << "\n";
-  }
-  g << "unset multiplot\n";
-  run_gnuplot(g.str());
+  std::vector<std::string> runs;
+  for (const Network& n : nets) runs.push_back(n.csv);
+  PlotOptions options;
+  options.log_y = true;
+  options.title = title;
+  options.panel_height = 420;
+  plot_runs(runs, "J_E", png.string(), options);
 }
 
 std::string number(double v, const char* format = "%.3g") {
