@@ -131,15 +131,15 @@ TEST(Plot, OverlaysOneSignalOfSeveralRunsFromCsvAndMat) {
 }
 
 // A run's JSON, MAT and CSV (beside it) say how it was made: terminus's version, the hash of the diagram's
-// text with the files it uses, every parameter after --set; and a line added above a subsystem
-// instance changes no key (its blocks are named after the definition's first name).
+// text with the files it uses, every parameter after --set; and lines added above a subsystem
+// instance (a param, a signal) change no key (its blocks are named after the definition's first name).
 TEST(Provenance, JsonAndMatRecordVersionHashAndParametersAndKeysStay) {
   auto dir = scratch_directory("provenance");
   std::filesystem::create_directories(dir / "lib");
   write_file(dir / "lib" / "znn.tdl", slurp(source_path("diagrams/lib/znn.tdl")));
   const std::string body = slurp(source_path("diagrams/inverse_terminal.tdl"));
   const auto a = write_file(dir / "a.tdl", body);
-  const auto b = write_file(dir / "b.tdl", "w = 3*sin(t) + cos(2*t)\nlog w\n" + body);
+  const auto b = write_file(dir / "b.tdl", "param extra = 3\nw = extra*sin(t) + cos(2*t)\nlog w\n" + body);
   auto run_json = [&](const std::string& file) {
     auto r = run_cli("run " + file + " --stop 0.1 --set kappa=8 --json");
     EXPECT_EQ(r.exit_code, 0) << r.err;

@@ -61,4 +61,37 @@ TEST(ZnnExampleSparse, TenThousandUnknownsMeetTheirClosedFormAndSettleAsPredicte
   EXPECT_EQ(colours, 3);
 }
 
+// The library's equations on znn_design (diagrams/lib/znn.tdl), each against its closed form
+// once every one has settled (the Lyapunov network, from the largest E(0), by 2.6 s).
+TEST(ZnnLibrary, SylvesterLyapunovSquareRootAndQpMeetTheirClosedForms) {
+  const std::string text = "use \"" + source_path("diagrams/lib/znn.tdl") + "\"\n"
+      "A = [4 + sin(t), 1; 0.5, 3 + cos(t)]\n"
+      "B = [-1, 0.5*sin(t); 0, -2]\n"
+      "Xs = [sin(t), cos(t); 1, t/5]\n"
+      "X1, E1, J1 = znn_sylvester(A, B, A*Xs - Xs*B, initial = zeros(2, 2))\n"
+      "F = [-2 + 0.5*sin(t), 1; 0, -3]\n"
+      "Ys = [2 + sin(t), 0.5*cos(t); 0.5*cos(t), 1.5]\n"
+      "X2, E2, J2 = znn_lyapunov(F, -(F'*Ys + Ys*F), initial = zeros(2, 2))\n"
+      "Zs = [2 + 0.5*sin(t), 0.3; 0.3, 1.5 + 0.2*cos(t)]\n"
+      "X3, E3, J3 = znn_sqrt(Zs*Zs, initial = [2.3, 0.2; 0.4, 1.6])\n"
+      "W = [3, 1; 1, 2]\n"
+      "q = [sin(t); cos(t)]\n"
+      "a = [1, 1 + 0.5*sin(t)]\n"
+      "x, lambda, J4 = znn_qp(W, q, a, cos(t))\n"
+      "y_true = [W, a'; a, 0] \\ [-q; cos(t)]\n"
+      "y = [x; lambda]\n"
+      "log X1, Xs, X2, Ys, X3, Zs, y, y_true\n"
+      "simulate stop = 3.2, solver = ode4, step = 1e-4, log_step = 0.01\n";
+  RunResult r = run_text(text);
+  ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
+  for (auto [solution, truth] : std::vector<std::pair<const char*, const char*>>{{"X1", "Xs"}, {"X2", "Ys"}, {"X3", "Zs"}, {"y", "y_true"}}) {
+    const LogChannel &a = *r.log.find(solution), &b = *r.log.find(truth);
+    double worst = 0;
+    for (Index i = 0; i < a.samples(); ++i)
+      if (r.log.times[static_cast<size_t>(i)] >= 2.8) worst = std::max(worst, (a.sample(i) - b.sample(i)).cwiseAbs().maxCoeff());
+    std::printf("%s: max |%s - %s| from t = 2.8 on: %.3g\n", solution, solution, truth, worst);
+    EXPECT_LT(worst, 1e-7) << solution;
+  }
+}
+
 }  // namespace
