@@ -186,26 +186,23 @@ std::vector<char> Diagram::between(SignalRef x, int f) const {
 
 namespace {
 
-struct NotYet {};  // a shape rule asked for a shape that cannot be had yet
+struct NotYet {};  // a shape rule asked for a shape not had (yet)
 
+// Reads the shapes found so far; the blocks are visited upstream first.
 class ShapesSoFar final : public ShapeQuery {
  public:
-  ShapesSoFar(const Diagram& d, std::map<std::pair<int, int>, std::optional<Shape>>& memo, int block)
-      : d_(d), memo_(memo), block_(block) {}
+  using Known = std::map<std::pair<int, int>, Shape>;
+  ShapesSoFar(const Diagram& d, const Known& known, int block) : d_(d), known_(known), block_(block) {}
   Shape operator[](InputPort u) const override {
     const auto& in = d_.block(block_).inputs.at(static_cast<size_t>(u.index));
     if (!in) throw NotYet{};
-    return shape(d_, memo_, in->block, in->port);
+    return find(in->block, in->port);
   }
   bool known(InputPort u) const override {
-    try {
-      (*this)[u];
-      return true;
-    } catch (const NotYet&) {
-      return false;
-    }
+    const auto& in = d_.block(block_).inputs.at(static_cast<size_t>(u.index));
+    return in && known_.count({in->block, in->port});
   }
-  Shape output(OutputPort y) const override { return shape(d_, memo_, block_, y.index); }
+  Shape output(OutputPort y) const override { return find(block_, y.index); }
   int input_count() const override { return d_.block(block_).block->input_count(); }
   bool stalled() const override { return false; }
   const Block& source(InputPort u, int* order) const override {
@@ -215,37 +212,52 @@ class ShapesSoFar final : public ShapeQuery {
     return *d_.block(in->block).block;
   }
 
-  static Shape shape(const Diagram& d, std::map<std::pair<int, int>, std::optional<Shape>>& memo, int block, int port) {
-    auto [it, fresh] = memo.try_emplace({block, port});
-    if (!fresh) {
-      if (!it->second) throw NotYet{};  // in progress: it depends on itself
-      return *it->second;
-    }
-    try {
-      const Shape s = d.block(block).block->output_shape_rule(port)(ShapesSoFar(d, memo, block));
-      memo[{block, port}] = s;
-      return s;
-    } catch (...) {
-      memo.erase({block, port});
-      throw NotYet{};
-    }
-  }
-
  private:
+  Shape find(int block, int port) const {
+    auto it = known_.find({block, port});
+    if (it == known_.end()) throw NotYet{};
+    return it->second;
+  }
   const Diagram& d_;
-  std::map<std::pair<int, int>, std::optional<Shape>>& memo_;
+  const Known& known_;
   int block_;
 };
 
 }  // namespace
 
 std::optional<Shape> Diagram::shape_so_far(SignalRef s) const {
-  std::map<std::pair<int, int>, std::optional<Shape>> memo;
-  try {
-    return ShapesSoFar::shape(*this, memo, s.block, s.port);
-  } catch (const NotYet&) {
-    return std::nullopt;
+  // The blocks upstream of s, each after those it reads (an iterative depth-first search, so
+  // a chain of 10^5 blocks takes no deep stack); a loop's back edge is left unread.
+  std::vector<int> order;
+  std::map<int, char> state;  // 1 on the stack, 2 done
+  std::vector<std::pair<int, int>> stack{{s.block, 0}};
+  state[s.block] = 1;
+  while (!stack.empty()) {
+    auto& [b, next] = stack.back();
+    const DiagramBlock& e = block(b);
+    if (next < static_cast<int>(e.inputs.size())) {
+      const auto& in = e.inputs[static_cast<size_t>(next++)];
+      if (in && !state.count(in->block)) {
+        state[in->block] = 1;
+        stack.push_back({in->block, 0});
+      }
+      continue;
+    }
+    state[b] = 2;
+    order.push_back(b);
+    stack.pop_back();
   }
+  ShapesSoFar::Known known;
+  for (int b : order)
+    for (int p = 0; p < block(b).block->output_count(); ++p) {
+      try {
+        known[{b, p}] = block(b).block->output_shape_rule(p)(ShapesSoFar(*this, known, b));
+      } catch (...) {  // not known from what is connected so far
+      }
+    }
+  auto it = known.find({s.block, s.port});
+  if (it == known.end()) return std::nullopt;
+  return it->second;
 }
 
 }  // namespace terminus

@@ -384,6 +384,14 @@ TEST(Sizes, MakeSubsystemsShapeGeneric) {
   }
 }
 
+// The shapes are found upstream first without recursion: a chain of 10^5 blocks takes no deep stack.
+TEST(Sizes, OfTheEndOfALongChainNeedNoDeepStack) {
+  std::string text = "x0 = [t; t]\n";
+  for (int i = 1; i <= 100000; ++i) text += "x" + std::to_string(i) + " = x" + std::to_string(i - 1) + " + 1\n";
+  text += "n = rows(x100000)\nlog n\n";
+  EXPECT_EQ(evaluate_logged(text, "n", 0)(0), 2.0);
+}
+
 TEST(Sizes, OfASignalWhoseShapeIsNotKnownYetIsALocatedError) {
   EXPECT_THAT(compile_error("x = integrator(u)\nn = rows(x)\nu = ones(n, 1)\n"),
               HasSubstr("test.tdl:2:10: error: rows(x): its shape is not known here"));
