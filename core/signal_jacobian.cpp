@@ -95,7 +95,7 @@ void SignalJacobian::bind() {
     }
     w.point(compiled.point());
     steps_.push_back({&b, &c});
-    order_.push_back({node.block, 0});
+    step_blocks_.push_back(node.block);
   }
   result_ = tangent_of.at({f.block, f.port});
 }
@@ -121,7 +121,7 @@ void SignalJacobian::build_pattern(SparseMatrix& j) {
     double total = 0;
     std::vector<std::vector<Index>> gathered;
     std::vector<Index> scratch;
-    for (const auto& [block, unused] : order_) {
+    for (int block : step_blocks_) {
       const DiagramBlock& e = d.block(block);
       const Context& c = compiled.context(block);
       for (int p = 0; p < e.block->output_count(); ++p) {

@@ -57,7 +57,7 @@ class SignalJacobian final : public Block {
   bool identity_ = false;             // jacobian(X, X)
   CompiledDiagram* diagram_ = nullptr;
   int self_ = -1;
-  std::vector<std::pair<int, int>> order_;               // the steps' (block, index into between)
+  std::vector<int> step_blocks_;                          // the block of each step
   std::vector<std::vector<Index>> colour_columns_;       // sparse J: each colour's columns
   std::vector<std::vector<std::pair<Index, Index>>> colour_entries_;  // and its (row, value index)
 };
