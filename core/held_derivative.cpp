@@ -27,6 +27,17 @@ void expand_held_derivatives(Diagram& d, std::vector<Diagnostic>& errors) {
       errors.push_back({d.block(p).input_locations[1], "hold = " + d.signal_name(x) + ": hold a signal, not its derivative", {}});
       continue;
     }
+    auto add_held_value = [&] {
+      BlockInfo held_info = d.block(p).info;
+      held_info.label = d.signal_name(x) + " held";
+      const int value = d.add(std::make_unique<HeldValue>(), "held", d.fresh_name(d.block(x.block).name + "@held"), held_info);
+      d.connect(x, {value, 0}, d.block(p).input_locations[1]);
+      return value;
+    };
+    if (f.block == x.block && f.port == x.port) {  // der(X, hold = X): X held, its derivatives are 0
+      d.block(p).inputs[0] = SignalRef{add_held_value(), 0, f.order + held->order()};
+      continue;
+    }
     const std::vector<char> path = d.between(x, f.block);
     if (!path[static_cast<size_t>(f.block)]) {  // F does not depend on X: der(F, hold = X) is der(F)
       d.block(p).inputs[0] = der(f, held->order());
@@ -45,10 +56,7 @@ void expand_held_derivatives(Diagram& d, std::vector<Diagnostic>& errors) {
       copyable = false;
     }
     if (!copyable) continue;
-    BlockInfo held_info = d.block(p).info;
-    held_info.label = d.signal_name(x) + " held";
-    const int value = d.add(std::make_unique<HeldValue>(), "held", d.fresh_name(d.block(x.block).name + "@held"), held_info);
-    d.connect(x, {value, 0}, d.block(p).input_locations[1]);
+    const int value = add_held_value();
     std::vector<int> copy(static_cast<size_t>(original), -1);
     for (int b = 0; b < original; ++b) {
       if (!path[static_cast<size_t>(b)]) continue;

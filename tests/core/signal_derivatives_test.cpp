@@ -87,6 +87,13 @@ TEST(HeldDerivative, ComposesWithDer) {
   EXPECT_LT((at(*c, "der(Et)", t, x) - closed).cwiseAbs().maxCoeff(), 1e-14);
 }
 
+TEST(HeldDerivative, OfXItselfIsZero) {
+  auto c = compile_text("y = der(t, hold = t)\nz = der(sin(t), 2, hold = sin(t))\nlog y, z\n");
+  Vector x;
+  EXPECT_EQ(at(*c, "y", 0.3, x)(0), 0.0);
+  EXPECT_EQ(at(*c, "z", 0.3, x)(0), 0.0);
+}
+
 TEST(HeldDerivative, OfASignalThatDoesNotReadXIsDer) {
   auto c = compile_text("X = integrator(-X, initial = 1)\nB = sin(2*t)\nBt = der(B, hold = X)\nlog Bt\n");
   Vector x(1);
