@@ -240,7 +240,7 @@ class Block {
   // Validate input shapes once all are known; throw ShapeError naming the ports.
   virtual void check_shapes(const ShapeQuery&) const {}
   // Called once after check_shapes, for a block that reads a property of the block driving
-  // an input (q.source(u)): the error monitor asks its activation for the settling-time law.
+  // an input (q.source(u)): the error monitor reads the activation's S, to predict its settling time.
   // Throw ShapeError naming the port when that source will not do.
   virtual void bind_sources(const ShapeQuery&) {}
 
