@@ -189,9 +189,9 @@ void DiagramImplicitSystem::build() {
 ImplicitSystem::Cost DiagramImplicitSystem::start(double t, const Vector& x, Vector& y, Vector& f, Jacobian& j) {
   auto choose_form = [&] {
     j.sparse = j.chooses_sparse(size(), parts_->patterned);
-    j.colours = j.sparse ? parts_->colours : 0;
+    j.colours = j.sparse ? parts_->coloured.colours() : 0;
     if (!j.sparse) return;
-    j.values = parts_->shape;
+    j.values = parts_->coloured.shape;
     j.dense.resize(0, 0);
   };
   Cost cost{1, 0};
@@ -419,10 +419,10 @@ void DiagramImplicitSystem::tangent_jacobian(const double* w, Matrix& j) {
 void DiagramImplicitSystem::coloured_jacobian(const double* w, SparseMatrix& j) {
   Parts& im = *parts_;
   double* values = j.valuePtr();
-  for (int k = 0; k < im.colours; ++k) {
+  for (int k = 0; k < im.coloured.colours(); ++k) {
     diagram_.check_interrupt();
-    sweep(w, im.colour_unknowns[static_cast<size_t>(k)], im.column.data());
-    for (const auto& [row, index] : im.colour_entries[static_cast<size_t>(k)]) values[index] = im.column[row];
+    sweep(w, im.coloured.columns[static_cast<size_t>(k)], im.column.data());
+    for (const auto& [row, index] : im.coloured.entries[static_cast<size_t>(k)]) values[index] = im.column[row];
   }
 }
 

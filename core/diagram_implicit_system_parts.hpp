@@ -53,14 +53,11 @@ struct DiagramImplicitSystem::Parts {
   Index size = 0;  // of w
   bool exact = true;
   std::string note;
-  // J's sparsity (build_pattern), its columns' colours and, per colour, its unknowns and the
-  // entries (row, index into the values) that its sweep gives.
+  // J's sparsity (build_pattern), and its colouring: per colour, its unknowns and the entries
+  // (row, index into the values) that its sweep gives.
   bool patterned = false;
   RowPattern pattern;
-  SparseMatrix shape;
-  int colours = 0;
-  std::vector<std::vector<Index>> colour_unknowns;
-  std::vector<std::vector<std::pair<Index, Index>>> colour_entries;
+  ColouredPattern coloured;
   std::vector<char> w_marked;  // [q]: w_q is in the current sweep's direction
   Vector column;
 

@@ -9,7 +9,7 @@
 namespace terminus {
 
 const RowPattern* DiagramImplicitSystem::jacobian_pattern() const { return parts_->patterned ? &parts_->pattern : nullptr; }
-int DiagramImplicitSystem::jacobian_colours() const { return parts_->colours; }
+int DiagramImplicitSystem::jacobian_colours() const { return parts_->coloured.colours(); }
 
 // Which unknowns each state-dependent signal, each dx/dt and each constraint may depend on,
 // propagated through the tangent steps by the blocks' declared dependences; then the
@@ -28,15 +28,6 @@ void DiagramImplicitSystem::build_pattern() {
   std::map<std::pair<int, int>, RowPattern> of;  // (block, output port) -> its elements' unknowns
   std::vector<std::vector<Index>> rows;          // the result being gathered
   std::vector<Index> all;
-  auto identity = [](Index count, Index first) {
-    RowPattern p;
-    std::vector<Index> one;
-    for (Index i = 0; i < count; ++i) {
-      one.push_back(first + i);
-      p.append_row(one);
-    }
-    return p;
-  };
   auto gather = [&](const Block& b, const Context& c, PortRef result, PortRef argument, const RowPattern& p) {
     return gather_dependence(b, c, result, argument, p, rows, total, budget, all);
   };
@@ -63,13 +54,13 @@ void DiagramImplicitSystem::build_pattern() {
     const Context& c = diagram_.context(step.block);
     if (step.coordinates >= 0) {
       const Parts::Coordinates& r = im.coordinates[static_cast<size_t>(step.coordinates)];
-      of[{step.block, 0}] = identity(r.size, n + r.offset);
+      of[{step.block, 0}] = identity_pattern(r.size, n + r.offset);
       continue;
     }
     std::vector<std::pair<Index, RowPattern>> states;  // each state's offset in x, and itself as an argument
     for (int k = 0, offset = static_cast<int>(diagram_.state_offset(step.block)); step.stateful && k < b.state_count(); ++k) {
       const Index count = c.state(StatePort{k}).size();
-      states.emplace_back(offset, identity(count, offset));
+      states.emplace_back(offset, identity_pattern(count, offset));
       offset += static_cast<int>(count);
     }
     for (int p = 0; p < b.output_count(); ++p) {
@@ -89,7 +80,7 @@ void DiagramImplicitSystem::build_pattern() {
     std::vector<std::pair<Index, RowPattern>> states;
     for (int k = 0, offset = static_cast<int>(diagram_.state_offset(block)); k < b.state_count(); ++k) {
       const Index count = c.state(StatePort{k}).size();
-      states.emplace_back(offset, identity(count, offset));
+      states.emplace_back(offset, identity_pattern(count, offset));
       offset += static_cast<int>(count);
     }
     for (int k = 0; k < static_cast<int>(states.size()); ++k) {
@@ -142,21 +133,7 @@ void DiagramImplicitSystem::build_pattern() {
   }
   if (static_cast<double>(pattern.nonzeros()) > budget) return;
 
-  std::vector<int> colour;
-  im.colours = colour_columns(pattern, size, colour);
-  im.colour_unknowns.assign(static_cast<size_t>(im.colours), {});
-  for (Index c = 0; c < size; ++c) im.colour_unknowns[static_cast<size_t>(colour[static_cast<size_t>(c)])].push_back(c);
-  std::vector<Eigen::Triplet<double, int>> entries;
-  entries.reserve(static_cast<size_t>(pattern.nonzeros()));
-  for (Index r = 0; r < pattern.rows(); ++r)
-    for (const Index* c = pattern.begin(r); c != pattern.end(r); ++c) entries.emplace_back(static_cast<int>(r), static_cast<int>(*c), 0.0);
-  im.shape.resize(size, size);
-  im.shape.setFromTriplets(entries.begin(), entries.end());
-  im.shape.makeCompressed();
-  im.colour_entries.assign(static_cast<size_t>(im.colours), {});
-  for (Index c = 0; c < size; ++c)
-    for (Index k = im.shape.outerIndexPtr()[c]; k < im.shape.outerIndexPtr()[c + 1]; ++k)
-      im.colour_entries[static_cast<size_t>(colour[static_cast<size_t>(c)])].emplace_back(im.shape.innerIndexPtr()[k], k);
+  im.coloured = colour_pattern(pattern, size);
   im.pattern = std::move(pattern);
   im.column.setZero(size);
   im.patterned = true;

@@ -3,7 +3,6 @@
 #include "core/compiled_diagram.hpp"
 #include "core/context_wiring.hpp"
 #include "core/limits.hpp"
-#include "core/sparsity.hpp"
 
 #include <map>
 #include <tuple>
@@ -31,8 +30,8 @@ void SignalJacobian::prepare(const Context& c) {
 }
 
 std::vector<BlockStatistic> SignalJacobian::statistics() const {
-  if (colour_columns_.empty()) return {};
-  return {{"colours", static_cast<double>(colour_columns_.size())}};
+  if (coloured_.columns.empty()) return {};
+  return {{"colours", static_cast<double>(coloured_.colours())}};
 }
 
 void SignalJacobian::bind() {
@@ -94,8 +93,7 @@ void SignalJacobian::bind() {
       w.output(p, 1, t);
     }
     w.point(compiled.point());
-    steps_.push_back({&b, &c});
-    step_blocks_.push_back(node.block);
+    steps_.push_back({node.block, &b, &c});
   }
   result_ = tangent_of.at({f.block, f.port});
 }
@@ -104,60 +102,42 @@ void SignalJacobian::bind() {
 // blocks' declared dependences; then J's pattern and the colouring of its columns.
 void SignalJacobian::build_pattern(SparseMatrix& j) {
   const Index rows = j.rows(), cols = j.cols();
-  std::vector<Eigen::Triplet<double, int>> entries;
-  if (result_) {
-    CompiledDiagram& compiled = *diagram_;
-    const Diagram& d = compiled.diagram();
-    const SignalRef x = *d.block(self_).inputs[1], f = *d.block(self_).inputs[0];
-    std::map<std::pair<int, int>, RowPattern> of;
-    RowPattern identity;
-    std::vector<Index> one;
-    for (Index i = 0; i < cols; ++i) {
-      one.push_back(i);
-      identity.append_row(one);
-    }
-    of[{x.block, x.port}] = std::move(identity);
-    const double budget = std::min(limits::sparse_nonzeros, 0.5 * static_cast<double>(rows) * static_cast<double>(cols) + static_cast<double>(rows));
-    double total = 0;
-    std::vector<std::vector<Index>> gathered;
-    std::vector<Index> scratch;
-    for (int block : step_blocks_) {
-      const DiagramBlock& e = d.block(block);
-      const Context& c = compiled.context(block);
-      for (int p = 0; p < e.block->output_count(); ++p) {
-        gathered.assign(static_cast<size_t>(compiled.shape({block, p, 0}).size()), {});
-        for (int u = 0; u < e.block->input_count(); ++u) {
-          auto source = of.find({e.inputs[u]->block, e.inputs[u]->port});
-          if (source == of.end() || e.inputs[u]->order != 0 || e.block->feedthrough(u) != Feedthrough::direct) continue;
-          if (!gather_dependence(*e.block, c, PortRef::output(OutputPort{p}), PortRef::input(InputPort{u}), source->second, gathered, total, budget, scratch))
-            throw std::runtime_error("jacobian(F, X): J (" + std::to_string(rows) + "x" + std::to_string(cols) + ") would be too full for a sparse matrix: " +
-                                     compiled.describe_block(block) + " may make every element depend on every element of X");
-        }
-        RowPattern& pattern = of[{block, p}];
-        for (auto& row : gathered) pattern.append_row(row);
-      }
-    }
-    const RowPattern& pattern = of.at({f.block, f.port});
-    for (Index r = 0; r < pattern.rows(); ++r)
-      for (const Index* c = pattern.begin(r); c != pattern.end(r); ++c) entries.emplace_back(static_cast<int>(r), static_cast<int>(*c), 0.0);
-    std::vector<int> colour;
-    const int colours = colour_columns(pattern, cols, colour);
-    colour_columns_.assign(static_cast<size_t>(colours), {});
-    for (Index k = 0; k < cols; ++k) colour_columns_[static_cast<size_t>(colour[static_cast<size_t>(k)])].push_back(k);
+  if (!result_) {  // 0, or the identity
+    std::vector<Eigen::Triplet<double, int>> entries;
+    if (identity_)
+      for (Index k = 0; k < cols; ++k) entries.emplace_back(static_cast<int>(k), static_cast<int>(k), 1.0);
     j.resize(rows, cols);
     j.setFromTriplets(entries.begin(), entries.end());
     j.makeCompressed();
-    colour_entries_.assign(static_cast<size_t>(colours), {});
-    for (Index k = 0; k < cols; ++k)
-      for (Index v = j.outerIndexPtr()[k]; v < j.outerIndexPtr()[k + 1]; ++v)
-        colour_entries_[static_cast<size_t>(colour[static_cast<size_t>(k)])].emplace_back(j.innerIndexPtr()[v], v);
     return;
   }
-  if (identity_)
-    for (Index k = 0; k < cols; ++k) entries.emplace_back(static_cast<int>(k), static_cast<int>(k), 1.0);
-  j.resize(rows, cols);
-  j.setFromTriplets(entries.begin(), entries.end());
-  j.makeCompressed();
+  CompiledDiagram& compiled = *diagram_;
+  const Diagram& d = compiled.diagram();
+  const SignalRef x = *d.block(self_).inputs[1], f = *d.block(self_).inputs[0];
+  std::map<std::pair<int, int>, RowPattern> of;
+  of[{x.block, x.port}] = identity_pattern(cols);
+  const double budget = std::min(limits::sparse_nonzeros, 0.5 * static_cast<double>(rows) * static_cast<double>(cols) + static_cast<double>(rows));
+  double total = 0;
+  std::vector<std::vector<Index>> gathered;
+  std::vector<Index> scratch;
+  for (const Step& step : steps_) {
+    const DiagramBlock& e = d.block(step.id);
+    const Context& c = compiled.context(step.id);
+    for (int p = 0; p < e.block->output_count(); ++p) {
+      gathered.assign(static_cast<size_t>(compiled.shape({step.id, p, 0}).size()), {});
+      for (int u = 0; u < e.block->input_count(); ++u) {
+        auto source = of.find({e.inputs[u]->block, e.inputs[u]->port});
+        if (source == of.end() || e.inputs[u]->order != 0 || e.block->feedthrough(u) != Feedthrough::direct) continue;
+        if (!gather_dependence(*e.block, c, PortRef::output(OutputPort{p}), PortRef::input(InputPort{u}), source->second, gathered, total, budget, scratch))
+          throw std::runtime_error("jacobian(F, X): J (" + std::to_string(rows) + "x" + std::to_string(cols) + ") would be too full for a sparse matrix: " +
+                                   compiled.describe_block(step.id) + " may make every element depend on every element of X");
+      }
+      RowPattern& pattern = of[{step.id, p}];
+      for (auto& row : gathered) pattern.append_row(row);
+    }
+  }
+  coloured_ = colour_pattern(of.at({f.block, f.port}), cols);
+  j = coloured_.shape;
 }
 
 void SignalJacobian::output(const Context& c) {
@@ -165,11 +145,11 @@ void SignalJacobian::output(const Context& c) {
     if (!result_) return;  // 0, or the identity: fixed in prepare()
     double* values = c.out_sparse(j_).valuePtr();
     Matrix& seed = seed_->dense;
-    for (size_t k = 0; k < colour_columns_.size(); ++k) {
-      for (Index column : colour_columns_[k]) seed(column) = 1;
+    for (int k = 0; k < coloured_.colours(); ++k) {
+      for (Index column : coloured_.columns[static_cast<size_t>(k)]) seed(column) = 1;
       for (const Step& s : steps_) s.block->output_derivative(*s.tangent, 1);
-      for (const auto& [row, value] : colour_entries_[k]) values[value] = result_->dense(row);
-      for (Index column : colour_columns_[k]) seed(column) = 0;
+      for (const auto& [row, value] : coloured_.entries[static_cast<size_t>(k)]) values[value] = result_->dense(row);
+      for (Index column : coloured_.columns[static_cast<size_t>(k)]) seed(column) = 0;
     }
     return;
   }

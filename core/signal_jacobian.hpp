@@ -10,6 +10,7 @@
 #pragma once
 
 #include "core/block.hpp"
+#include "core/sparsity.hpp"
 
 #include <deque>
 #include <memory>
@@ -44,6 +45,7 @@ class SignalJacobian final : public Block {
   void bind();
   void build_pattern(SparseMatrix& j);
   struct Step {
+    int id;
     Block* block;
     Context* tangent;
   };
@@ -57,9 +59,7 @@ class SignalJacobian final : public Block {
   bool identity_ = false;             // jacobian(X, X)
   CompiledDiagram* diagram_ = nullptr;
   int self_ = -1;
-  std::vector<int> step_blocks_;                          // the block of each step
-  std::vector<std::vector<Index>> colour_columns_;       // sparse J: each colour's columns
-  std::vector<std::vector<std::pair<Index, Index>>> colour_entries_;  // and its (row, value index)
+  ColouredPattern coloured_;  // a sparse J's pattern and its columns' colours
 };
 
 }  // namespace terminus

@@ -49,6 +49,35 @@ int colour_columns(const RowPattern& pattern, Index columns, std::vector<int>& c
   return colours;
 }
 
+RowPattern identity_pattern(Index count, Index first) {
+  RowPattern p;
+  std::vector<Index> one;
+  for (Index i = 0; i < count; ++i) {
+    one.push_back(first + i);
+    p.append_row(one);
+  }
+  return p;
+}
+
+ColouredPattern colour_pattern(const RowPattern& pattern, Index columns) {
+  ColouredPattern c;
+  std::vector<int> colour;
+  c.columns.assign(static_cast<size_t>(colour_columns(pattern, columns, colour)), {});
+  for (Index k = 0; k < columns; ++k) c.columns[static_cast<size_t>(colour[static_cast<size_t>(k)])].push_back(k);
+  std::vector<Eigen::Triplet<double, int>> entries;
+  entries.reserve(static_cast<size_t>(pattern.nonzeros()));
+  for (Index r = 0; r < pattern.rows(); ++r)
+    for (const Index* k = pattern.begin(r); k != pattern.end(r); ++k) entries.emplace_back(static_cast<int>(r), static_cast<int>(*k), 0.0);
+  c.shape.resize(pattern.rows(), columns);
+  c.shape.setFromTriplets(entries.begin(), entries.end());
+  c.shape.makeCompressed();
+  c.entries.assign(c.columns.size(), {});
+  for (Index k = 0; k < columns; ++k)
+    for (Index v = c.shape.outerIndexPtr()[k]; v < c.shape.outerIndexPtr()[k + 1]; ++v)
+      c.entries[static_cast<size_t>(colour[static_cast<size_t>(k)])].emplace_back(c.shape.innerIndexPtr()[v], v);
+  return c;
+}
+
 bool gather_dependence(const Block& b, const Context& c, PortRef result, PortRef argument, const RowPattern& p,
                        std::vector<std::vector<Index>>& rows, double& total, double budget, std::vector<Index>& all) {
   const Index r = static_cast<Index>(rows.size()), a = p.rows();

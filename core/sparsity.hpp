@@ -33,6 +33,19 @@ Index value_index(const SparseMatrix& m, Index row, Index column);
 // b gets b). `columns` is the pattern's column count. Returns the number of colours.
 int colour_columns(const RowPattern& pattern, Index columns, std::vector<int>& colour);
 
+// Row i depends on column first + i alone, for count rows.
+RowPattern identity_pattern(Index count, Index first = 0);
+
+// A pattern as a compressed matrix (its values 0) with its columns coloured (colour_columns):
+// each colour's columns, and the (row, value index) of each entry that colour's sweep gives.
+struct ColouredPattern {
+  SparseMatrix shape;
+  std::vector<std::vector<Index>> columns;
+  std::vector<std::vector<std::pair<Index, Index>>> entries;
+  int colours() const { return static_cast<int>(columns.size()); }
+};
+ColouredPattern colour_pattern(const RowPattern& pattern, Index columns);
+
 // rows[i] (one per element of a block's result) += the columns that element may depend on,
 // through the block's declared dependence (Block::dependence) on one argument whose elements
 // depend on the columns in p. A Dependence::all adds r x (p's distinct columns) to `total`;
