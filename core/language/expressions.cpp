@@ -158,16 +158,11 @@ Value Lowerer::jacobian(Scope& s, const std::string& hint, const Expr& e, const 
 
 Value Lowerer::size_of(Scope& s, const std::string& f, const std::string& hint, const Expr& e, const Expr& x) {
   // X is a signal of the network, even inside a constant (eye(rows(X))): lowered there.
-  Target* here = target_;
-  target_ = network_;
   Value v;
-  try {
+  {
+    Into network(*this, network_);
     v = lower(x, s);
-  } catch (...) {
-    target_ = here;
-    throw;
   }
-  target_ = here;
   std::optional<Shape> shape;
   resolve_ready_pending(*network_);
   if (v.kind == Value::Kind::signal) shape = network_->diagram->shape_so_far(v.signal);

@@ -183,6 +183,18 @@ class Lowerer {
   std::vector<std::string> instantiating_;
   Target* target_ = nullptr;
   Target* network_ = nullptr;  // the diagram being built (target_ may be a constant's scratch one)
+  // Lowers into `t` while it lives: a constant's scratch diagram, or back into the network.
+  class Into {
+   public:
+    Into(Lowerer& l, Target* t) : l_(l), saved_(l.target_) { l.target_ = t; }
+    ~Into() { l_.target_ = saved_; }
+    Into(const Into&) = delete;
+    Into& operator=(const Into&) = delete;
+
+   private:
+    Lowerer& l_;
+    Target* saved_;
+  };
   int depth_ = 0;
 };
 

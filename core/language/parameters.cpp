@@ -63,16 +63,11 @@ ParamValue Lowerer::constant_value(const Expr& e, Scope& s) {
   Target t;
   t.diagram = &scratch;
   t.constant_only = true;
-  Target* saved = target_;
-  target_ = &t;
   Value v;
-  try {
+  {
+    Into scratch_target(*this, &t);
     v = lower(e, s);
-  } catch (...) {
-    target_ = saved;
-    throw;
   }
-  target_ = saved;
   if (v.kind == Value::Kind::text) return v.text;
   if (v.kind != Value::Kind::signal) fail(e.location, "expected a constant value");
   try {

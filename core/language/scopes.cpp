@@ -158,8 +158,7 @@ void Lowerer::resolve_pending(Target& t) {
 // Connects the forward references whose names are defined by now (a size asked of a signal
 // that reads one), leaving the others for resolve_pending().
 void Lowerer::resolve_ready_pending(Target& t) {
-  Target* here = target_;
-  target_ = &t;
+  Into target(*this, &t);
   std::vector<Target::Pending> waiting;
   for (auto& p : t.pending) {
     bool ready = true;
@@ -178,7 +177,6 @@ void Lowerer::resolve_ready_pending(Target& t) {
     }
   }
   t.pending = std::move(waiting);
-  target_ = here;
 }
 
 }  // namespace terminus::language::detail
