@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace terminus {
 namespace {
@@ -119,7 +120,9 @@ class ErrorMonitor final : public Block {
 TERMINUS_REGISTER_BLOCK(ErrorMonitor, {.name = "error_monitor",
                                        .summary = "norm of an error signal, with its measured and predicted settling time",
                                        .formula = "y = |E|_F (or max |e_ij|); settling time = first t after which |E| < tolerance for the rest "
-                                                  "of the run (and at least 5% of it); with gain, predicted for dE/dt = -gain S(E) "
+                                                  "of the run (and at least " +
+                                                  std::to_string(static_cast<int>(100 * settling_statistics::settled_for_at_least)) +
+                                                  "% of it); with gain, predicted for dE/dt = -gain S(E) "
                                                   "by quadrature of the activation S (eq. (18) for terminal)",
                                        .derivative_rule = "dy = <E, dE>/|E|_F; for norm = \"max\", sgn(E_k) dE_k at the largest |E_k|",
                                        .inputs = {{"E", "any dense shape"},
