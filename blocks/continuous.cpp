@@ -1,6 +1,9 @@
 // Continuous blocks: the integrator, state space and transfer function.
+#include "blocks/located_switches.hpp"
+#include "blocks/realisation.hpp"
 #include "core/registry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -18,6 +21,7 @@ class Integrator final : public Block {
         lower_(p.limit("lower", -std::numeric_limits<double>::infinity())),
         upper_(p.limit("upper", std::numeric_limits<double>::infinity())),
         reset_mode_(p.choice("reset", "none", {"none", "rising", "falling", "either"})),
+        external_(p.choice("initial_source", "internal", {"internal", "external"}) == "external"),
         atol_(p.matrix("atol", Matrix())) {
     if (!(lower_ < upper_)) throw ParameterError("upper", "parameter 'upper' must be greater than 'lower'");
     if (atol_.size() > 0 && !(atol_.minCoeff() > 0)) throw ParameterError("atol", "parameter 'atol' must be positive");
@@ -26,6 +30,8 @@ class Integrator final : public Block {
     limited_ = std::isfinite(lower_) || std::isfinite(upper_);
     u_ = declare_input("u", Feedthrough::none);
     if (reset_mode_ != "none") reset_ = declare_input("reset", Feedthrough::none);
+    if (external_ && reset_mode_ == "none") throw ParameterError("initial_source", "an external initial value is read at resets: give reset");
+    if (external_) reset_value_ = declare_input("x0", Feedthrough::none);
     auto shape = [this](const ShapeQuery& q) {
       if (initial_.size() != 1) return Shape::dense(initial_.rows(), initial_.cols());
       // A 1x1 initial value takes the input's shape; in a loop of such blocks, it is 1x1.
@@ -42,6 +48,7 @@ class Integrator final : public Block {
     Shape y = q.output(y_);
     if (!u.same_size(y)) throw ShapeError("the input does not match the integrator's state, which is " + y.str(), {u_});
     if (reset_mode_ != "none" && !q[reset_].is_scalar()) throw ShapeError("the reset input must be 1x1", {reset_});
+    if (external_ && !q[reset_value_].same_size(y)) throw ShapeError("the reset value x0 must be " + y.str() + ", the integrator's state", {reset_value_});
     if (atol_.size() > 1 && (atol_.rows() != y.rows || atol_.cols() != y.cols))
       throw ShapeError("parameter 'atol' is " + Shape::dense(atol_.rows(), atol_.cols()).str() + "; it must be a scalar or " + y.str() +
                            ", the integrator's state");
@@ -52,9 +59,25 @@ class Integrator final : public Block {
     if (atol_.size() == 1) atol.setConstant(atol_(0, 0)); else atol = atol_;
     return true;
   }
-  bool observes_major_steps() const override { return reset_mode_ != "none"; }
-  void reset() override { has_previous_ = pending_ = false; }
+  bool observes_major_steps() const override { return reset_mode_ != "none" || limited_; }
+  void reset() override {
+    has_previous_ = pending_ = false;
+    modes_chosen_ = false;
+    located_.clear();
+  }
+  void prepare(const Context& c) override {
+    size_ = c.output_shape(y_).size();
+    if (limited_) modes_.assign(static_cast<size_t>(size_), 0);
+  }
   void major_step(const Context& c) override {
+    if (limited_) {  // each element's limit mode from the point, or as a located crossing decided
+      auto x = c.state(x_);
+      const Matrix& u = c.in(u_);
+      for (Index i = 0; i < size_; ++i) modes_[static_cast<size_t>(i)] = live_mode(x(i), u(i));
+      located_.apply(c.time(), [&](Index i, int mode) { modes_[static_cast<size_t>(i)] = mode; });
+      modes_chosen_ = true;
+    }
+    if (reset_mode_ == "none") return;
     const double r = c.in(reset_)(0, 0);
     if (has_previous_) {
       const bool rising = (previous_ < 0 && r >= 0) || (previous_ == 0 && r > 0);
@@ -69,7 +92,9 @@ class Integrator final : public Block {
     if (!pending_) return false;
     pending_ = false;
     auto x = c.reset_state(x_);
-    if (initial_.size() == 1) x.setConstant(initial_(0, 0)); else x = initial_;
+    if (external_) x = c.in(reset_value_);
+    else if (initial_.size() == 1) x.setConstant(initial_(0, 0));
+    else x = initial_;
     ++resets_;
     return true;
   }
@@ -77,6 +102,35 @@ class Integrator final : public Block {
     if (reset_mode_ == "none") return {};
     return {{"resets", static_cast<double>(resets_)}};
   }
+  // Zero crossings: the reset input's (the reset happens at its located time); and, with limits,
+  // per element the state reaching upper (rising) or lower (falling) while free, and the input
+  // turning back (falling u at upper, falling -u at lower) while held.
+  Index zero_crossing_count() const override { return (reset_mode_ == "none" ? 0 : 1) + (limited_ ? 3 * size_ : 0); }
+  int zero_crossing_direction(Index i) const override {
+    if (reset_mode_ != "none" && i == 0) return reset_mode_ == "rising" ? 1 : reset_mode_ == "falling" ? -1 : 0;
+    return limit_function(i) < size_ ? 1 : -1;
+  }
+  void zero_crossings(const Context& c, double* g) const override {
+    if (reset_mode_ != "none") *g++ = c.in(reset_)(0, 0);
+    if (!limited_) return;
+    auto x = c.state(x_);
+    const Matrix& u = c.in(u_);
+    for (Index i = 0; i < size_; ++i) {
+      const int mode = mode_of(x(i), u(i), i);
+      g[i] = mode == 0 ? x(i) - upper_ : -1.0;
+      g[size_ + i] = mode == 0 ? x(i) - lower_ : 1.0;
+      g[2 * size_ + i] = mode > 0 ? u(i) : mode < 0 ? -u(i) : 1.0;
+    }
+  }
+  void zero_crossing_located(Index i, int) override {
+    if (reset_mode_ != "none" && i == 0) {
+      pending_ = true;
+      return;
+    }
+    const Index f = limit_function(i), element = f % size_;
+    located_.decide(element, f < size_ ? 1 : f < 2 * size_ ? -1 : 0);  // at upper, at lower, free again
+  }
+  void hold_modes(bool held) override { hold_ = held; }
   void initial_state(const Context& c) override {
     auto x0 = c.initial_state(x_);
     if (initial_.size() == 1) x0.setConstant(initial_(0, 0)); else x0 = initial_;
@@ -96,7 +150,7 @@ class Integrator final : public Block {
     rate(c, c.din(u_, order - 1), d);
     if (order > 1)
       for (Index i = 0; i < d.size(); ++i)
-        if (held(c.state(x_)(i), c.in(u_)(i))) d(i) = 0;
+        if (mode_of(c.state(x_)(i), c.in(u_)(i), i) != 0) d(i) = 0;
   }
   int derivative_order() const override { return any_order; }
   // y on x and dx/dt on u, element by element; nothing on the reset input or on x itself.
@@ -121,11 +175,15 @@ class Integrator final : public Block {
     auto x = value.state(x_);
     const Matrix& u = value.in(u_);
     for (Index i = 0; i < d.size(); ++i)
-      if (held(x(i), u(i))) d(i) = 0;
+      if (mode_of(x(i), u(i), i) != 0) d(i) = 0;
   }
 
  private:
-  bool held(double x, double u) const { return (x >= upper_ && u > 0) || (x <= lower_ && u < 0); }
+  // The limit an element is held at, +1 upper, -1 lower, 0 free: from the major step's modes
+  // while they are held, else from the point.
+  int live_mode(double x, double u) const { return x >= upper_ && u > 0 ? 1 : x <= lower_ && u < 0 ? -1 : 0; }
+  int mode_of(double x, double u, Index i) const { return hold_ && modes_chosen_ ? modes_[static_cast<size_t>(i)] : live_mode(x, u); }
+  Index limit_function(Index i) const { return reset_mode_ != "none" ? i - 1 : i; }
   template <class Out>
   void rate(const Context& c, const Matrix& u, Out&& out) const {
     if (!limited_) {
@@ -134,17 +192,22 @@ class Integrator final : public Block {
     }
     auto x = c.state(x_);
     const Matrix& pushing = c.in(u_);
-    for (Index i = 0; i < u.size(); ++i) out(i) = held(x(i), pushing(i)) ? 0.0 : u(i);
+    for (Index i = 0; i < u.size(); ++i) out(i) = mode_of(x(i), pushing(i), i) != 0 ? 0.0 : u(i);
   }
   Matrix initial_;
   double lower_, upper_;
   std::string reset_mode_;
+  bool external_ = false;  // reset to the input x0, not to initial
+  Index size_ = 0;
+  bool hold_ = false, modes_chosen_ = false;
+  std::vector<int> modes_;            // [element]: the limit held at the last major step
+  LocatedSwitches<int> located_;      // the limit modes located crossings decided
   Matrix atol_;  // empty: the run's
   bool limited_ = false;
   bool has_previous_ = false, pending_ = false;
   double previous_ = 0;
   long resets_ = 0;
-  InputPort u_, reset_;
+  InputPort u_, reset_, reset_value_;
   StatePort x_;
   OutputPort y_;
 };
@@ -153,12 +216,14 @@ TERMINUS_REGISTER_BLOCK(Integrator, {.name = "integrator",
                                      .formula = "dx/dt = u, y = x, x(0) = initial; optionally held within [lower, upper]",
                                      .derivative_rule = "dy = u (the input itself); d^k y = d^(k-1) u",
                                      .inputs = {{"u", "any dense shape (no direct feedthrough)"},
-                                                {"reset", "1x1, only with reset other than \"none\"", true}},
+                                                {"reset", "1x1, only with reset other than \"none\"", true},
+                                                {"x0", "the state's shape, only with initial_source = \"external\": the value a reset sets", true}},
                                      .outputs = {{"y", "shape of initial, or of u for a 1x1 initial"}},
                                      .params = {{"initial", "0", "x(0): a matrix, or a scalar for every element"},
                                                 {"lower", "-inf", "lower limit of the state"},
                                                 {"upper", "inf", "upper limit of the state"},
-                                                {"reset", "\"none\"", "reset to initial when the reset input crosses zero: \"rising\", \"falling\", \"either\""},
+                                                {"reset", "\"none\"", "reset to initial when the reset input crosses zero (located by the adaptive solvers): \"rising\", \"falling\", \"either\""},
+                                                {"initial_source", "\"internal\"", "\"external\": a reset sets the input x0 (read just before the reset), not initial"},
                                                 {"atol", "the run's atol", "absolute tolerance of this state for the adaptive solvers: a scalar, or a matrix of its shape (Simulink's per-block absolute tolerance)"}},
                                      .family = "continuous"});
 
@@ -166,20 +231,13 @@ TERMINUS_REGISTER_BLOCK(Integrator, {.name = "integrator",
 class StateSpace : public Block {
  public:
   explicit StateSpace(const Params& p)
-      : StateSpace(p.matrix("A"), p.matrix("B"), p.matrix("C"), p.matrix("D", Matrix()), p) {}
+      : StateSpace(Realisation{p.matrix("A"), p.matrix("B"), p.matrix("C"), p.matrix("D", Matrix())}, p) {}
 
  protected:
-  StateSpace(Matrix a, Matrix b, Matrix c, Matrix d, const Params& p) : a_(std::move(a)), b_(std::move(b)), c_(std::move(c)), d_(std::move(d)) {
+  StateSpace(Realisation r, const Params& p) : StateSpace(checked_linear_system(std::move(r), p)) {}
+  explicit StateSpace(LinearSystem s)
+      : a_(std::move(s.a)), b_(std::move(s.b)), c_(std::move(s.c)), d_(std::move(s.d)), initial_(std::move(s.initial)), direct_(s.direct) {
     const Index n = a_.rows();
-    if (a_.cols() != n) throw ParameterError("A", "parameter 'A' must be square");
-    if (b_.rows() != n) throw ParameterError("B", "parameter 'B' must have as many rows as A");
-    if (c_.cols() != n) throw ParameterError("C", "parameter 'C' must have as many columns as A");
-    if (d_.size() == 0) d_ = Matrix::Zero(c_.rows(), b_.cols());
-    if (d_.rows() != c_.rows() || d_.cols() != b_.cols()) throw ParameterError("D", "parameter 'D' must be (rows of C) x (columns of B)");
-    initial_ = p.matrix("initial", Matrix::Zero(n, 1));
-    if (initial_.size() == 1 && n != 1) initial_ = Matrix::Constant(n, 1, initial_(0, 0));
-    if (initial_.rows() != n || initial_.cols() != 1) throw ParameterError("initial", "parameter 'initial' must be a vector of the state's size");
-    direct_ = !d_.isZero(0.0);
     u_ = declare_input("u", direct_ ? Feedthrough::direct : Feedthrough::none);
     x_ = declare_state("x", shape_rules::fixed(Shape::dense(n, 1)));
     y_ = declare_output("y", shape_rules::fixed(Shape::dense(c_.rows(), 1)));
@@ -233,11 +291,7 @@ TERMINUS_REGISTER_BLOCK(StateSpace, {.name = "state_space",
                                      .derivative_rule = "x^(k) = A x^(k-1) + B u^(k-1); y^(k) = C x^(k) + D u^(k)",
                                      .inputs = {{"u", "m x 1 (direct feedthrough only if D is non-zero)"}},
                                      .outputs = {{"y", "p x 1"}},
-                                     .params = {{"A", "", "n x n"},
-                                                {"B", "", "n x m"},
-                                                {"C", "", "p x n"},
-                                                {"D", "0", "p x m"},
-                                                {"initial", "0", "x(0), n x 1"}},
+                                     .params = linear_system_parameters("x(0), n x 1"),
                                      .family = "continuous"});
 
 // transfer_fcn — H(s) = num(s)/den(s) (coefficients by descending powers), realised in
@@ -247,34 +301,8 @@ class TransferFunction final : public StateSpace {
   explicit TransferFunction(const Params& p) : TransferFunction(realise(p.matrix("num"), p.matrix("den")), p) {}
 
  private:
-  struct Realisation {
-    Matrix a, b, c, d;
-  };
-  TransferFunction(Realisation r, const Params& p) : StateSpace(std::move(r.a), std::move(r.b), std::move(r.c), std::move(r.d), p) {}
-  static Realisation realise(const Matrix& num_in, const Matrix& den_in) {
-    Vector num = num_in.reshaped(), den = den_in.reshaped();
-    Index lead = 0;
-    while (lead < den.size() && den(lead) == 0) ++lead;
-    if (lead == den.size()) throw ParameterError("den", "parameter 'den' must not be all zero");
-    den = den.segment(lead, den.size() - lead).eval();
-    const Index n = den.size() - 1;
-    if (num.size() > den.size()) throw ParameterError("num", "the transfer function must be proper: num no longer than den");
-    if (n == 0) throw ParameterError("den", "den must have degree at least 1 (use gain for a constant)");
-    Vector b = Vector::Zero(n + 1);
-    b.tail(num.size()) = num;
-    b /= den(0);
-    Vector a = den / den(0);
-    Realisation r;
-    r.a = Matrix::Zero(n, n);
-    for (Index i = 0; i + 1 < n; ++i) r.a(i, i + 1) = 1;
-    for (Index j = 0; j < n; ++j) r.a(n - 1, j) = -a(n - j);
-    r.b = Matrix::Zero(n, 1);
-    r.b(n - 1, 0) = 1;
-    r.c = Matrix(1, n);
-    for (Index j = 0; j < n; ++j) r.c(0, j) = b(n - j) - a(n - j) * b(0);
-    r.d = Matrix::Constant(1, 1, b(0));
-    return r;
-  }
+  TransferFunction(Realisation r, const Params& p) : StateSpace(std::move(r), p) {}
+  static Realisation realise(const Matrix& num, const Matrix& den) { return controllable_canonical(num, den); }
 };
 TERMINUS_REGISTER_BLOCK(TransferFunction, {.name = "transfer_fcn",
                                            .summary = "SISO transfer function",

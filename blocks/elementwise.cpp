@@ -50,7 +50,6 @@ void cos_with_first(double u, double& f, double& first) {
 void exp_with_first(double u, double& f, double& first) { f = first = std::exp(u); }
 
 double sec2(double u) { return 1.0 / (std::cos(u) * std::cos(u)); }
-double sign(double u) { return static_cast<double>((u > 0) - (u < 0)); }
 
 const ElementwiseFunction functions[] = {
     {"sin", "y = sin(u)", [](double u) { return std::sin(u); }, [](double u) { return std::cos(u); }, [](double u) { return -std::sin(u); }, sin_nth, sin_with_first},
@@ -59,8 +58,6 @@ const ElementwiseFunction functions[] = {
     {"exp", "y = exp(u)", [](double u) { return std::exp(u); }, [](double u) { return std::exp(u); }, [](double u) { return std::exp(u); }, exp_nth, exp_with_first},
     {"log", "y = log(u), natural logarithm", [](double u) { return std::log(u); }, [](double u) { return 1 / u; }, [](double u) { return -1 / (u * u); }, log_nth},
     {"sqrt", "y = sqrt(u)", [](double u) { return std::sqrt(u); }, [](double u) { return 0.5 / std::sqrt(u); }, [](double u) { return -0.25 / (u * std::sqrt(u)); }, sqrt_nth},
-    {"abs", "y = |u|", [](double u) { return std::abs(u); }, sign, [](double) { return 0.0; }},
-    {"sign", "y = sgn(u)", sign, [](double) { return 0.0; }, [](double) { return 0.0; }},
     {"tanh", "y = tanh(u)", [](double u) { return std::tanh(u); }, [](double u) { double t = std::tanh(u); return 1 - t * t; },
      [](double u) { double t = std::tanh(u); return -2 * t * (1 - t * t); }},
     {"sinh", "y = sinh(u)", [](double u) { return std::sinh(u); }, [](double u) { return std::cosh(u); }, [](double u) { return std::sinh(u); }, sinh_nth},

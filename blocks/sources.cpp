@@ -65,13 +65,27 @@ class Step final : public Block {
       throw ParameterError("after", "parameters 'before' and 'after' must have the same shape");
     y_ = declare_output("y", shape_rules::fixed(Shape::dense(after_.rows(), after_.cols())));
   }
-  void output(const Context& c) override { c.out(y_) = c.time() >= time_ ? after_ : before_; }
+  void output(const Context& c) override { c.out(y_) = (held_ && chosen_ ? stepped_ : c.time() >= time_) ? after_ : before_; }
   // zero except at the jump, where the derivative does not exist
   void output_derivative(const Context& c, int order) override { c.dout(y_, order).setZero(); }
   int derivative_order() const override { return any_order; }
   bool depends_on_time() const override { return true; }
+  // The jump as a zero crossing of t - time: the adaptive solvers step onto it.
+  bool observes_major_steps() const override { return true; }
+  void reset() override { chosen_ = located_ = false; }
+  void hold_modes(bool held) override { held_ = held; }
+  void major_step(const Context& c) override {
+    stepped_ = located_ || c.time() >= time_;
+    chosen_ = true;
+    located_ = false;
+  }
+  Index zero_crossing_count() const override { return 1; }
+  int zero_crossing_direction(Index) const override { return 1; }
+  void zero_crossings(const Context& c, double* g) const override { g[0] = c.time() - time_; }
+  void zero_crossing_located(Index, int) override { located_ = true; }
 
  private:
+  bool held_ = false, chosen_ = false, stepped_ = false, located_ = false;
   double time_;
   Matrix before_, after_;
   OutputPort y_;
@@ -79,7 +93,7 @@ class Step final : public Block {
 TERMINUS_REGISTER_BLOCK(Step, {.name = "step",
                                .summary = "step from `before` to `after` at `time`",
                                .formula = "y = before for t < time, after for t >= time",
-                               .derivative_rule = "dy = 0 (undefined at the jump itself)",
+                               .derivative_rule = "dy = 0 (undefined at the jump itself, which the adaptive solvers step onto)",
                                .outputs = {{"y", "shape of before and after"}},
                                .params = {{"time", "1", "step time"}, {"before", "0", "value before"}, {"after", "1", "value after"}},
                                .family = "sources"});

@@ -6,6 +6,7 @@
 // buffer; a block computes into them through a Context and never allocates per step.
 #pragma once
 
+#include "core/sample_time.hpp"
 #include "core/value.hpp"
 
 #include <atomic>
@@ -224,6 +225,8 @@ class Block {
   // point: Simulink's major time step. Only called if observes_major_steps().
   virtual void major_step(const Context&) {}
   virtual bool observes_major_steps() const { return false; }
+  // After major_step(): a block that ends the run (stop_when) says why; "" to go on.
+  virtual std::string stop_requested() const { return ""; }
   // Called before a run starts, to clear what major_step() recorded.
   virtual void reset() {}
   // After major_step(): a block may overwrite its states (an integrator's external
@@ -289,6 +292,41 @@ class Block {
   // input and one output have the same size); nullptr for every other block.
   virtual const SquareRootCoordinates* square_root_coordinates() const { return nullptr; }
 
+  // ---- sample times (core/sample_time.hpp, core/sample_times.hpp) ---------------------
+  // A block whose state changes only at its sample hits (a unit delay, a discrete integrator)
+  // says so: the compiler then requires it to have a discrete rate, given or inherited, and
+  // calls update() at each of its hits. A block of a discrete rate, whether it updates or not,
+  // has its outputs computed only at its hits and held between them; their time derivatives
+  // are 0 there.
+  virtual bool requires_discrete_rate() const { return false; }
+  // At each sample hit of the block's rate, after every output of the diagram was computed
+  // there: x[k+1] = f(x[k], u[k]) (Simulink's update). Only for requires_discrete_rate().
+  virtual void update(const Context&) {}
+  // The `sample_time` parameter as given (inherited when none was), and the rate the compiler
+  // resolved for the block.
+  const SampleTime& declared_sample_time() const { return declared_sample_time_; }
+  void declare_sample_time(SampleTime s) { declared_sample_time_ = s; }
+  const SampleTime& sample_time() const { return sample_time_; }
+  void resolve_sample_time(SampleTime s) { sample_time_ = s; }  // by the compiler
+
+  // ---- zero crossings (Simulink's zero-crossing detection) ---------------------------
+  // A block that switches where a function g of its inputs changes sign (sign, a relay, a
+  // comparison, an integrator's reset) declares those functions. The adaptive solvers locate
+  // each change of sign on their dense output, end the step there and take a major step
+  // (major_step(), which such a block observes), where the block switches. While they do, the
+  // block keeps the mode it chose at the last major step (hold_modes(true)): inside a step its
+  // outputs are smooth in its inputs, as the solvers' error control assumes.
+  virtual Index zero_crossing_count() const { return 0; }  // known after prepare()
+  virtual void zero_crossings(const Context& /*c*/, double* /*g*/) const {}
+  // +1 when only a rising crossing of g (from below 0 to 0 or above) switches the block,
+  // -1 only a falling one, 0 both.
+  virtual int zero_crossing_direction(Index /*i*/) const { return 0; }
+  virtual void hold_modes(bool /*held*/) {}
+  // Before the major step at a located crossing: function i crossed there, rising (+1) or falling
+  // (-1). The block switches to the side it crossed to, whatever the sign of g at the step's end
+  // (which the solver's own step may leave a rounding short of 0).
+  virtual void zero_crossing_located(Index /*i*/, int /*direction*/) {}
+
   // Counts of the block's own work so far, for the run summary; empty for most blocks.
   virtual std::vector<BlockStatistic> statistics() const { return {}; }
 
@@ -321,6 +359,8 @@ class Block {
   std::vector<InputDecl> inputs_;
   std::vector<ShapedDecl> outputs_;
   std::vector<ShapedDecl> states_;
+  SampleTime declared_sample_time_ = SampleTime::inherited();
+  SampleTime sample_time_ = SampleTime::inherited();
 };
 
 // Shape rules shared by many blocks.

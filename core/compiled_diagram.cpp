@@ -3,6 +3,7 @@
 #include "core/algebraic_solve.hpp"
 #include "core/error.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace terminus {
@@ -65,7 +66,8 @@ void CompiledDiagram::begin_derivatives(double t, const double* x, double* xdot)
 void CompiledDiagram::run_derivative_nodes(int from, int to) {
   const Step* step = derivative_steps_.data() + from;
   try {
-    for (const Step* const end = derivative_steps_.data() + to; step != end; ++step) run(*step);
+    for (const Step* const end = derivative_steps_.data() + to; step != end; ++step)
+      if (!skipped(*step)) run(*step);
   } catch (const BlockFault& e) {
     fault(step->block_id, e);
   }
@@ -92,11 +94,76 @@ void CompiledDiagram::complete_outputs() {
   try {
     for (const Step& s : output_steps_) {
       current = s.block_id;
-      run(s);
+      if (!skipped(s)) run(s);
     }
   } catch (const BlockFault& e) {
     fault(current, e);
   }
+}
+
+void CompiledDiagram::sample_hit(double t, const double* x, const std::vector<char>& outputs, const std::vector<char>& updates) {
+  hit_ = outputs;
+  time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // discrete nodes may be among those on t alone
+  hit_scratch_.resize(state_size_);
+  try {
+    evaluate(t, x, hit_scratch_.data());
+  } catch (...) {
+    hit_.assign(hit_.size(), 0);
+    throw;
+  }
+  hit_.assign(hit_.size(), 0);
+  time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // held discrete values are not recomputed
+  int current = -1;
+  try {
+    for (int b : updaters_) {
+      current = b;
+      if (updates[rates_.index[b]]) diagram_.block(b).block->update(contexts_[b]);
+    }
+  } catch (const BlockFault& e) {
+    fault(current, e);
+  }
+}
+
+void CompiledDiagram::list_zero_crossings() {
+  zero_crossing_blocks_.clear();
+  zero_crossing_offset_.clear();
+  zero_crossing_direction_.clear();
+  zero_crossing_count_ = 0;
+  for (int b = 0; b < diagram_.size(); ++b) {
+    const Block& k = *diagram_.block(b).block;
+    const Index n = k.zero_crossing_count();
+    if (n == 0) continue;
+    zero_crossing_blocks_.push_back(b);
+    zero_crossing_offset_.push_back(zero_crossing_count_);
+    for (Index i = 0; i < n; ++i) zero_crossing_direction_.push_back(static_cast<signed char>(k.zero_crossing_direction(i)));
+    zero_crossing_count_ += n;
+  }
+}
+
+void CompiledDiagram::zero_crossings(Vector& g) const {
+  g.resize(zero_crossing_count_);
+  for (size_t i = 0; i < zero_crossing_blocks_.size(); ++i) {
+    const int b = zero_crossing_blocks_[i];
+    diagram_.block(b).block->zero_crossings(contexts_[b], g.data() + zero_crossing_offset_[i]);
+  }
+}
+
+int CompiledDiagram::zero_crossing_block(Index i) const {
+  const auto at = std::upper_bound(zero_crossing_offset_.begin(), zero_crossing_offset_.end(), i) - zero_crossing_offset_.begin() - 1;
+  return zero_crossing_blocks_[static_cast<size_t>(at)];
+}
+
+void CompiledDiagram::zero_crossings_located(const std::vector<signed char>& crossed) {
+  for (size_t k = 0; k < zero_crossing_blocks_.size(); ++k) {
+    Block& b = *diagram_.block(zero_crossing_blocks_[k]).block;
+    const Index from = zero_crossing_offset_[k], to = k + 1 < zero_crossing_offset_.size() ? zero_crossing_offset_[k + 1] : zero_crossing_count_;
+    for (Index i = from; i < to; ++i)
+      if (crossed[static_cast<size_t>(i)]) b.zero_crossing_located(i - from, crossed[static_cast<size_t>(i)]);
+  }
+}
+
+void CompiledDiagram::hold_modes(bool held) {
+  for (int b : zero_crossing_blocks_) diagram_.block(b).block->hold_modes(held);
 }
 
 void CompiledDiagram::major_step() {
@@ -109,6 +176,12 @@ bool CompiledDiagram::apply_state_resets(Vector& x) {
   for (int b : observers_) changed = diagram_.block(b).block->reset_states(contexts_[b]) || changed;
   point_.initial_state = nullptr;
   return changed;
+}
+
+std::string CompiledDiagram::stop_requested() const {
+  for (int b : observers_)
+    if (std::string why = diagram_.block(b).block->stop_requested(); !why.empty()) return describe_block(b) + ": " + why;
+  return "";
 }
 
 void CompiledDiagram::reset() {

@@ -5,6 +5,7 @@
 #include "core/compile_options.hpp"
 #include "core/diagram.hpp"
 #include "core/error.hpp"
+#include "core/sample_times.hpp"
 
 #include <atomic>
 #include <limits>
@@ -57,6 +58,8 @@ class CompiledDiagram {
   // True when a block that observes major steps has states, which it may reset there.
   bool may_reset_states() const { return may_reset_states_; }
   bool apply_state_resets(Vector& x);
+  // After major_step(): "stop_when 'hit' (file:line): why" for the first block that ends the run, or "".
+  std::string stop_requested() const;
 
   const Diagram& diagram() const { return diagram_; }
   const Signal& signal(SignalRef s) const;
@@ -70,6 +73,29 @@ class CompiledDiagram {
   bool is_constant(int block) const { return constant_block_[block]; }
   // Offset of a block's first state in the state vector, and the states' names.
   Index state_offset(int block) const { return state_offset_[block]; }
+
+  // ---- sample times ----------------------------------------------------------------
+  const SampleTime& sample_time(int block) const { return rates_.of_block[block]; }
+  // The distinct discrete rates, fastest first; and whether a node of that rate is a discrete one.
+  const std::vector<SampleTime>& discrete_rates() const { return rates_.discrete; }
+  // A sample hit at t of the rates flagged in `outputs` (one flag per discrete rate): every
+  // signal is computed at (t, x), those rates' blocks included, and then the blocks of the rates
+  // flagged in `updates` update their discrete states (Block::update), in evaluation order.
+  // Between hits, a discrete block's outputs hold.
+  void sample_hit(double t, const double* x, const std::vector<char>& outputs, const std::vector<char>& updates);
+
+  // ---- zero crossings ---------------------------------------------------------------
+  // The blocks' zero-crossing functions (Block::zero_crossings), at the last evaluation.
+  Index zero_crossing_count() const { return zero_crossing_count_; }
+  void zero_crossings(Vector& g) const;
+  int zero_crossing_direction(Index i) const { return zero_crossing_direction_[i]; }
+  // The block that crossing function i belongs to.
+  int zero_crossing_block(Index i) const;
+  // Tells each block which of its functions crossed at the located crossing: per function, +1
+  // rising, -1 falling, 0 not.
+  void zero_crossings_located(const std::vector<signed char>& crossed);
+  // While modes are held, a block with zero crossings keeps the mode of the last major step.
+  void hold_modes(bool held);
 
   // "integrator 'X' (file:line)": how runtime errors name a block.
   std::string describe_block(int block) const;
@@ -86,6 +112,7 @@ class CompiledDiagram {
     int order;
     int block_id;
     bool time_only;  // depends on t alone: no state upstream, no block observing major steps
+    int rate;        // its discrete rate's index (computed only at that rate's hits), or -1
   };
   // The nodes dx/dt needs: the time_only_node_count() on t alone first, then the others.
   const std::vector<Step>& derivative_schedule() const { return derivative_steps_; }
@@ -121,7 +148,9 @@ class CompiledDiagram {
   friend std::unique_ptr<CompiledDiagram> compile(Diagram diagram, const CompileOptions& options);
   CompiledDiagram();
 
-  static void run(const Step& s);  // output() or output_derivative() of one node
+  static void run(const Step& s);
+  bool skipped(const Step& s) const { return s.rate >= 0 && !hit_[s.rate]; }
+  void list_zero_crossings();  // output() or output_derivative() of one node
   [[noreturn]] void fault(int block, const BlockFault& e);
 
   Diagram diagram_;
@@ -142,6 +171,14 @@ class CompiledDiagram {
   std::unique_ptr<AlgebraicSolve> algebraic_;  // their Newton iteration, where there are any
   std::vector<int> observers_;
   bool may_reset_states_ = false;
+  DiagramRates rates_;
+  std::vector<char> hit_;      // [rate]: its nodes are computed in this evaluation
+  std::vector<int> updaters_;  // blocks that update at their hits, in evaluation order
+  Vector hit_scratch_;         // dx/dt of a hit's evaluation
+  std::vector<int> zero_crossing_blocks_;       // blocks with zero crossings
+  std::vector<Index> zero_crossing_offset_;     // [of those]: their first function's index
+  std::vector<signed char> zero_crossing_direction_;
+  Index zero_crossing_count_ = 0;
   std::vector<Index> state_offset_;
   std::vector<char> constant_block_;
   Index state_size_ = 0;

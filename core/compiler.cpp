@@ -6,6 +6,7 @@
 #include "core/loop_cut.hpp"
 #include "core/context_wiring.hpp"
 #include "core/held_derivative.hpp"
+#include "core/sample_times.hpp"
 #include "core/signal_jacobian.hpp"
 #include "core/error.hpp"
 
@@ -31,8 +32,9 @@ struct Pending {};  // a shape rule asked for a shape not yet known
 
 class Compiler {
  public:
-  Compiler(Diagram d, const CompileOptions& options) : result_(new CompiledDiagram), options_(options) {
+  Compiler(Diagram d, DiagramRates rates, const CompileOptions& options) : result_(new CompiledDiagram), options_(options) {
     result_->diagram_ = std::move(d);
+    result_->rates_ = std::move(rates);
   }
 
   std::unique_ptr<CompiledDiagram> run() {
@@ -277,7 +279,16 @@ class Compiler {
   }
 
   // ---- which derivatives vanish, which blocks are constant --------------
-  bool time_varying_source(int b) { return block(b).state_count() > 0 || block(b).depends_on_time() || block(b).is_algebraic_constraint(); }
+  bool time_varying_source(int b) {
+    return block(b).state_count() > 0 || block(b).depends_on_time() || block(b).is_algebraic_constraint() || discrete(b);
+  }
+  // Of a discrete rate: computed at its sample hits and held between them.
+  bool discrete(int b) const { return rate_index(b) >= 0; }
+  // The loops' cuts, added after the rate pass, are continuous (algebraic unknowns).
+  int rate_index(int b) const {
+    const auto& index = result_->rates_.index;
+    return b < static_cast<int>(index.size()) ? index[b] : -1;
+  }
   // A block whose inputs are read after every output is computed: dx/dt, or a constraint's g.
   bool closes_evaluation(int b) { return block(b).state_count() > 0 || block(b).is_algebraic_constraint(); }
 
@@ -291,6 +302,7 @@ class Compiler {
   // The k-th derivative (k >= 1) of block b's outputs is identically zero.
   bool is_zero(int b, int k) {
     if (k == 0) return false;
+    if (discrete(b)) return true;  // held between hits (a der() of it into a continuous block was refused)
     // Memoised for orders up to max + 1, the highest an input is ever read at; a higher order
     // (only met on the way to reporting the overflow) reads only those.
     signed char* memo = k < node_orders ? &zero_[node(b, k)] : nullptr;
@@ -588,7 +600,8 @@ class Compiler {
     }
     for (size_t i = 0; i < n; ++i) {
       const auto [b, k] = r.order_[i];
-      CompiledDiagram::Step step{&block(b), &r.contexts_[b], k, b, static_cast<bool>(time_only[i])};
+      CompiledDiagram::Step step{&block(b), &r.contexts_[b], k, b, static_cast<bool>(time_only[i]), rate_index(b)};
+      if (k == 0 && rate_index(b) >= 0) r.updaters_.push_back(b);
       r.steps_.push_back(step);
       if (!needed[i]) r.output_steps_.push_back(step);
     }
@@ -664,8 +677,17 @@ std::unique_ptr<CompiledDiagram> compile(Diagram diagram, const CompileOptions& 
   std::vector<Diagnostic> errors;
   expand_held_derivatives(diagram, errors);  // a pass on the diagram, before the compiler's own
   if (!errors.empty()) throw DiagramError(std::move(errors));
-  std::unique_ptr<CompiledDiagram> compiled = Compiler(std::move(diagram), options).run();
+  DiagramRates rates = resolve_sample_times(diagram, errors);
+  if (!errors.empty()) throw DiagramError(std::move(errors));
+  std::unique_ptr<CompiledDiagram> compiled = Compiler(std::move(diagram), std::move(rates), options).run();
   if (!compiled->algebraic_blocks_.empty()) compiled->algebraic_ = std::make_unique<AlgebraicSolve>(*compiled);
+  compiled->hit_.assign(compiled->rates_.discrete.size(), 0);
+  for (DiagramRates& r = compiled->rates_; static_cast<int>(r.of_block.size()) < compiled->diagram_.size();) {
+    r.of_block.push_back(SampleTime::continuous());  // a loop's cut
+    r.index.push_back(-1);
+    compiled->diagram_.block(static_cast<int>(r.of_block.size()) - 1).block->resolve_sample_time(SampleTime::continuous());
+  }
+  compiled->list_zero_crossings();
   return compiled;
 }
 

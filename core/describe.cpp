@@ -60,6 +60,12 @@ std::string describe_evaluation(const CompiledDiagram& c) {
       << c.evaluation_order().size() << " nodes (" << derivative_nodes << " from der), " << c.derivative_node_count()
       << " of them for dx/dt (" << c.time_only_node_count() << " on t alone), " << c.constant_nodes().size() << " constant"
       << (c.constant_nodes().size() == 1 ? "" : "s") << " folded\n";
+  if (!c.discrete_rates().empty()) {
+    out << "sample times:";
+    for (const SampleTime& r : c.discrete_rates()) out << " " << r.str() << (&r == &c.discrete_rates().back() ? "" : ",");
+    out << "\n";
+  }
+  if (c.zero_crossing_count() > 0) out << c.zero_crossing_count() << " zero-crossing function" << (c.zero_crossing_count() == 1 ? "" : "s") << "\n";
   if (!c.constant_nodes().empty()) {
     out << "\nconstants, computed once:\n";
     for (const auto& n : c.constant_nodes())
@@ -73,7 +79,7 @@ std::string describe_evaluation(const CompiledDiagram& c) {
     std::string where = e.info.location.known() ? e.info.location.str() : "";
     out << std::string(index.size() < 4 ? 4 - index.size() : 0, ' ') << index << " " << pad(node_name(c, n), 28)
         << pad(e.type + (n.order > 0 ? " d" + std::to_string(n.order) : ""), 12) << pad(shapes_of(c, n.block, n.order), 10)
-        << where << "\n";
+        << pad(c.sample_time(n.block).str(), 12) << where << "\n";
   }
   bool any_state = false;
   for (int b = 0; b < d.size(); ++b) {

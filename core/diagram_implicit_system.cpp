@@ -61,14 +61,16 @@ void DiagramImplicitSystem::build() {
   std::map<int, int> highest_order;  // per block, among the nodes dx/dt needs
   for (const auto& s : schedule) highest_order[s.block_id] = std::max(highest_order[s.block_id], s.order);
   std::map<std::pair<int, int>, bool> state_dependent;
-  for (const auto& s : schedule) state_dependent[{s.block_id, s.order}] = !s.time_only;
+  // A node on t alone, or of a discrete rate (held between hits), does not move with the state.
+  auto fixed = [](const CompiledDiagram::Step& s) { return s.time_only || s.rate >= 0; };
+  for (const auto& s : schedule) state_dependent[{s.block_id, s.order}] = !fixed(s);
   auto buffer = [&](SignalRef r) { return &diagram_.buffer(r); };
 
   std::vector<int> coordinates_of(nodes, -1);
   singular_.clear();
   for (int i = 0; i < nodes; ++i) {
     const auto& s = schedule[i];
-    if (s.time_only) continue;
+    if (fixed(s)) continue;
     const DiagramBlock& e = diagram.block(s.block_id);
     Block& b = *e.block;
     if (s.order > 0) {
@@ -118,7 +120,7 @@ void DiagramImplicitSystem::build() {
 
   // Tangent signals for every state-dependent output, and a zero one for each other input.
   for (const auto& s : schedule)
-    if (!s.time_only)
+    if (!fixed(s))
       for (int p = 0; p < diagram.block(s.block_id).block->output_count(); ++p)
         im.tangent_of[{s.block_id, p, 0}] = im.new_signal(diagram_.shape({s.block_id, p, 0}));
   std::map<std::tuple<int, int, int>, Signal*> zeros;
@@ -132,7 +134,7 @@ void DiagramImplicitSystem::build() {
 
   for (int i = 0; i < nodes; ++i) {
     const auto& s = schedule[i];
-    if (s.time_only) continue;
+    if (fixed(s)) continue;
     const DiagramBlock& e = diagram.block(s.block_id);
     Block& b = *e.block;
     Parts::TangentStep ts{s.block_id, coordinates_of[i], b.state_count() > 0, nullptr};

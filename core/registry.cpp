@@ -27,6 +27,7 @@ std::unique_ptr<Block> BlockRegistry::create(const std::string& name, const Para
   const Entry& e = entries_.at(name);
   std::vector<std::string> known;
   for (const auto& p : e.doc.params) known.push_back(p.name);
+  known.push_back(sample_time_parameter().name);
   for (const auto& [given, value] : params.values()) {
     bool found = false;
     for (const auto& k : known) found = found || k == given;
@@ -36,7 +37,23 @@ std::unique_ptr<Block> BlockRegistry::create(const std::string& name, const Para
                                       (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
     }
   }
-  return e.factory(params);
+  std::unique_ptr<Block> block = e.factory(params);
+  if (params.has(sample_time_parameter().name)) {
+    const std::string& key = sample_time_parameter().name;
+    try {
+      block->declare_sample_time(SampleTime::from_parameter(params.matrix_with_infinities(key)));
+    } catch (const std::invalid_argument& why) {
+      throw ParameterError(key, "parameter '" + key + "': " + why.what());
+    }
+  }
+  return block;
+}
+
+const ParamDoc& sample_time_parameter() {
+  static const ParamDoc doc{"sample_time", "-1",
+                            "every block's: [period, offset] or period (discrete), 0 continuous, -1 inherited from the "
+                            "inputs, inf constant"};
+  return doc;
 }
 
 std::vector<std::string> BlockRegistry::names() const {
@@ -63,6 +80,8 @@ std::string BlockDoc::format() const {
       s += "    " + head + std::string(head.size() < 22 ? 22 - head.size() : 1, ' ') + p.description + "\n";
     }
   }
+  const ParamDoc& rate = sample_time_parameter();
+  s += "  and " + rate.name + " = " + rate.default_value + ": " + rate.description + "\n";
   return s;
 }
 

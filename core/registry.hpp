@@ -35,6 +35,9 @@ struct BlockDoc {
   std::string format() const;  // the text `terminus blocks NAME` prints
 };
 
+// The parameter every block takes besides its own: its sample time (core/sample_time.hpp).
+const ParamDoc& sample_time_parameter();
+
 using BlockFactory = std::function<std::unique_ptr<Block>(const Params&)>;
 
 class BlockRegistry {

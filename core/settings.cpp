@@ -21,6 +21,7 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 
 const Range finite{-inf, inf, true, true};
 const char* const algebraic_loop_choices[] = {"solve", "error", nullptr};
+const char* const on_off[] = {"on", "off", nullptr};
 
 }  // namespace
 
@@ -52,6 +53,12 @@ const std::vector<Setting>& settings_table() {
        SettingKind::count, Range{0, 1e18, false, false}, true, TERMINUS_SETTING_FIELD(solver_options.sparse_newton_from)},
       {"log_step", "log on the grid start + i*log_step and at stop (0: every accepted step)", SettingKind::number,
        Range::non_negative(), false, TERMINUS_SETTING_FIELD(log_step)},
+      {"zero_crossings",
+       "adaptive solvers locate where a block's zero-crossing function (sign, relay, a comparison, an integrator's "
+       "reset) changes sign and end a step there, where the block switches; off: blocks switch inside steps",
+       SettingKind::choice, Range{0, 1, false, false}, false,
+       [](const SimulationSettings& s) { return s.zero_crossings ? 0.0 : 1.0; },
+       [](SimulationSettings& s, double v) { s.zero_crossings = v == 0; }, nullptr, on_off},
       {"algebraic_loops",
        "what the compiler does with a loop of blocks that feed through: solve it as an algebraic constraint on its "
        "smallest signal, with a note naming the loop, or reject it as an error",

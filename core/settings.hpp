@@ -19,6 +19,7 @@ struct SimulationSettings {
   SolverOptions solver_options;  // state_atol: the per-state atol, where one is given
   SourceLocation per_state_location;  // where the file's simulate statement gave a per-state setting
   double log_step = 0.0;  // 0: log every accepted step; otherwise a grid start + i*log_step (and stop)
+  bool zero_crossings = true;  // adaptive solvers locate zero crossings (Simulink's zero-crossing detection)
   CompileOptions compile;
 };
 

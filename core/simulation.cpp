@@ -2,12 +2,15 @@
 
 #include "core/diagram_implicit_system.hpp"
 #include "core/error.hpp"
+#include "core/sample_hits.hpp"
+#include "core/zero_crossing_detector.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <new>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace terminus {
@@ -30,18 +33,6 @@ class DiagramSystem : public OdeSystem {
 
 }  // namespace
 
-// Statistics of solver runs before a restart, added to the current one's.
-static void accumulate(SolverStats& total, const SolverStats& more) {
-  total.steps += more.steps;
-  total.rejected_steps += more.rejected_steps;
-  total.trial_faults += more.trial_faults;
-  total.derivative_evaluations += more.derivative_evaluations;
-  total.jacobian_evaluations += more.jacobian_evaluations;
-  total.newton_iterations += more.newton_iterations;
-  total.factorisations += more.factorisations;
-  total.factorisation_seconds += more.factorisation_seconds;
-}
-
 const char* to_string(RunStatus s) {
   switch (s) {
     case RunStatus::completed: return "completed";
@@ -57,6 +48,18 @@ Simulation::Simulation(CompiledDiagram& diagram, SimulationSettings settings)
   std::vector<std::string> stateful;
   for (int b : diagram_.stateful_blocks()) stateful.push_back(diagram_.describe_block(b));
   check_per_state_sizes(settings_, diagram_.state_size(), stateful);
+  // Each discrete rate's hits must be distinct instants in floating point over the run, and countable.
+  const double reach = std::max({1.0, std::abs(settings_.start), std::abs(settings_.stop)});
+  for (int b = 0; b < diagram_.diagram().size(); ++b) {
+    const SampleTime& rate = diagram_.diagram().block(b).block->declared_sample_time();  // where the rate is given
+    if (!rate.is_discrete()) continue;
+    if (rate.period() < 64 * std::numeric_limits<double>::epsilon() * reach || (settings_.stop - settings_.start) / rate.period() > 1e15) {
+      char text[200];
+      std::snprintf(text, sizeof text, "the sample time %s is too short for a run to t = %g: its hits would not be distinct times", rate.str().c_str(),
+                    settings_.stop);
+      throw std::invalid_argument(diagram_.describe_block(b) + ": " + text);
+    }
+  }
   for (const auto& l : diagram_.diagram().logs()) {
     log_.channels.push_back({l.name, diagram_.shape(l.signal), l.signal, {}});
     sources_.push_back(&diagram_.signal(l.signal));
@@ -64,6 +67,8 @@ Simulation::Simulation(CompiledDiagram& diagram, SimulationSettings settings)
   dense_copies_.resize(sources_.size());
   sample_.resize(sources_.size());
 }
+
+Simulation::~Simulation() = default;
 
 void Simulation::record(double t) {
   for (size_t i = 0; i < sources_.size(); ++i) {
@@ -110,33 +115,57 @@ void Simulation::reserve_log(Solver& solver) {
   for (auto& c : log_.channels) c.values.reserve(samples * static_cast<size_t>(c.shape.size()));
 }
 
-// Logs every grid point in (previous_time, time] of the last step: points inside the
-// step from the solver's dense output, a point at the step's end from the signals as they are.
-void Simulation::log_step_points(Solver& solver) {
-  const double t1 = solver.time();
-  // A grid point this close to the step's end is the step's end (relative to the interval,
-  // so that a log step longer than the run still logs the stop time, and only it).
+// Logs the grid points up to `to` not logged yet: those before it from the solver's dense output
+// (without continuous states, solver is null and the discrete signals hold), the one at `to`
+// from the signals as they are; with through_end false, only those before `to` (a sample hit
+// there is about to change the held signals).
+void Simulation::log_grid(double to, bool through_end, Solver* solver) {
+  // A grid point this close to `to` is `to` (relative to the interval, so that a log step longer
+  // than the run still logs the stop time, and only it).
   const double tolerance = 1e-9 * std::min(settings_.log_step, settings_.stop - settings_.start);
-  bool overwritten = false;
   while (next_grid_index_ >= 0) {
     double tg = settings_.start + static_cast<double>(next_grid_index_) * settings_.log_step;
     if (tg > settings_.stop - tolerance) tg = settings_.stop;
-    if (tg > t1 + tolerance) return;
-    if (tg >= t1 - tolerance) {
-      if (overwritten) {
-        diagram_.evaluate(t1, solver.state().data(), xdot_scratch_.data());
+    if (tg > to + tolerance) break;
+    if (tg >= to - tolerance) {
+      if (!through_end) break;
+      if (overwritten_) {
+        diagram_.evaluate(to, solver ? solver->state().data() : nullptr, xdot_scratch_.data());
         ++output_evaluations_;
+        overwritten_ = false;
       }
-      record(t1);
+      record(to);
     } else {
-      solver.interpolate(tg, x_grid_);
-      diagram_.evaluate(tg, x_grid_.data(), xdot_scratch_.data());
+      if (solver) solver->interpolate(tg, x_grid_);
+      diagram_.evaluate(tg, solver ? x_grid_.data() : nullptr, xdot_scratch_.data());
       ++output_evaluations_;
-      overwritten = true;
+      overwritten_ = true;
       record(tg);
     }
     next_grid_index_ = tg == settings_.stop ? -1 : next_grid_index_ + 1;
   }
+}
+
+// The last step passed a zero crossing: it is bracketed on the dense output, and the step taken
+// again from its start to the bracket's right end, where the blocks switch.
+bool Simulation::locate_zero_crossing(Solver& solver, const std::function<void(double, const Vector&, double)>& restart) {
+  const double t1 = solver.time();
+  auto c = crossings_->locate(solver.previous_time(), t1, [&](double t, Vector& g) {
+    solver.interpolate(t, x_grid_);
+    diagram_.evaluate(t, x_grid_.data(), xdot_scratch_.data());
+    ++output_evaluations_;
+    overwritten_ = true;
+    diagram_.zero_crossings(g);
+  });
+  if (c && c->right < t1) {  // the step again, to the crossing
+    const Vector x0 = solver.previous_state();
+    restart(solver.previous_time(), x0, c->right);
+    while (!solver.done()) solver.step();
+  } else if (overwritten_) {  // the signals belong to the step's end again
+    diagram_.evaluate(t1, solver.state().data(), xdot_scratch_.data());
+  }
+  overwritten_ = false;
+  return c.has_value();
 }
 
 RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::function<void(double)>& progress) {
@@ -148,8 +177,11 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   logged_samples_ = 0;
   next_grid_index_ = 1;
   restarted_ = {};
+  overwritten_ = false;
 
   SolverOptions options = settings_.solver_options;
+  // MATLAB's largest step, a tenth of the run: the run's, not the stretch to the next sample hit.
+  if (options.max_step <= 0) options.max_step = (settings_.stop - settings_.start) / 10;
   diagram_.absolute_tolerances(options.atol, options.state_atol);  // the run's per state, and an integrator's own
   std::unique_ptr<Solver> solver = make_solver(settings_.solver, options);
   DiagramSystem system(diagram_);
@@ -157,26 +189,50 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   auto* implicit_solver = dynamic_cast<ImplicitSolver*>(solver.get());
   std::unique_ptr<DiagramImplicitSystem> implicit;
   if (implicit_solver) implicit = std::make_unique<DiagramImplicitSystem>(diagram_);
-  auto start = [&](double t, const Vector& x) {
+  auto start = [&](double t, const Vector& x, double t_end) {
     if (implicit_solver)
-      implicit_solver->start(*implicit, t, x, settings_.stop);
+      implicit_solver->start(*implicit, t, x, t_end);
     else
-      solver->start(system, t, x, settings_.stop);
+      solver->start(system, t, x, t_end);
   };
+
+  const std::vector<SampleTime>& rates = diagram_.discrete_rates();
+  SampleHits hits_of(rates, settings_.start);
+  auto segment_end = [&] { return std::min(settings_.stop, hits_of.next()); };
+  const std::vector<char> every_rate(rates.size(), 1);
+  // Without continuous states, a diagram with discrete rates steps from hit to hit (Simulink's
+  // discrete solver); the solver is not stepped.
+  const bool integrating = diagram_.state_size() > 0 || rates.empty();
+  Solver* const stepped = integrating ? solver.get() : nullptr;  // whose dense output the log reads
+  const Index crossings = diagram_.zero_crossing_count();
+  crossings_ = std::make_unique<ZeroCrossingDetector>(diagram_);
+  const bool locating = crossings > 0 && settings_.zero_crossings && solver->adaptive() && integrating;
+  diagram_.hold_modes(locating);
+  auto restart_to = [&](double t0, const Vector& x0, double t_end) {
+    restarted_ += solver->stats();
+    solver->set_initial_step(t_end - t0);
+    start(t0, x0, t_end);
+    solver->set_initial_step(options.initial_step);
+  };
+
   Vector x0;
   diagram_.initial_state(x0);
-  if (settings_.log_step > 0) {  // grid points inside a step are evaluated from the dense output
-    x_grid_.resize(x0.size());
-    xdot_scratch_.resize(x0.size());
-  }
+  x_grid_.resize(x0.size());
+  xdot_scratch_.resize(x0.size());
 
   reserve_log(*solver);
 
-  double t_reached = settings_.start;
+  double t = settings_.start, t_reached = settings_.start;
+  long hits = 0, located = 0, stepped_over = 0;
   bool sinks_begun = false;
   try {
     diagram_.reset();
-    start(settings_.start, x0);
+    // Every discrete block's outputs from its initial state, and the updates of the hits at the start.
+    if (!rates.empty()) {
+      hits += hits_of.take(t);
+      diagram_.sample_hit(t, x0.data(), every_rate, hits_of.due());
+    }
+    start(t, x0, segment_end());
     x0 = Vector();  // the solver holds its own copy
     // The outputs are created once the run has started: a run refused at its start (radau5
     // without the memory it needs, a fault at t0) leaves no file behind.
@@ -184,37 +240,77 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
     sinks_begun = true;
     diagram_.complete_outputs();
     diagram_.major_step();
-    record(settings_.start);
+    record(t);
+    if (crossings > 0) crossings_->remember();
     diagram_.watch_interrupt(interrupt);  // from here on an interrupt stops the run inside a step
-    while (!solver->done()) {
+    while (t < settings_.stop) {
       if (interrupt && interrupt->load(std::memory_order_relaxed)) {
         summary.status = RunStatus::interrupted;
-        summary.message = "interrupted at t = " + std::to_string(solver->time());
+        summary.message = "interrupted at t = " + std::to_string(t);
         break;
       }
-      solver->step();
-      t_reached = solver->time();
-      diagram_.complete_outputs();  // the solver's last evaluation was at its new point
-      diagram_.major_step();
+      bool switched = false;
+      if (integrating) {
+        solver->step();
+        t = t_reached = solver->time();
+        diagram_.complete_outputs();  // the solver's last evaluation was at its new point
+        overwritten_ = false;
+        if (crossings > 0) {
+          if (locating) {
+            switched = locate_zero_crossing(*solver, restart_to);
+            if (switched) {
+              t = t_reached = solver->time();
+              diagram_.complete_outputs();
+              ++located;
+            }
+          } else {
+            // Blocks switch at the step's end, where they see the crossing: the solver resumes there.
+            const long passed = crossings_->crossed_since_remembered();
+            stepped_over += passed;
+            switched = passed > 0;
+          }
+        }
+      } else {
+        t = t_reached = segment_end();
+      }
+      const bool hit = t == hits_of.next();
+      if (!integrating && !hit) {  // the stop time, between hits: the continuous signals there
+        if (settings_.log_step > 0) log_grid(t, false, nullptr);
+        diagram_.evaluate(t, nullptr, xdot_scratch_.data());
+        overwritten_ = false;
+      }
+      if (hit) {
+        // Grid points before the hit see the values held until it; then every rate due updates.
+        if (settings_.log_step > 0) log_grid(t, false, stepped);
+        hits_of.take(t);
+        ++hits;
+        diagram_.sample_hit(t, integrating ? solver->state().data() : nullptr, hits_of.due(), hits_of.due());
+        overwritten_ = false;
+      }
+      diagram_.major_step();  // where blocks switch, and integrators reset
       bool reset = false;
       if (diagram_.may_reset_states()) {
         x_reset_ = solver->state();
         reset = diagram_.apply_state_resets(x_reset_);
       }
-      if (reset) {
-        // A block reset its state: log the step's end as it was, then restart from the new state.
-        if (settings_.log_step > 0) log_step_points(*solver); else record(solver->time());
-        accumulate(restarted_, solver->stats());
-        start(solver->time(), x_reset_);
+      if (integrating && t < settings_.stop && (hit || reset || switched)) {
+        // The system changed at t: the solver continues from there, from the reset state if one was.
+        if (settings_.log_step > 0) log_grid(t, false, stepped);  // from the dense output, before it is gone
+        solver->resume(reset ? x_reset_ : solver->state(), segment_end());
         diagram_.complete_outputs();
-        diagram_.major_step();
-        continue;
+        overwritten_ = false;
+        if (reset || switched) diagram_.major_step();
       }
-      if (settings_.log_step > 0)
-        log_step_points(*solver);
-      else
-        record(solver->time());
-      if (progress) progress(solver->time());
+      const std::string stop = diagram_.stop_requested();
+      if (crossings > 0 && !overwritten_) crossings_->remember();  // before log points overwrite the signals
+      if (settings_.log_step > 0) log_grid(t, true, stepped);
+      else record(t);
+      if (!stop.empty()) {
+        summary.stopped_by = stop;
+        summary.message = "stopped at t = " + std::to_string(t) + " by " + stop;
+        break;
+      }
+      if (progress) progress(t);
     }
   } catch (const SimulationError& e) {
     summary.status = RunStatus::failed;
@@ -222,13 +318,16 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
     t_reached = e.time();
   } catch (const RunInterrupted&) {  // inside a step: the last accepted point is where it stopped
     summary.status = RunStatus::interrupted;
-    summary.message = "interrupted at t = " + std::to_string(solver->time());
-    t_reached = solver->time();
+    summary.message = "interrupted at t = " + std::to_string(t);
+    t_reached = t;
   }
   diagram_.watch_interrupt(nullptr);
   summary.end_time = t_reached;
   summary.stats = solver->stats();
-  accumulate(summary.stats, restarted_);
+  summary.stats += restarted_;
+  summary.sample_hits = hits;
+  summary.zero_crossings_located = located;
+  summary.zero_crossings_stepped_over = stepped_over;
   summary.output_evaluations = output_evaluations_;
   summary.algebraic_unknowns = diagram_.algebraic_unknowns();
   summary.algebraic_iterations = diagram_.algebraic_iterations();

@@ -9,10 +9,13 @@
 
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace terminus {
+
+class ZeroCrossingDetector;
 
 enum class RunStatus { completed, failed, interrupted };
 const char* to_string(RunStatus s);
@@ -28,6 +31,13 @@ struct RunSummary {
   // iterations that solved them inside the evaluations (each iteration one more evaluation).
   long algebraic_unknowns = 0;
   long algebraic_iterations = 0;
+  // Sample times: the instants at which one or more discrete rates hit.
+  long sample_hits = 0;
+  // Zero crossings: located by an adaptive solver (each ends a step), or, by a fixed-step solver
+  // or with zero_crossings = off, seen only after the step that passed them.
+  long zero_crossings_located = 0;
+  long zero_crossings_stepped_over = 0;
+  std::string stopped_by;  // the block that ended the run early (stop_when), and why
   double wall_seconds = 0;
   std::string jacobian;  // implicit solvers: "exact", or "finite differences: why"
 };
@@ -35,6 +45,7 @@ struct RunSummary {
 class Simulation {
  public:
   Simulation(CompiledDiagram& diagram, SimulationSettings settings);
+  ~Simulation();
 
   // Runs from start to stop. A numerical fault ends the run with status failed;
   // what was logged up to then is kept, and every sink is finished. Setting *interrupt stops it after the current step.
@@ -50,7 +61,10 @@ class Simulation {
 
  private:
   void record(double t);
-  void log_step_points(Solver& solver);
+  // Logs the grid points up to `to` not logged yet (core/simulation.cpp).
+  void log_grid(double to, bool through_end, Solver* solver);
+  // With a zero crossing in the last step: locates it and takes the step again to just past it.
+  bool locate_zero_crossing(Solver& solver, const std::function<void(double, const Vector&, double)>& restart);
 
   CompiledDiagram& diagram_;
   SimulationSettings settings_;
@@ -66,6 +80,8 @@ class Simulation {
   long logged_samples_ = 0;
   long output_evaluations_ = 0;
   Vector x_grid_, xdot_scratch_, x_reset_;
+  std::unique_ptr<ZeroCrossingDetector> crossings_;  // for the run under way
+  bool overwritten_ = false;            // the signals hold a log point's values, not the step end's
   SolverStats restarted_;  // of the solver runs before the last restart
 };
 

@@ -147,6 +147,19 @@ void Radau5Solver::start(ImplicitSystem& system, double t0, const Vector& x0, do
   factored_h_ = 0;
 }
 
+// The system changed at t (a hit, a switch, a reset): its coordinates, J and the Newton matrices
+// are set up anew there, as at a start; the step size and the counts carry on.
+void Radau5Solver::resume(const Vector& x, double t_end) {
+  const SolverStats before = stats_;
+  const double h = h_accepted_ > 0 ? h_accepted_ : h_, t_start = t_start_;
+  const long index = step_index_;
+  start(*implicit_, t_, x, t_end);
+  stats_ += before;
+  t_start_ = t_start;
+  step_index_ = index;
+  h_ = h;
+}
+
 std::string Radau5Solver::jacobian_method() const {
   std::string method = ImplicitSolver::jacobian_method();
   if (newton_.sparse()) method += "; sparse Newton matrices (KLU), J in " + std::to_string(jacobian_.colours) + " tangent sweeps";

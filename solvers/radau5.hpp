@@ -26,6 +26,7 @@ class Radau5Solver : public ImplicitSolver {
   void step() override;
   // The collocation polynomial of the last step, in x.
   void interpolate(double t, Vector& x) const override;
+  void resume(const Vector& x, double t_end) override;
   // The system's, and whether the Newton matrices are sparse.
   std::string jacobian_method() const override;
 

@@ -74,6 +74,8 @@ Value Lowerer::binary(const Expr& e, Scope& s, const std::string& hint) {
   const Expr* a = e.args[0].get();
   const Expr* b = e.args[1].get();
   if (op == "*") return operation(s, operators::mtimes.type, hint, {}, e, {a, b});
+  if (op == "<" || op == "<=" || op == ">" || op == ">=" || op == "==" || op == "~=")
+    return operation(s, operators::compare.type, hint, Params{{operators::compare.op, op}}, e, {a, b});
   if (op == ".*") return operation(s, operators::hadamard.type, hint, {}, e, {a, b});
   if (op == "./") return operation(s, operators::rdivide.type, hint, {}, e, {a, b});
   if (op == "\\") return operation(s, operators::solve.type, hint, {}, e, {a, b});

@@ -13,6 +13,7 @@ const char* describe(TokenKind k) {
     case TokenKind::string: return "a string";
     case TokenKind::keyword: return "a keyword";
     case TokenKind::plus: return "'+'";
+    case TokenKind::relational: return "a comparison";
     case TokenKind::minus: return "'-'";
     case TokenKind::star: return "'*'";
     case TokenKind::slash: return "'/'";
@@ -197,7 +198,18 @@ class Lexer {
       case ']': advance(); t.kind = TokenKind::right_bracket; break;
       case ',': advance(); t.kind = TokenKind::comma; break;
       case ';': advance(); t.kind = TokenKind::semicolon; break;
-      case '=': advance(); t.kind = TokenKind::equals; break;
+      case '=': two('=', TokenKind::relational, TokenKind::equals); break;
+      case '<':
+      case '>': two('=', TokenKind::relational, TokenKind::relational); break;
+      case '~':
+        advance();
+        if (peek() != '=') {
+          error(t, 1, "unexpected character '~': the only operator with it is ~= (not equal)");
+          return false;
+        }
+        advance();
+        t.kind = TokenKind::relational;
+        break;
       case ':': advance(); t.kind = TokenKind::colon; break;
       case '\'':
         if (!ends_operand(out) || t.space_before) {
@@ -238,7 +250,7 @@ class Lexer {
   static bool is_token_start(char c) {
     unsigned char u = static_cast<unsigned char>(c);
     return std::isalnum(u) || u == '_' || u == ' ' || u == '\t' || u == '\n' || u == '\r' ||
-           std::string_view("+-*/\\^()[],;=:.'\"#%").find(c) != std::string_view::npos;
+           std::string_view("+-*/\\^()[],;=:.'\"#%<>~").find(c) != std::string_view::npos;
   }
 
   std::shared_ptr<const SourceFile> file_;

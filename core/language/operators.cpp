@@ -8,6 +8,7 @@ std::vector<OperatorBlock> operator_blocks() {
           {clock.type, {}},
           {mtimes.type, {}},
           {hadamard.type, {}},
+          {compare.type, {compare.op}},
           {rdivide.type, {}},
           {solve.type, {}},
           {mrdivide.type, {}},

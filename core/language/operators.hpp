@@ -27,6 +27,11 @@ inline constexpr struct { const char* type = "clock"; } clock;
 inline constexpr struct { const char* type = "mtimes"; } mtimes;
 // a .* b
 inline constexpr struct { const char* type = "hadamard"; } hadamard;
+// a < b, a <= b, a > b, a >= b, a == b, a ~= b: 1 or 0 (the block's `op` is the operator's spelling)
+inline constexpr struct {
+  const char* type = "compare";
+  const char* op = "op";
+} compare;
 // a ./ b
 inline constexpr struct { const char* type = "rdivide"; } rdivide;
 // M \ B

@@ -311,8 +311,19 @@ class Parser {
     return t.kind == TokenKind::left_paren || t.kind == TokenKind::left_bracket;
   }
 
+  // Comparisons bind loosest, below ranges (MATLAB's order), and chain from the left.
   ExprPtr expression() {
     Depth guard(*this, peek());
+    ExprPtr lhs = range();
+    for (int n = 0; at(TokenKind::relational); ++n) {
+      const Token& op = take();
+      check_chain(n, op);
+      lhs = operation(Expr::Kind::binary, op, std::move(lhs), range());
+    }
+    return lhs;
+  }
+
+  ExprPtr range() {
     ExprPtr first = additive();
     if (!at(TokenKind::colon)) return first;
     const Token& op = take();

@@ -11,6 +11,7 @@ enum class TokenKind {
   dot_star, dot_slash, dot_caret, apostrophe, dot_apostrophe,
   left_paren, right_paren, left_bracket, right_bracket,
   comma, semicolon, equals, dot, arrow, colon,
+  relational,  // <, <=, >, >=, ==, ~= (the spelling in text)
   newline, end_of_file
 };
 

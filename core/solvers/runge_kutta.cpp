@@ -31,6 +31,12 @@ void RungeKuttaSolver::start(OdeSystem& system, double t0, const Vector& x0, dou
   last_fault_.clear();
 }
 
+void RungeKuttaSolver::resume(const Vector& x, double t_end) {
+  Solver::resume(x, t_end);
+  rejected_last_ = false;
+  last_fault_.clear();
+}
+
 void RungeKuttaSolver::combine(double h, const std::vector<double>& weights, int stages, Vector& out) const {
   out = x_;
   for (int j = 0; j < stages; ++j)

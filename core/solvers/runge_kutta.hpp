@@ -14,6 +14,7 @@ class RungeKuttaSolver : public Solver {
   void start(OdeSystem& system, double t0, const Vector& x0, double t_end) override;
   void step() override;
   void interpolate(double t, Vector& x) const override;
+  void resume(const Vector& x, double t_end) override;
 
  private:
   void fixed_step();

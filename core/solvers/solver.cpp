@@ -14,6 +14,18 @@
 
 namespace terminus {
 
+SolverStats& SolverStats::operator+=(const SolverStats& more) {
+  steps += more.steps;
+  rejected_steps += more.rejected_steps;
+  trial_faults += more.trial_faults;
+  derivative_evaluations += more.derivative_evaluations;
+  jacobian_evaluations += more.jacobian_evaluations;
+  newton_iterations += more.newton_iterations;
+  factorisations += more.factorisations;
+  factorisation_seconds += more.factorisation_seconds;
+  return *this;
+}
+
 void Solver::start(OdeSystem& system, double t0, const Vector& x0, double t_end) {
   system_ = &system;
   begin(t0, x0, t_end);
@@ -42,8 +54,22 @@ void Solver::check_step_budget() const {
 }
 
 double Solver::next_grid_time() const {
-  const double t_next = t_start_ + static_cast<double>(step_index_ + 1) * options_.step;
-  return t_next >= t_end_ - 1e-9 * options_.step ? t_end_ : t_next;
+  // The grid point after t: from t itself, since a step may have ended off the grid (at a sample
+  // hit or a reset), and one at most 1e-9 steps ahead is t's own.
+  const double h = options_.step;
+  double index = std::floor((t_ - t_start_) / h + 1e-9) + 1;
+  if (t_start_ + index * h <= t_ + 1e-9 * h) ++index;
+  const double t_next = t_start_ + index * h;
+  return t_next >= t_end_ - 1e-9 * h ? t_end_ : t_next;
+}
+
+void Solver::resume(const Vector& x, double t_end) {
+  x_ = x;
+  x_previous_ = x;
+  t_previous_ = t_;
+  t_end_ = t_end;
+  evaluate(t_, x_, f_);
+  f_previous_ = f_;
 }
 
 double Solver::largest_step() const { return options_.max_step > 0 ? options_.max_step : (t_end_ - t_start_) / 10; }

@@ -44,6 +44,7 @@ struct SolverStats {
   long factorisations = 0;         // of the Newton matrices
   double factorisation_seconds = 0;  // the wall time they took
   long trial_faults = 0;           // adaptive solvers: trials rejected for a NaN or a fault in a stage
+  SolverStats& operator+=(const SolverStats& more);
 };
 
 class Solver;
@@ -77,12 +78,19 @@ class Solver {
   virtual void step() = 0;
   // Dense output: x(t) for t in [previous_time(), time()].
   virtual void interpolate(double t, Vector& x) const;
+  // Continues from (time(), x) after the system changed there (a sample hit, a block switching
+  // at a zero crossing, a state reset): f is evaluated anew, and the next steps land on t_end.
+  // The step size, the fixed-step grid and the counts carry on.
+  virtual void resume(const Vector& x, double t_end);
+  // The step to try first after the next start() (0: chosen from the problem).
+  void set_initial_step(double h) { options_.initial_step = h; }
 
   double time() const { return t_; }
   double previous_time() const { return t_previous_; }
   double end_time() const { return t_end_; }
   bool done() const { return t_ >= t_end_; }
   const Vector& state() const { return x_; }
+  const Vector& previous_state() const { return x_previous_; }
   const SolverStats& stats() const { return stats_; }
 
  protected:

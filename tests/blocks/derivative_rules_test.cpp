@@ -78,6 +78,16 @@ TEST_P(DerivativeRule, AgreesWithACentralDifference) {
     EXPECT_THAT(error, ::testing::HasSubstr("which has no derivative rule")) << error;
     return;
   }
+  if (c.discrete) {
+    auto r = run_text(std::string(derivative_sample_inputs) + c.definition + "\nlog y, der(y)\nsimulate stop = 1, solver = ode45\n");
+    ASSERT_EQ(r.summary.status, RunStatus::completed) << r.summary.message;
+    const LogChannel &y = r.log.channels[0], &dy = r.log.channels[1];
+    EXPECT_NE(y.sample(0), y.sample(y.samples() - 1)) << "y changes at its hits";
+    for (Index k = 0; k < dy.samples(); ++k) EXPECT_EQ(dy.sample(k).norm(), 0.0) << "at t = " << r.log.times[static_cast<size_t>(k)];
+    const std::string error = compile_error(std::string(derivative_sample_inputs) + c.definition + "\nx = integrator(der(y))\nlog x\n");
+    EXPECT_THAT(error, ::testing::HasSubstr("Dirac")) << error;
+    return;
+  }
   const bool second = has_second_order(c.block) && !c.stateful;
   const std::string text = std::string(derivative_sample_inputs) + c.definition + "\nlog y, der(y)" + (second ? ", der(y, 2)" : "") + "\n";
   const double t0 = 0.7, h = c.stateful ? 1.0 / 64 : 1e-2;

@@ -129,6 +129,23 @@ TEST(Cli, CheckListsBlocksInEvaluationOrderWithShapes) {
   EXPECT_THAT(r.out, HasSubstr("constants, computed once:"));
 }
 
+TEST(Cli, StopWhenEndsARunWithExitZeroAndTheSummarySaysWhyCheckListsRates) {
+  const std::string ball = diagram("thrown.tdl",
+                                   "h = integrator(v, initial = 0)\nv = integrator(-9.81 + 0*t, initial = 10)\ns = stop_when(h < 0)\n"
+                                   "k = unit_delay(k + 1, sample_time = 0.5)\nlog h, k\nsimulate stop = 10, solver = ode45\n");
+  auto r = run_cli("run " + ball);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("completed, t = 0 to 2.03874"));
+  EXPECT_THAT(r.out, HasSubstr("stopped by stop_when 's'"));
+  EXPECT_THAT(r.out, HasSubstr("1 zero crossings located"));
+  EXPECT_THAT(r.out, HasSubstr("5 sample hits"));
+  auto fixed = run_cli("run " + ball + " --solver ode4 --step 0.01");
+  EXPECT_THAT(fixed.out, HasSubstr("zero crossings stepped over, not located (a fixed-step solver switches only at its steps)"));
+  auto check = run_cli("check " + ball);
+  EXPECT_THAT(check.out, HasSubstr("sample times: discrete 0.5"));
+  EXPECT_THAT(check.out, HasSubstr("discrete 0.5"));
+}
+
 TEST(Cli, GraphIsGraphvizDot) {
   auto r = run_cli("graph " + diagram("decay.tdl", decay));
   ASSERT_EQ(r.exit_code, 0) << r.err;

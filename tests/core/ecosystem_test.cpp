@@ -224,4 +224,46 @@ TEST(Sweep, RunsTheCartesianProductAndMatchesSingleRuns) {
   EXPECT_EQ(rows, 4);
 }
 
+// A job array's way: each shard runs alone (--shard i/3) and --merge 3 gives the whole sweep's
+// table, every field but the wall times equal to one run of all of it; a shard missing or of
+// another sweep is an error naming the file.
+TEST(Sweep, ShardsRunApartMergeIntoTheWholeTable) {
+  auto dir = scratch_directory("shards");
+  const std::string file = source_path("diagrams/inverse_terminal.tdl"), sets = " --set kappa=5,8,10 --set delta=0.5,0.3 -q";
+  ASSERT_EQ(run_cli("sweep " + file + sets + " --out " + (dir / "whole").string()).exit_code, 0);
+  for (int i = 1; i <= 3; ++i) {
+    auto r = run_cli("sweep " + file + sets + " --shard " + std::to_string(i) + "/3 --out " + (dir / "part").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  EXPECT_THAT(slurp((dir / "part.shard-2-of-3.csv").string()), ::testing::StartsWith("case,kappa,delta,"));
+  auto merged = run_cli("sweep " + file + sets + " --merge 3 --out " + (dir / "part").string());
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  auto without_wall = [](const std::string& table) {
+    std::istringstream in(table);
+    std::string line, out;
+    size_t wall = 0;
+    for (bool header = true; std::getline(in, line); header = false) {
+      std::vector<std::string> cells;
+      std::istringstream fields(line);
+      for (std::string c; std::getline(fields, c, ',');) cells.push_back(c);
+      if (header) wall = static_cast<size_t>(std::find(cells.begin(), cells.end(), "wall_s") - cells.begin());
+      cells.erase(cells.begin() + static_cast<long>(wall));
+      for (const auto& c : cells) out += c + ",";
+      out += "\n";
+    }
+    return out;
+  };
+  const std::string whole = without_wall(slurp((dir / "whole.csv").string()));
+  EXPECT_EQ(without_wall(slurp((dir / "part.csv").string())), whole);
+  EXPECT_EQ(std::count(whole.begin(), whole.end(), '\n'), 7);
+  auto other = run_cli("sweep " + file + " --set kappa=5,8,11 --set delta=0.5,0.3 -q --merge 3 --out " + (dir / "part").string());
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_THAT(other.err, HasSubstr("has kappa = 10, where this sweep's has kappa = 11: a shard of another sweep"));
+  std::filesystem::remove(dir / "part.shard-3-of-3.csv");
+  auto missing = run_cli("sweep " + file + sets + " --merge 3 --out " + (dir / "part").string());
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_THAT(missing.err, HasSubstr("part.shard-3-of-3.csv: cannot read this shard"));
+  EXPECT_THAT(run_cli("sweep " + file + sets + " --shard 4/3").err, HasSubstr("--shard 4/3: expected i/n with 1 <= i <= n"));
+}
+
 }  // namespace

@@ -71,6 +71,36 @@ TEST(Observers, StepsAndStatesAreTheSameWhateverIsLoggedForEverySolver) {
   }
 }
 
+// The same with sample hits and located zero crossings: a discrete controller (0.05 s) on a
+// bouncing ball whose floor it moves; the hits, the bounces and the steps between are the same
+// whatever the log grid.
+Steps run_hybrid(const std::string& solver, double log_step) {
+  auto loaded = language::load_diagram_text("hybrid.tdl",
+      "h = integrator(v, initial = 3)\n"
+      "v = integrator(-9.81 + u, h - floor, -0.8*v, initial = 0, reset = \"falling\", initial_source = \"external\")\n"
+      "u = zero_order_hold(-0.5*v, sample_time = 0.05)\nfloor = zero_order_hold(0.1*sin(t), sample_time = [0.1, 0.02])\n"
+      "log h\nsimulate stop = 4, rtol = 1e-8, atol = 1e-10, step = 1e-3\n");
+  loaded.settings.solver = solver;
+  loaded.settings.log_step = log_step;
+  Steps s = run_collecting(std::move(loaded));
+  EXPECT_EQ(s.summary.status, RunStatus::completed) << solver << ": " << s.summary.message;
+  EXPECT_GT(s.summary.sample_hits, 100) << solver;
+  if (solver_info(solver).adaptive) EXPECT_GT(s.summary.zero_crossings_located, 3) << solver;
+  return s;
+}
+
+TEST(Observers, HitsAndLocatedCrossingsAreTheSameWhateverIsLoggedForEverySolver) {
+  for (const std::string& solver : solver_names()) {
+    const Steps every = run_hybrid(solver, 0);
+    for (double grid : {0.01, 0.37}) {
+      const Steps logged = run_hybrid(solver, grid);
+      EXPECT_EQ(logged.times, every.times) << solver << " with log_step " << grid;
+      EXPECT_TRUE(bitwise_equal(logged.final_x, every.final_x)) << solver << " with log_step " << grid;
+      EXPECT_EQ(logged.summary.zero_crossings_located, every.summary.zero_crossings_located) << solver;
+    }
+  }
+}
+
 }  // namespace
 
 // An integrator's own atol, per state: with the second state scaled by s = 2^-20 (exact in

@@ -13,7 +13,7 @@ namespace {
 
 TEST(OperatorTable, EveryRowIsARegisteredBlockWithThoseParameters) {
   const auto rows = language::operators::operator_blocks();
-  ASSERT_EQ(rows.size(), 13u);
+  ASSERT_EQ(rows.size(), 14u);
   for (const auto& row : rows) {
     ASSERT_TRUE(BlockRegistry::instance().has(row.type)) << "the language lowers to '" << row.type << "', which no block registers";
     const BlockDoc& doc = BlockRegistry::instance().doc(row.type);

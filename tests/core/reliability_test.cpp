@@ -92,7 +92,7 @@ TEST(BadParameters, RejectedAtCompileTimeWithBlockParameterAndRange) {
            {"y = sign_bi_power([1; 2], r = 1)\n", "parameter 'r' = 1 is out of range; allowed: (0, 1)"},
            {"y = [1, 2; 3, 4, 5] \\ [1; 1]\n", "rows of [ ] must have the same number of columns"},
            {"y = ones(2, 3) \\ [1; 1]\n", "the matrix of solve(M, B) must be square: ones(2, 3) is 2x3"},
-           {"y = solve(eye(2), [1; 1], method = \"qr\")\n", "parameter 'method' = \"qr\" is not one of: auto, lu, klu, cholmod"},
+           {"y = solve(eye(2), [1; 1], method = \"qr\")\n", "parameter 'method' = \"qr\" is not one of: auto, lu, klu, umfpack, cholmod"},
            {"y = integrator(1, initial = 0, lower = 1, upper = 0)\n", "parameter 'upper' must be greater than 'lower'"},
            {"y = noise(rows = 0)\n", "parameter 'rows' = 0 must be a whole number in [1, 100000]"},
            {"x = t\nsimulate step = 0\n", "setting 'step' must be positive"},

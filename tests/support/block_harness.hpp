@@ -64,6 +64,19 @@ class BlockHarness {
     return *this;
   }
 
+  // The rate of a discrete block (as the compiler resolves it), before its first output.
+  BlockHarness& sample_time(SampleTime rate) {
+    block_->resolve_sample_time(rate);
+    wired_ = false;
+    return *this;
+  }
+  // A sample hit's update (Block::update), after the block's outputs at the instant.
+  BlockHarness& update() {
+    evaluate(0);
+    block_->update(context_);
+    return *this;
+  }
+
   // Output `name` at derivative `order`, evaluated now.
   Matrix output(const std::string& name = "", int order = 0) { return output(name.empty() ? 0 : output_port(name), order); }
   Matrix output(int port, int order = 0) {
@@ -168,6 +181,7 @@ class BlockHarness {
     }
     block_->check_shapes(q);
     block_->prepare(context_);
+    block_->reset();  // as at a run's start
     if (!given_state_) {
       state_ = Vector::Zero(size);
       point_.initial_state = state_.data();

@@ -19,6 +19,8 @@ struct DerivativeSample {
   std::string definition;  // defines y
   bool stateful = false;   // needs the trajectory (simulated), not a pure function of t
   bool refused = false;    // the block has no derivative rule: der(y) must be a located error
+  bool discrete = false;   // a discrete block: y changes at its hits, der(y) is 0 between them, and
+                           // an integrator of der(y) (a Dirac at each hit) is a located error
 };
 
 // Smooth inputs; no element crosses 0 near t0 = 0.7.
