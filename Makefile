@@ -42,7 +42,8 @@ demo: build
 # The Google Benchmark suite (Release build), see BENCHMARKS.md: everything up to n = 10^5 in
 # one process (a few minutes), then each n = 10^6 case in a process of its own, so that the
 # peak memory it reports is its own (about a quarter of an hour more).
-BENCHMARK_LARGE = BareFactorisation/spd_cholmod Network/spd_cholmod BareFactorisation/nonsymmetric_klu Network/nonsymmetric_klu
+BENCHMARK_LARGE = BareFactorisation/spd_cholmod Network/spd_cholmod BareFactorisation/nonsymmetric_klu Network/nonsymmetric_klu \
+  BareFactorisation/nonsymmetric_umfpack Network/nonsymmetric_umfpack
 benchmark: build
 	$(BUILD)/tests/benchmarks/terminus_benchmarks --benchmark_filter='-/1000/'
 	for f in $(BENCHMARK_LARGE); do $(BUILD)/tests/benchmarks/terminus_benchmarks --benchmark_filter="^$$f/1000/" || exit 1; done

@@ -15,7 +15,7 @@ namespace {
 class Solve final : public Block {
  public:
   explicit Solve(const Params& p)
-      : method_(p.choice("method", "auto", {"auto", "lu", "klu", "cholmod"})),
+      : method_(p.choice("method", "auto", {"auto", "lu", "klu", "umfpack", "cholmod"})),
         rcond_min_(p.scalar("rcond_min", 1e-14, Range::closed(0.0, 1.0))) {
     m_ = declare_input("M");
     b_ = declare_input("B");
@@ -28,7 +28,7 @@ class Solve final : public Block {
   }
   void check_shapes(const ShapeQuery& q) const override {
     if (q[b_].sparse) throw ShapeError("the right-hand side of solve(M, B) must be dense", {b_});
-    if ((method_ == "klu" || method_ == "cholmod") && !q[m_].sparse)
+    if ((method_ == "klu" || method_ == "umfpack" || method_ == "cholmod") && !q[m_].sparse)
       throw ShapeError("method \"" + method_ + "\" needs a sparse M; a dense M is solved by LU", {m_});
   }
   void prepare(const Context& c) override {
@@ -36,7 +36,8 @@ class Solve final : public Block {
     const std::string method = method_ == "auto" ? (sparse ? "klu" : "lu") : method_;
     solver_ = method == "lu" ? make_dense_lu_solver(rcond_min_)
               : method == "klu" ? make_klu_solver(rcond_min_)
-                                : make_cholmod_solver(rcond_min_);
+              : method == "umfpack" ? make_umfpack_solver(rcond_min_)
+                                    : make_cholmod_solver(rcond_min_);
     solver_->analyse(*signal_of(c));
     rhs_.resize(c.input_shape(b_).rows, c.input_shape(b_).cols);
   }
@@ -118,7 +119,7 @@ TERMINUS_REGISTER_BLOCK(Solve, {.name = "solve",
                                 .derivative_rule = "dX = M \\ (dB - dM*X), reusing the factorisation of M",
                                 .inputs = {{"M", "n x n, dense or sparse"}, {"B", "n x p, dense"}},
                                 .outputs = {{"X", "n x p"}},
-                                .params = {{"method", "\"auto\"", "\"auto\" (LU if M is dense, KLU if sparse), \"lu\", \"klu\", \"cholmod\" (M SPD)"},
+                                .params = {{"method", "\"auto\"", "\"auto\" (LU if M is dense, KLU if sparse), \"lu\", \"klu\", \"umfpack\" (sparse, much fill), \"cholmod\" (M SPD)"},
                                            {"rcond_min", "1e-14", "smallest reciprocal condition estimate accepted"}},
                                 .family = "linalg"});
 

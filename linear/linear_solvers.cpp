@@ -4,6 +4,7 @@
 
 #include <cholmod.h>
 #include <klu.h>
+#include <umfpack.h>
 
 #include <algorithm>
 #include <cmath>
@@ -189,8 +190,91 @@ class Cholmod final : public LinearSolver {
   long analyses_ = 0, factorisations_ = 0;
 };
 
+// Sparse M, large, with much fill (2-D and 3-D grids): UMFPACK's multifrontal LU, which factors
+// dense frontal matrices with BLAS-3 (Davis, ACM TOMS 30(2), 2004); KLU's left-looking LU is the
+// better one for circuit-like matrices with little fill. The symbolic analysis (the column
+// ordering, COLAMD or AMD) is done once; each evaluation factors anew (UMFPACK has no refactor
+// that keeps its memory), and solves reuse their workspace (umfpack_di_wsolve).
+class Umfpack final : public LinearSolver {
+ public:
+  explicit Umfpack(double rcond_min) : rcond_min_(rcond_min) {
+    umfpack_di_defaults(control_);
+    control_[UMFPACK_IRSTEP] = 0;  // no iterative refinement: the solve then needs only the factors
+    // Nested dissection (METIS): on a 2-D grid of 10^6 unknowns 16.7 s a factorisation, where AMD
+    // takes 41-45 s (tests/benchmarks/sparse_scaling.cpp).
+    control_[UMFPACK_ORDERING] = UMFPACK_ORDERING_METIS;
+  }
+  ~Umfpack() override {
+    if (numeric_) umfpack_di_free_numeric(&numeric_);
+    if (symbolic_) umfpack_di_free_symbolic(&symbolic_);
+  }
+  void analyse(const Signal& m) override {
+    const SparseMatrix& a = m.sparse;
+    n_ = static_cast<int>(a.rows());
+    // UMFPACK's own rule, with the pattern's symmetry measured here: the symmetric strategy (an
+    // ordering of A + A' and pivots on the diagonal) where at least half the off-diagonal entries
+    // have their transposed partner and the diagonal is full; its automatic choice took the
+    // unsymmetric one on the grid above (381 ms against 443 at 10^5).
+    control_[UMFPACK_STRATEGY] = pattern_nearly_symmetric(a) ? UMFPACK_STRATEGY_SYMMETRIC : UMFPACK_STRATEGY_UNSYMMETRIC;
+    const int status = umfpack_di_symbolic(n_, n_, a.outerIndexPtr(), a.innerIndexPtr(), nullptr, &symbolic_, control_, info_);
+    if (status != UMFPACK_OK) throw BlockFault("UMFPACK could not analyse the matrix (status " + std::to_string(status) + ")");
+    work_int_.resize(static_cast<size_t>(n_));
+    work_.resize(static_cast<size_t>(5 * n_));
+    ++analyses_;
+  }
+  void factor(const Signal& m, const std::function<void()>&) override {
+    const SparseMatrix& a = m.sparse;
+    if (numeric_) umfpack_di_free_numeric(&numeric_);
+    const int status = umfpack_di_numeric(a.outerIndexPtr(), a.innerIndexPtr(), a.valuePtr(), symbolic_, &numeric_, control_, info_);
+    ++factorisations_;
+    if (status == UMFPACK_ERROR_out_of_memory) throw BlockFault("UMFPACK ran out of memory factoring the matrix");
+    if (status == UMFPACK_WARNING_singular_matrix) throw BlockFault(singular_message(0.0));
+    if (status != UMFPACK_OK) throw BlockFault("UMFPACK failed (status " + std::to_string(status) + ")");
+    rcond_ = info_[UMFPACK_RCOND];  // the ratio of U's smallest and largest diagonal magnitudes: a rough estimate
+    if (!(rcond_ >= rcond_min_)) throw BlockFault(singular_message(rcond_));
+    matrix_ = &a;
+  }
+  void solve(const Matrix& rhs, Matrix& x) override {
+    x.resize(rhs.rows(), rhs.cols());
+    for (Index j = 0; j < rhs.cols(); ++j) {
+      const int status = umfpack_di_wsolve(UMFPACK_A, matrix_->outerIndexPtr(), matrix_->innerIndexPtr(), matrix_->valuePtr(), x.col(j).data(),
+                                           rhs.col(j).data(), numeric_, control_, info_, work_int_.data(), work_.data());
+      if (status != UMFPACK_OK && status != UMFPACK_WARNING_singular_matrix)
+        throw BlockFault("UMFPACK solve failed (status " + std::to_string(status) + ")");
+    }
+  }
+  std::vector<BlockStatistic> statistics() const override {
+    return {{"symbolic_analyses", static_cast<double>(analyses_)},
+            {"factorisations", static_cast<double>(factorisations_)},
+            {"factor_nonzeros", numeric_ ? info_[UMFPACK_LNZ] + info_[UMFPACK_UNZ] : 0.0}};
+  }
+
+ private:
+  static bool pattern_nearly_symmetric(const SparseMatrix& a) {
+    SparseMatrix pattern = a;
+    for (Index k = 0; k < pattern.nonZeros(); ++k) pattern.valuePtr()[k] = 1;
+    const SparseMatrix transposed = pattern.transpose();
+    const SparseMatrix both = pattern.cwiseProduct(transposed);
+    Index diagonal = 0;
+    for (Index j = 0; j < a.cols(); ++j) diagonal += pattern.coeff(j, j) != 0;
+    const double off = static_cast<double>(pattern.nonZeros() - diagonal);
+    return diagonal == a.rows() && (off == 0 || static_cast<double>(both.nonZeros() - diagonal) >= 0.5 * off);
+  }
+  double rcond_min_;
+  double control_[UMFPACK_CONTROL];
+  double info_[UMFPACK_INFO];
+  void* symbolic_ = nullptr;
+  void* numeric_ = nullptr;
+  const SparseMatrix* matrix_ = nullptr;  // the last one factored
+  int n_ = 0;
+  std::vector<int> work_int_;
+  std::vector<double> work_;
+  long analyses_ = 0, factorisations_ = 0;
+};
+
 }  // namespace
 
+std::unique_ptr<LinearSolver> make_umfpack_solver(double rcond_min) { return std::make_unique<Umfpack>(rcond_min); }
 std::unique_ptr<LinearSolver> make_dense_lu_solver(double rcond_min) { return std::make_unique<DenseLuSolver>(rcond_min); }
 std::unique_ptr<LinearSolver> make_klu_solver(double rcond_min) { return std::make_unique<Klu>(rcond_min); }
 std::unique_ptr<LinearSolver> make_cholmod_solver(double rcond_min) { return std::make_unique<Cholmod>(rcond_min); }

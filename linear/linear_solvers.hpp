@@ -1,4 +1,4 @@
-// The factorisations behind solve(M, B): dense LU (Eigen), KLU for sparse matrices,
+// The factorisations behind solve(M, B): dense LU (Eigen), KLU and UMFPACK for sparse matrices,
 // and CHOLMOD for sparse symmetric positive definite ones. Each analyses the pattern
 // once and factors numerically on every evaluation.
 #pragma once
@@ -39,5 +39,6 @@ class LinearSolver {
 std::unique_ptr<LinearSolver> make_dense_lu_solver(double rcond_min);
 std::unique_ptr<LinearSolver> make_klu_solver(double rcond_min);
 std::unique_ptr<LinearSolver> make_cholmod_solver(double rcond_min);
+std::unique_ptr<LinearSolver> make_umfpack_solver(double rcond_min);
 
 }  // namespace terminus

@@ -11,6 +11,7 @@
 #include "core/output/plot.hpp"
 #include "core/registry.hpp"
 #include "core/simulation.hpp"
+#include "core/sweep.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -24,6 +25,9 @@
 #include <unistd.h>
 #include <cstdio>
 #include <filesystem>
+#include <tuple>
+#include <sstream>
+#include <fstream>
 #include <iostream>
 #include <optional>
 
@@ -147,6 +151,14 @@ void print_summary(const std::string& file, const SimulationSettings& s, const R
   if (r.algebraic_unknowns > 0)
     std::printf("  %ld algebraic unknown%s, solved by %ld Newton iterations inside the evaluations\n", r.algebraic_unknowns,
                 r.algebraic_unknowns == 1 ? "" : "s", r.algebraic_iterations);
+  if (r.sample_hits > 0)
+    std::printf("  %ld sample hits%s\n", r.sample_hits,
+                r.stats.steps == 0 ? " (no continuous state: from hit to hit, the solver not used)" : "");
+  if (r.zero_crossings_located > 0) std::printf("  %ld zero crossings located\n", r.zero_crossings_located);
+  if (r.zero_crossings_stepped_over > 0)
+    std::printf("  %ld zero crossings stepped over, not located (%s)\n", r.zero_crossings_stepped_over,
+                s.zero_crossings ? "a fixed-step solver switches only at its steps" : "zero_crossings = off");
+  if (!r.stopped_by.empty()) std::printf("  stopped by %s\n", r.stopped_by.c_str());
   for (const auto& c : log.channels) {
     if (c.samples() == 0) continue;
     Matrix last = c.sample(c.samples() - 1);
@@ -405,56 +417,64 @@ int plot(const std::vector<std::string>& runs, const std::string& signal, const 
   return exit_success;
 }
 
-// "rho=5,8,10" -> rho and its values; commas inside brackets or parentheses belong to a value.
-std::pair<std::string, std::vector<std::string>> sweep_values(const std::string& set) {
-  auto eq = set.find('=');
-  if (eq == std::string::npos || eq == 0) throw UsageError("--set " + set + ": expected NAME=VALUE[,VALUE...]");
-  std::vector<std::string> values;
-  std::string value;
-  int depth = 0;
-  for (char ch : set.substr(eq + 1)) {
-    if (ch == '[' || ch == '(') ++depth;
-    if (ch == ']' || ch == ')') --depth;
-    if (ch == ',' && depth == 0) {
-      values.push_back(value);
-      value.clear();
-    } else {
-      value += ch;
-    }
-  }
-  values.push_back(value);
-  return {set.substr(0, eq), values};
-}
-
-struct SweepCase {
-  std::vector<std::pair<std::string, std::string>> params;
-  std::string status, message;
-  std::vector<std::pair<std::string, double>> final_norms, settling_times, predicted_times;
-  long steps = 0;
-  double wall = 0;
+struct SweepOptions {
+  std::string out = "sweep";
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  bool quiet = false;
+  std::string shard;  // "i/n": run only shard i of n, and write PREFIX.shard-i-of-n.csv
+  int merge = 0;      // n: read PREFIX.shard-1-of-n.csv ... and write the whole table
 };
 
-// Runs every combination of the --set values, --jobs at a time, and tabulates them.
-int sweep(const DiagramOptions& d, const std::string& out_prefix, int jobs, bool quiet) {
-  std::vector<std::pair<std::string, std::vector<std::string>>> axes;
-  for (const auto& s : d.sets) axes.push_back(sweep_values(s));
-  std::vector<SweepCase> cases(1);
-  for (const auto& [name, values] : axes) {
-    std::vector<SweepCase> next;
-    for (const auto& c : cases)
-      for (const auto& v : values) {
-        SweepCase n = c;
-        n.params.push_back({name, v});
-        next.push_back(n);
-      }
-    cases = next;
+std::string shard_file(const std::string& prefix, int shard, int shards) {
+  return prefix + ".shard-" + std::to_string(shard) + "-of-" + std::to_string(shards) + ".csv";
+}
+
+std::pair<int, int> parse_shard(const std::string& text) {
+  int i = 0, n = 0;
+  char slash = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &i, &slash, &n, &extra) != 3 || slash != '/' || n < 1 || i < 1 || i > n)
+    throw UsageError("--shard " + text + ": expected i/n with 1 <= i <= n");
+  return {i, n};
+}
+
+// Runs every combination of the --set values (core/sweep.hpp), --jobs at a time, and tabulates
+// them; or one shard of them; or merges the shards' tables.
+int sweep(const DiagramOptions& d, const SweepOptions& options) {
+  const std::string& out_prefix = options.out;
+  std::vector<SweepAxis> axes;
+  for (const auto& s : d.sets) axes.push_back(sweep_axis(s));
+  std::vector<SweepCase> cases = sweep_cases(axes);
+  if (options.merge > 0) {
+    std::vector<char> read(cases.size(), 0);
+    for (int i = 1; i <= options.merge; ++i) {
+      const std::string file = shard_file(out_prefix, i, options.merge);
+      std::ifstream in(file, std::ios::binary);
+      if (!in) throw UsageError(file + ": cannot read this shard (written by --shard " + std::to_string(i) + "/" + std::to_string(options.merge) + ")");
+      std::ostringstream text;
+      text << in.rdbuf();
+      read_sweep_shard(text.str(), file, cases, read);
+    }
+    for (size_t k = 0; k < cases.size(); ++k)
+      if (!read[k]) throw UsageError("case " + std::to_string(k) + " of the sweep is in none of the " + std::to_string(options.merge) + " shards");
+    const SweepTable table = sweep_table(axes, cases);
+    write_file_atomically(out_prefix + ".csv", [&](std::ostream& o) { o << table.csv; });
+    write_file_atomically(out_prefix + ".md", [&](std::ostream& o) { o << table.markdown; });
+    if (!options.quiet) std::fputs(table.markdown.c_str(), stdout);
+    return table.all_completed ? exit_success : exit_simulation_failed;
   }
-  // Check the diagram and every case's parameters before starting any run.
-  for (auto& c : cases) {
+  int shard = 1, shards = 1;
+  if (!options.shard.empty()) std::tie(shard, shards) = parse_shard(options.shard);
+  const SweepLoader load = [&](const std::vector<std::pair<std::string, std::string>>& params) {
     language::LoadOptions o;
-    o.overrides = c.params;
+    o.overrides = params;
     auto loaded = language::load_diagram_file(d.file, o);
     apply_choices(d, loaded.settings);
+    return loaded;
+  };
+  // Check the diagram and every case's parameters (the shard's) before starting any run.
+  for (size_t k = 0; k < cases.size(); ++k) {
+    if (!in_shard(k, shard, shards)) continue;
+    auto loaded = load(cases[k].params);
     require_blocks(*compile(std::move(loaded.diagram), loaded.settings.compile), d.file);
   }
   std::mutex lock;
@@ -464,91 +484,36 @@ int sweep(const DiagramOptions& d, const std::string& out_prefix, int jobs, bool
       size_t i;
       {
         std::lock_guard<std::mutex> guard(lock);
+        while (next_case < cases.size() && !in_shard(next_case, shard, shards)) ++next_case;
         if (next_case >= cases.size()) return;
         i = next_case++;
       }
-      SweepCase& c = cases[i];
-      language::LoadOptions o;
-      o.overrides = c.params;
-      auto loaded = language::load_diagram_file(d.file, o);
-      apply_choices(d, loaded.settings);
-      auto compiled = compile(std::move(loaded.diagram), loaded.settings.compile);
-      Simulation sim(*compiled, loaded.settings);
-      sim.keep(KeptSamples::last);
-      RunSummary r = sim.run(&interrupted);
-      c.status = to_string(r.status);
-      c.message = r.message;
-      c.steps = r.stats.steps;
-      c.wall = r.wall_seconds;
-      for (const auto& ch : sim.log().channels)
-        if (ch.samples() > 0) c.final_norms.push_back({ch.name, ch.sample(ch.samples() - 1).norm()});
-      const Diagram& diagram = compiled->diagram();
-      for (int b = 0; b < diagram.size(); ++b)
-        for (const auto& stat : diagram.block(b).block->statistics())
-          if (stat.name == settling_statistics::measured) c.settling_times.push_back({diagram.user_name(b), stat.value});
-          else if (stat.name == settling_statistics::predicted) c.predicted_times.push_back({diagram.user_name(b), stat.value});
+      run_sweep_case(cases[i], load, &interrupted);
     }
   };
   std::signal(SIGINT, on_signal);
   std::vector<std::thread> threads;
-  for (int j = 0; j < std::max(1, jobs); ++j) threads.emplace_back(worker);
+  for (int j = 0; j < std::max(1, options.jobs); ++j) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
   std::signal(SIGINT, SIG_DFL);
 
-  // The table: one row per case, as CSV (every digit, to read back) and Markdown (six
-  // significant digits, to read).
-  std::vector<std::string> header;
-  for (const auto& [name, values] : axes) header.push_back(name);
-  if (!cases.empty()) {
-    for (const auto& [name, v] : cases[0].final_norms) header.push_back("|" + name + "|(end)");
-    for (const auto& [name, v] : cases[0].settling_times) header.push_back("settling " + name);
-    for (const auto& [name, v] : cases[0].predicted_times) header.push_back("predicted " + name);
+  if (!options.shard.empty()) {
+    write_file_atomically(shard_file(out_prefix, shard, shards), [&](std::ostream& o) { o << sweep_shard_csv(axes, cases, shard, shards); });
+    bool completed = true;
+    for (size_t k = 0; k < cases.size(); ++k)
+      if (in_shard(k, shard, shards) && cases[k].status != "completed") {
+        completed = false;
+        std::fprintf(stderr, "error: case %zu: %s\n", k, cases[k].message.c_str());
+      }
+    return completed ? exit_success : exit_simulation_failed;
   }
-  header.insert(header.end(), {"steps", "wall_s", "status"});
-  auto csv_field = [](const std::string& f) { return f.find_first_of(",\"") == std::string::npos ? f : "\"" + f + "\""; };
-  std::ostringstream csv, md;
-  for (size_t k = 0; k < header.size(); ++k) {
-    csv << (k ? "," : "") << csv_field(header[k]);
-    md << "| " << header[k] << " ";
-  }
-  csv << "\n";
-  md << "|\n";
-  for (size_t k = 0; k < header.size(); ++k) md << "|---";
-  md << "|\n";
-  bool all_completed = true;
-  for (const auto& c : cases) {
-    std::vector<std::string> row, readable;
-    auto number = [&](double v) {
-      row.push_back(format_number(v));
-      char text[32];
-      std::snprintf(text, sizeof text, "%.6g", v);
-      readable.push_back(text);
-    };
-    auto word = [&](const std::string& w) {
-      row.push_back(w);
-      readable.push_back(w);
-    };
-    for (const auto& [name, v] : c.params) word(v);
-    for (const auto& [name, v] : c.final_norms) number(v);
-    for (const auto& [name, v] : c.settling_times) number(v);
-    for (const auto& [name, v] : c.predicted_times) number(v);
-    word(std::to_string(c.steps));
-    number(c.wall);
-    word(c.status);
-    all_completed = all_completed && c.status == "completed";
-    for (size_t k = 0; k < row.size(); ++k) {
-      csv << (k ? "," : "") << csv_field(row[k]);
-      md << "| " << readable[k] << " ";
-    }
-    csv << "\n";
-    md << "|\n";
-  }
-  write_file_atomically(out_prefix + ".csv", [&](std::ostream& o) { o << csv.str(); });
-  write_file_atomically(out_prefix + ".md", [&](std::ostream& o) { o << md.str(); });
-  if (!quiet) std::fputs(md.str().c_str(), stdout);
+  const SweepTable table = sweep_table(axes, cases);
+  write_file_atomically(out_prefix + ".csv", [&](std::ostream& o) { o << table.csv; });
+  write_file_atomically(out_prefix + ".md", [&](std::ostream& o) { o << table.markdown; });
+  if (!options.quiet) std::fputs(table.markdown.c_str(), stdout);
   for (const auto& c : cases)
     if (c.status != "completed") std::fprintf(stderr, "error: case %s: %s\n", c.params.empty() ? "" : c.params[0].second.c_str(), c.message.c_str());
-  return all_completed ? exit_success : exit_simulation_failed;
+  return table.all_completed ? exit_success : exit_simulation_failed;
 }
 
 void add_diagram_options(CLI::App* app, DiagramOptions& d) {
@@ -621,14 +586,18 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("--signal", plot_signal, "draw this signal of every run on one axis, with a legend per run");
   plot_cmd->add_option("--out,-o", plot_out, "FILE.png or FILE.svg")->required();
   plot_cmd->add_flag("--logy", plot_logy, "|values| on a log scale");
-  std::string sweep_out = "sweep";
-  int sweep_jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  bool sweep_quiet = false;
+  SweepOptions sweep_options;
   CLI::App* sweep_cmd = app.add_subcommand("sweep", "run every combination of parameter values, in parallel, and tabulate them");
   add_diagram_options(sweep_cmd, diagram);
-  sweep_cmd->add_option("--jobs,-j", sweep_jobs, "cases run at once (default: the number of cores)");
-  sweep_cmd->add_option("--out", sweep_out, "write the table to PREFIX.csv and PREFIX.md (default: sweep)");
-  sweep_cmd->add_flag("--quiet,-q", sweep_quiet, "do not print the table");
+  sweep_cmd->add_option("--jobs,-j", sweep_options.jobs, "cases run at once (default: the number of cores)");
+  sweep_cmd->add_option("--out", sweep_options.out, "write the table to PREFIX.csv and PREFIX.md (default: sweep)");
+  sweep_cmd->add_flag("--quiet,-q", sweep_options.quiet, "do not print the table");
+  auto* shard_option = sweep_cmd->add_option("--shard", sweep_options.shard,
+                                             "i/n: run only shard i of n (cases k with k mod n = i - 1), writing PREFIX.shard-i-of-n.csv: "
+                                             "one task of a job array");
+  sweep_cmd->add_option("--merge", sweep_options.merge, "n: merge PREFIX.shard-1-of-n.csv ... into the sweep's table, checking every case is there once")
+      ->check(CLI::PositiveNumber)
+      ->excludes(shard_option);
 
   try {
     app.parse(argc, argv);
@@ -647,7 +616,7 @@ int main(int argc, char** argv) {
     if (*graph_cmd) return graph(diagram);
     if (*blocks_cmd) return blocks(block_name);
     if (*plot_cmd) return plot(plot_runs, plot_signal, plot_out, plot_logy);
-    if (*sweep_cmd) return sweep(diagram, sweep_out, sweep_jobs, sweep_quiet);
+    if (*sweep_cmd) return sweep(diagram, sweep_options);
   } catch (...) {
     std::string message;
     const int code = describe_exception(std::current_exception(), message);

@@ -39,9 +39,12 @@ std::string matrix_text(long k, Case c, bool dense) {
   return text + "\n";
 }
 
-std::string network(long k, Case c, bool dense) {
+// The sparse factorisation of each case unless one is named: CHOLMOD for SPD, KLU otherwise.
+const char* method_of(Case c, bool dense, const char* method) { return dense ? "lu" : method ? method : c == spd ? "cholmod" : "klu"; }
+
+std::string network(long k, Case c, bool dense, const char* sparse_method) {
   const std::string n = std::to_string(k * k);
-  const char* method = dense ? "lu" : c == spd ? "cholmod" : "klu";
+  const char* method = method_of(c, dense, sparse_method);
   return "use \"" + source_directory() + "/diagrams/lib/znn.tdl\"\n" + matrix_text(k, c, dense) + "b = ones(" + n + ", 1)\n" +
          "x, E, J = znn_linear(M, b, initial = zeros(" + n + ", 1), gain = 10, method = \"" + method + "\")\nlog J\n";
 }
@@ -53,9 +56,9 @@ double peak_rss_mb() {
 }
 
 // The network, ode4, two steps (one at n = 10^6): derivative evaluations of the whole diagram.
-void Network(benchmark::State& state, Case c, bool dense) {
+void Network(benchmark::State& state, Case c, bool dense, const char* method = nullptr) {
   const long k = state.range(0);
-  auto loaded = language::load_diagram_text("sparse_scaling.tdl", network(k, c, dense));
+  auto loaded = language::load_diagram_text("sparse_scaling.tdl", network(k, c, dense, method));
   auto compiled = compile(std::move(loaded.diagram));
   SimulationSettings s;
   s.stop = k >= 1000 ? 1e-3 : 2e-3;  // n = 10^6: one step (five evaluations), KLU takes minutes per factorisation
@@ -81,14 +84,15 @@ void Network(benchmark::State& state, Case c, bool dense) {
 }
 
 // One numeric refactorisation and solve of the same M(t) by the same solver, as the block does.
-void BareFactorisation(benchmark::State& state, Case c) {
+void BareFactorisation(benchmark::State& state, Case c, const char* method = nullptr) {
   const long k = state.range(0);
   auto compiled = compile(language::load_diagram_text("matrix.tdl", matrix_text(k, c, false) + "log M\n").diagram);
   Vector x0, xdot;
   compiled->initial_state(x0);
   compiled->evaluate(0.3, x0.data(), xdot.data());
   const Signal& m = compiled->signal(compiled->diagram().logs()[0].signal);
-  auto solver = c == spd ? make_cholmod_solver(1e-14) : make_klu_solver(1e-14);
+  const std::string chosen = method_of(c, false, method);
+  auto solver = chosen == "cholmod" ? make_cholmod_solver(1e-14) : chosen == "umfpack" ? make_umfpack_solver(1e-14) : make_klu_solver(1e-14);
   solver->analyse(m);
   Matrix b = Matrix::Ones(k * k, 1), x(k * k, 1);
   // The first factorisation pivots afresh (klu_factor); the timed ones are refactorisations
@@ -115,4 +119,8 @@ BENCHMARK_CAPTURE(Network, nonsymmetric_klu, nonsymmetric, false)->Arg(1000)->Un
 BENCHMARK_CAPTURE(BareFactorisation, nonsymmetric_klu, nonsymmetric)->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(BareFactorisation, nonsymmetric_klu, nonsymmetric)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK_CAPTURE(Network, dense_lu, spd, true)->Arg(10)->Arg(20)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(Network, nonsymmetric_umfpack, nonsymmetric, false, "umfpack")->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(Network, nonsymmetric_umfpack, nonsymmetric, false, "umfpack")->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK_CAPTURE(BareFactorisation, nonsymmetric_umfpack, nonsymmetric, "umfpack")->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(BareFactorisation, nonsymmetric_umfpack, nonsymmetric, "umfpack")->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK_CAPTURE(Network, small_spd_cholmod, spd, false)->Arg(10)->Arg(20)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);

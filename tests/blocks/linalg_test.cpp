@@ -160,8 +160,41 @@ TEST(Solve, TheThreeMethodsAgreeOnAnSpdMatrix) {
   EXPECT_LT((cholmod - lu).norm(), 1e-12 * lu.norm());
 }
 
+// UMFPACK on a nonsymmetric sparse M (a convection term makes the 2-D Laplacian nonsymmetric),
+// against Eigen's SparseLU at three times: one analysis, a factorisation per evaluation.
+TEST(Solve, SparseNonsymmetricUsesUmfpackAndMatchesEigenSparseLu) {
+  auto c = compile_text("M = laplacian2d(12, 9) + (2 + sin(t))*speye(108) + 0.3*tridiag(108, 0, 0, 1)\nb = [ones(54, 1); 2*ones(54, 1)]\n"
+                        "x = solve(M, b, method = \"umfpack\")\nlog x\n");
+  Vector x0, xdot;
+  c->initial_state(x0);
+  SparseMatrix id(108, 108), upper(108, 108);
+  id.setIdentity();
+  for (Index i = 0; i + 1 < 108; ++i) upper.insert(i, i + 1) = 1;
+  Eigen::SparseLU<SparseMatrix> reference;
+  for (double t : {0.0, 0.5, 2.0}) {
+    c->evaluate(t, x0.data(), xdot.data());
+    const SparseMatrix m = reference_laplacian2d(12, 9) + (2 + std::sin(t)) * id + 0.3 * upper;
+    reference.compute(m);
+    Vector expected = reference.solve(reference_rhs());
+    EXPECT_LT((c->signal(c->diagram().logs()[0].signal).dense - expected).norm(), 1e-12 * expected.norm()) << "t = " << t;
+  }
+  auto stats = block_statistics(*c, "x");
+  EXPECT_GE(stats["factor_nonzeros"], 108 + 4 * 108 - 2 * (12 + 9));
+  EXPECT_EQ(stats["symbolic_analyses"], 1);
+  EXPECT_EQ(stats["factorisations"], 3);
+  const std::string base = "M = laplacian2d(7, 5) + (2 + sin(t))*speye(35)\nB = [ones(35, 1), (1:35)']\n";
+  Matrix umfpack = evaluate_logged(base + "X = solve(M, B, method = \"umfpack\")\nlog X\n", "X", 0.9);
+  Matrix lu = evaluate_logged(base + "X = solve(M, B, method = \"lu\")\nlog X\n", "X", 0.9);
+  EXPECT_LT((umfpack - lu).norm(), 1e-12 * lu.norm());  // with two right-hand sides
+  // an unsymmetric pattern (a superdiagonal without its partner): the unsymmetric strategy
+  const std::string skew = "M = (3 + sin(t))*speye(40) + tridiag(40, 0, 0, 1)\nB = (1:40)'\n";
+  Matrix u = evaluate_logged(skew + "X = solve(M, B, method = \"umfpack\")\nlog X\n", "X", 0.4);
+  Matrix d = evaluate_logged(skew + "X = solve(M, B, method = \"lu\")\nlog X\n", "X", 0.4);
+  EXPECT_LT((u - d).norm(), 1e-12 * d.norm());
+}
+
 TEST(Solve, SingularMatrixIsAClearErrorForEveryMethod) {
-  for (const char* method : {"lu", "klu", "cholmod"}) {
+  for (const char* method : {"lu", "klu", "umfpack", "cholmod"}) {
     // At t = 1 the last diagonal entry vanishes (and the matrix is no longer SPD).
     auto r = run_text("d = [1; 1; 1 - t]\nM = [speye(2), zeros(2, 1); zeros(1, 2), 1 - t] + 0*speye(3)\n"
                       "x = integrator(solve(M, d, method = \"" + std::string(method) + "\"), initial = zeros(3, 1))\nlog x\n"
