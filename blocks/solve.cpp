@@ -4,18 +4,21 @@
 #include "core/registry.hpp"
 
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 namespace terminus {
 namespace {
 
-// solve — X = M \ B. Dense M by LU with partial pivoting; sparse M by KLU (ordering
-// once per run, numeric refactorisation each evaluation), or by CHOLMOD when declared
-// symmetric positive definite (method = "cholmod"). A singular M stops the run.
+// solve — X = M \ B. Dense M by LU with partial pivoting; sparse M by the factorisation the
+// automatic choice makes from M at its first factorisation (KLU, UMFPACK or CHOLMOD,
+// linear/factorisation_choice.hpp), by the one the `factorisation` setting forces, or by the
+// one `method` names. The analysis is done once per run, the numeric factorisation at each
+// evaluation. A singular M stops the run.
 class Solve final : public Block {
  public:
   explicit Solve(const Params& p)
-      : method_(p.choice("method", "auto", {"auto", "lu", "klu", "umfpack", "cholmod"})),
+      : method_(p.choice("method", "auto", std::vector<std::string>(std::begin(factorisation_names), std::end(factorisation_names) - 1))),
         rcond_min_(p.scalar("rcond_min", 1e-14, Range::closed(0.0, 1.0))) {
     m_ = declare_input("M");
     b_ = declare_input("B");
@@ -33,11 +36,8 @@ class Solve final : public Block {
   }
   void prepare(const Context& c) override {
     const bool sparse = c.input_shape(m_).sparse;
-    const std::string method = method_ == "auto" ? (sparse ? "klu" : "lu") : method_;
-    solver_ = method == "lu" ? make_dense_lu_solver(rcond_min_)
-              : method == "klu" ? make_klu_solver(rcond_min_)
-              : method == "umfpack" ? make_umfpack_solver(rcond_min_)
-                                    : make_cholmod_solver(rcond_min_);
+    forced_ = method_ == "auto" && sparse ? c.options().factorisation : "auto";
+    solver_ = make_linear_solver(forced_ != "auto" ? forced_ : method_, sparse, rcond_min_);
     solver_->analyse(*signal_of(c));
     rhs_.resize(c.input_shape(b_).rows, c.input_shape(b_).cols);
   }
@@ -83,6 +83,10 @@ class Solve final : public Block {
     sign_ = 0;
     crossings_ = 0;
   }
+  std::vector<std::string> remarks() const override {
+    if (forced_ != "auto") return {"factorisation " + forced_ + " (the factorisation setting)"};
+    return solver_ ? solver_->remarks() : std::vector<std::string>{};
+  }
   std::vector<BlockStatistic> statistics() const override {
     if (!solver_) return {};
     std::vector<BlockStatistic> s = solver_->statistics();
@@ -103,6 +107,7 @@ class Solve final : public Block {
   const Signal* signal_of(const Context& c) const { return c.input_signal(m_); }
 
   std::string method_;
+  std::string forced_ = "auto";  // the factorisation setting's, where it applies
   double rcond_min_;
   double smallest_rcond_ = std::numeric_limits<double>::infinity(), smallest_at_ = 0, previous_time_ = 0;
   int sign_ = 0;  // of det M at the last accepted step (0: not known)
@@ -115,11 +120,11 @@ class Solve final : public Block {
 };
 TERMINUS_REGISTER_BLOCK(Solve, {.name = "solve",
                                 .summary = "linear solve; `M \\ B`",
-                                .formula = "X = M \\ B: dense LU (Eigen), sparse KLU, or sparse SPD CHOLMOD",
+                                .formula = "X = M \\ B: dense LU (Eigen); sparse KLU, UMFPACK or (SPD) CHOLMOD, chosen from M",
                                 .derivative_rule = "dX = M \\ (dB - dM*X), reusing the factorisation of M",
                                 .inputs = {{"M", "n x n, dense or sparse"}, {"B", "n x p, dense"}},
                                 .outputs = {{"X", "n x p"}},
-                                .params = {{"method", "\"auto\"", "\"auto\" (LU if M is dense, KLU if sparse), \"lu\", \"klu\", \"umfpack\" (sparse, much fill), \"cholmod\" (M SPD)"},
+                                .params = {{"method", "\"auto\"", "\"auto\" (LU if M is dense; if sparse, the `factorisation` setting's, else chosen from M: KLU where it fills in little, CHOLMOD if symmetric with a positive diagonal, UMFPACK otherwise), \"lu\", \"klu\", \"umfpack\", \"cholmod\" (M SPD)"},
                                            {"rcond_min", "1e-14", "smallest reciprocal condition estimate accepted"}},
                                 .family = "linalg"});
 

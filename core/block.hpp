@@ -6,6 +6,7 @@
 // buffer; a block computes into them through a Context and never allocates per step.
 #pragma once
 
+#include "core/compile_options.hpp"
 #include "core/sample_time.hpp"
 #include "core/value.hpp"
 
@@ -77,6 +78,12 @@ class Context {
   // Throws RunInterrupted once the run has been asked to stop: for a block whose one
   // evaluation takes long (a large factorisation), to call now and then inside it.
   void check_interrupt() const;
+  // What the compilation was asked to do (the settings a block reads, such as the
+  // factorisation forced on every automatic solve); the defaults outside a compilation.
+  const CompileOptions& options() const {
+    static const CompileOptions defaults;
+    return options_ ? *options_ : defaults;
+  }
 
   const Matrix& in(InputPort u) const { return input(u, 0)->dense; }
   const SparseMatrix& in_sparse(InputPort u) const { return input(u, 0)->sparse; }
@@ -126,6 +133,7 @@ class Context {
   // Flat tables, [port * stride + order]: one indirection fewer than a table per port, on
   // every access of every block.
   const EvaluationPoint* point_ = nullptr;
+  const CompileOptions* options_ = nullptr;
   std::vector<const Signal*> inputs_;
   std::vector<char> input_zero_;
   std::vector<Signal*> outputs_;
@@ -329,6 +337,8 @@ class Block {
 
   // Counts of the block's own work so far, for the run summary; empty for most blocks.
   virtual std::vector<BlockStatistic> statistics() const { return {}; }
+  // What the block chose and why, a sentence each (the automatic factorisation), for the summaries.
+  virtual std::vector<std::string> remarks() const { return {}; }
 
   int input_count() const { return static_cast<int>(inputs_.size()); }
   int output_count() const { return static_cast<int>(outputs_.size()); }

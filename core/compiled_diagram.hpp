@@ -158,6 +158,7 @@ class CompiledDiagram {
   std::vector<std::vector<std::vector<Signal*>>> signals_;  // [block][port][order]
   std::vector<Context> contexts_;                           // [block]
   EvaluationPoint point_;
+  CompileOptions options_;  // what every block's Context reads of the compilation's options
   unsigned long evaluations_ = 0;
   std::vector<Node> order_, constants_;
   std::vector<Step> steps_;             // every node, in evaluation order

@@ -35,6 +35,7 @@ class Compiler {
   Compiler(Diagram d, DiagramRates rates, const CompileOptions& options) : result_(new CompiledDiagram), options_(options) {
     result_->diagram_ = std::move(d);
     result_->rates_ = std::move(rates);
+    result_->options_ = options;
   }
 
   std::unique_ptr<CompiledDiagram> run() {
@@ -529,6 +530,7 @@ class Compiler {
     for (int b = 0; b < n; ++b) {
       ContextWiring w(r.contexts_[b]);
       w.point(&r.point_);
+      w.options(&r.options_);
       int top = highest_order_[b];
       w.outputs(block(b).output_count());
       for (int p = 0; p < block(b).output_count(); ++p)

@@ -13,6 +13,7 @@ class ContextWiring {
  public:
   explicit ContextWiring(Context& c) : c_(c) {}
   void point(const EvaluationPoint* p) { c_.point_ = p; }
+  void options(const CompileOptions* o) { c_.options_ = o; }
   void inputs(int ports) {
     c_.inputs_.assign(static_cast<size_t>(ports) * c_.input_stride_, nullptr);
     c_.input_zero_.assign(c_.inputs_.size(), 0);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <stdexcept>
 
 namespace terminus {
@@ -65,6 +66,17 @@ const std::vector<Setting>& settings_table() {
        SettingKind::choice, Range{0, 1, false, false}, false,
        [](const SimulationSettings& s) { return s.compile.solve_algebraic_loops ? 0.0 : 1.0; },
        [](SimulationSettings& s, double v) { s.compile.solve_algebraic_loops = v == 0; }, nullptr, algebraic_loop_choices},
+      {"factorisation",
+       "the factorisation of every sparse solve(M, B) whose method is auto: auto leaves it to solve's choice from M "
+       "(`terminus blocks solve`); lu, klu, umfpack or cholmod forces that one",
+       SettingKind::choice, Range{0, std::size(factorisation_names) - 2.0, false, false}, false,
+       [](const SimulationSettings& s) {
+         for (size_t i = 0; factorisation_names[i]; ++i)
+           if (s.compile.factorisation == factorisation_names[i]) return static_cast<double>(i);
+         return 0.0;
+       },
+       [](SimulationSettings& s, double v) { s.compile.factorisation = factorisation_names[static_cast<size_t>(v)]; }, nullptr,
+       factorisation_names},
   };
   return table;
 }

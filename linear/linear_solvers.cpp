@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 namespace terminus {
 
@@ -138,8 +139,8 @@ class Cholmod final : public LinearSolver {
     cholmod_factorize(&a_, factor_, &common_);
     ++factorisations_;
     if (common_.status == CHOLMOD_NOT_POSDEF || factor_->minor < factor_->n)
-      throw BlockFault("matrix is not positive definite (the factorisation failed at column " + std::to_string(factor_->minor + 1) +
-                       "); use method = \"klu\" for a matrix that is not SPD");
+      throw NotPositiveDefinite("matrix is not positive definite (the factorisation failed at column " + std::to_string(factor_->minor + 1) +
+                                "); use method = \"klu\" for a matrix that is not SPD");
     if (common_.status < CHOLMOD_OK) throw BlockFault("CHOLMOD failed (status " + std::to_string(common_.status) + ")");
     const double rcond = cholmod_rcond(factor_, &common_);
     rcond_ = rcond;
@@ -278,5 +279,14 @@ std::unique_ptr<LinearSolver> make_umfpack_solver(double rcond_min) { return std
 std::unique_ptr<LinearSolver> make_dense_lu_solver(double rcond_min) { return std::make_unique<DenseLuSolver>(rcond_min); }
 std::unique_ptr<LinearSolver> make_klu_solver(double rcond_min) { return std::make_unique<Klu>(rcond_min); }
 std::unique_ptr<LinearSolver> make_cholmod_solver(double rcond_min) { return std::make_unique<Cholmod>(rcond_min); }
+
+std::unique_ptr<LinearSolver> make_linear_solver(const std::string& method, bool sparse, double rcond_min) {
+  if (method == "lu" || (method == "auto" && !sparse)) return make_dense_lu_solver(rcond_min);
+  if (method == "auto") return make_automatic_solver(rcond_min);
+  if (method == "klu") return make_klu_solver(rcond_min);
+  if (method == "umfpack") return make_umfpack_solver(rcond_min);
+  if (method == "cholmod") return make_cholmod_solver(rcond_min);
+  throw std::invalid_argument("no factorisation is called \"" + method + "\"");
+}
 
 }  // namespace terminus

@@ -5,6 +5,7 @@
 
 #include "linear/dense_lu.hpp"
 #include "core/block.hpp"
+#include "core/error.hpp"
 #include "core/value.hpp"
 
 #include <functional>
@@ -31,14 +32,27 @@ class LinearSolver {
   double rcond() const { return rcond_; }
   // The sign of det M at the last factorisation, 0 when the factorisation does not give it.
   virtual int determinant_sign() const { return 0; }
+  // What the solver chose and why, a sentence each, for the summaries (the automatic choice).
+  virtual std::vector<std::string> remarks() const { return {}; }
 
  protected:
   double rcond_ = 1;
+};
+
+// CHOLMOD's factor() for a matrix that is not positive definite.
+class NotPositiveDefinite : public BlockFault {
+ public:
+  using BlockFault::BlockFault;
 };
 
 std::unique_ptr<LinearSolver> make_dense_lu_solver(double rcond_min);
 std::unique_ptr<LinearSolver> make_klu_solver(double rcond_min);
 std::unique_ptr<LinearSolver> make_cholmod_solver(double rcond_min);
 std::unique_ptr<LinearSolver> make_umfpack_solver(double rcond_min);
+// The automatic choice among KLU, UMFPACK and CHOLMOD for a sparse M, made at its first
+// factorisation from the matrix itself (linear/factorisation_choice.hpp).
+std::unique_ptr<LinearSolver> make_automatic_solver(double rcond_min);
+// By name, one of factorisation_names (core/compile_options.hpp); "auto" is LU for a dense M.
+std::unique_ptr<LinearSolver> make_linear_solver(const std::string& method, bool sparse, double rcond_min);
 
 }  // namespace terminus

@@ -39,9 +39,11 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
     const Diagram& d = compiled->diagram();
     for (int b = 0; b < d.size(); ++b) {
       auto stats = d.block(b).block->statistics();
-      if (stats.empty()) continue;
+      auto remarks = d.block(b).block->remarks();
+      if (stats.empty() && remarks.empty()) continue;
       json entry = {{"type", d.block(b).type}};
       for (const auto& s : stats) entry[s.name] = s.value;
+      if (!remarks.empty()) entry["remarks"] = remarks;
       namespace names = settling_statistics;
       if (entry.contains(names::measured)) {
         json s = {{"block", d.block(b).name}, {"signal", d.user_name(b)}, {"measured", entry[names::measured]}};

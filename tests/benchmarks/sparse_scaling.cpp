@@ -3,11 +3,13 @@
 // the same plus (1 + cos t) times a first-difference matrix, solved by KLU. Each is set
 // against one bare numeric factorisation plus solve of the same matrix by the same solver
 // code, measured here; and the same network with a dense M (LU) for small n.
+#include "linear/factorisation_choice.hpp"
 #include "linear/linear_solvers.hpp"
 #include "core/compiled_diagram.hpp"
 #include "core/language/front_end.hpp"
 #include "core/simulation.hpp"
 #include "tests/benchmarks/benchmark_support.hpp"
+#include "tests/support/test_matrices.hpp"
 
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -92,7 +94,7 @@ void BareFactorisation(benchmark::State& state, Case c, const char* method = nul
   compiled->evaluate(0.3, x0.data(), xdot.data());
   const Signal& m = compiled->signal(compiled->diagram().logs()[0].signal);
   const std::string chosen = method_of(c, false, method);
-  auto solver = chosen == "cholmod" ? make_cholmod_solver(1e-14) : chosen == "umfpack" ? make_umfpack_solver(1e-14) : make_klu_solver(1e-14);
+  auto solver = make_linear_solver(chosen, true, 1e-14);
   solver->analyse(m);
   Matrix b = Matrix::Ones(k * k, 1), x(k * k, 1);
   // The first factorisation pivots afresh (klu_factor); the timed ones are refactorisations
@@ -105,9 +107,34 @@ void BareFactorisation(benchmark::State& state, Case c, const char* method = nul
   }
   state.counters["n"] = static_cast<double>(k * k);
   state.counters["s_per_evaluation"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  const FactorisationEstimate e = estimate_factorisation(m.sparse);  // what the automatic choice reads
+  state.counters["amd_flops"] = e.flops;
+  state.counters["fill"] = e.fill;
+}
+
+// A circuit's nodal matrix (tests/support/test_matrices.hpp) of n nodes, by the named factorisation.
+void CircuitFactorisation(benchmark::State& state, const char* method) {
+  Signal m;
+  m.sparse = test_matrices::circuit(static_cast<int>(state.range(0)));
+  m.shape = {m.sparse.rows(), m.sparse.cols(), true};
+  auto solver = make_linear_solver(method, true, 1e-14);
+  solver->analyse(m);
+  Matrix b = Matrix::Ones(m.sparse.rows(), 1), x;
+  solver->factor(m);
+  for (auto _ : state) {
+    solver->factor(m);
+    solver->solve(b, x);
+    benchmark::DoNotOptimize(x.data());
+  }
+  const FactorisationEstimate e = estimate_factorisation(m.sparse);
+  state.counters["amd_flops"] = e.flops;
+  state.counters["fill"] = e.fill;
 }
 
 }  // namespace
+
+BENCHMARK_CAPTURE(CircuitFactorisation, klu, "klu")->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK_CAPTURE(CircuitFactorisation, umfpack, "umfpack")->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 
 // n = 10^4 and 10^5 (k = 100, 316), and 10^6 (k = 1000): `make benchmark` runs each 10^6 case in
 // a process of its own, for its peak memory (they take minutes, see BENCHMARKS.md).
@@ -123,4 +150,17 @@ BENCHMARK_CAPTURE(Network, nonsymmetric_umfpack, nonsymmetric, false, "umfpack")
 BENCHMARK_CAPTURE(Network, nonsymmetric_umfpack, nonsymmetric, false, "umfpack")->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 BENCHMARK_CAPTURE(BareFactorisation, nonsymmetric_umfpack, nonsymmetric, "umfpack")->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(BareFactorisation, nonsymmetric_umfpack, nonsymmetric, "umfpack")->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+// The same grids through each other factorisation, and through the automatic choice.
+BENCHMARK_CAPTURE(BareFactorisation, spd_klu, spd, "klu")->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(BareFactorisation, spd_umfpack, spd, "umfpack")->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(Network, spd_klu, spd, false, "klu")->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(Network, spd_auto, spd, false, "auto")->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(Network, nonsymmetric_auto, nonsymmetric, false, "auto")->Arg(100)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(Network, nonsymmetric_auto, nonsymmetric, false, "auto")->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+// The calibration of cholmod_from_flops and umfpack_from_flops (linear/factorisation_choice.hpp): KLU against the
+// supernodal factorisations on grids from 2,500 to 40,000 unknowns.
+BENCHMARK_CAPTURE(BareFactorisation, calibration_spd_klu, spd, "klu")->Arg(50)->Arg(71)->Arg(141)->Arg(200)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK_CAPTURE(BareFactorisation, calibration_spd_cholmod, spd, "cholmod")->Arg(50)->Arg(71)->Arg(141)->Arg(200)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK_CAPTURE(BareFactorisation, calibration_nonsymmetric_klu, nonsymmetric, "klu")->Arg(50)->Arg(71)->Arg(141)->Arg(200)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK_CAPTURE(BareFactorisation, calibration_nonsymmetric_umfpack, nonsymmetric, "umfpack")->Arg(50)->Arg(71)->Arg(141)->Arg(200)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK_CAPTURE(Network, small_spd_cholmod, spd, false)->Arg(10)->Arg(20)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);

@@ -162,6 +162,28 @@ TEST(Solve, TheThreeMethodsAgreeOnAnSpdMatrix) {
 
 // UMFPACK on a nonsymmetric sparse M (a convection term makes the 2-D Laplacian nonsymmetric),
 // against Eigen's SparseLU at three times: one analysis, a factorisation per evaluation.
+// method = "auto" on a sparse M: the choice is said (here KLU: 108 unknowns fill in little), and
+// `simulate factorisation = ...` forces another on every automatic solve, not on one that names
+// its own method; every choice solves alike (against dense LU).
+TEST(Solve, TheAutomaticFactorisationIsSaidAndTheSettingForcesAnother) {
+  const std::string base = "M = laplacian2d(12, 9) + (2 + sin(t))*speye(108) + 0.3*tridiag(108, 0, 0, 1)\nb = (1:108)'\n"
+                           "x = solve(M, b)\ny = solve(M, b, method = \"lu\")\nlog x\nlog y\n";
+  for (const std::string setting : {"", "umfpack", "klu"}) {
+    auto c = compile_text(base + (setting.empty() ? "" : "simulate factorisation = " + setting + "\n"));
+    Vector x0, xdot;
+    c->initial_state(x0);
+    c->evaluate(0.7, x0.data(), xdot.data());
+    const auto& logs = c->diagram().logs();
+    const Matrix x = c->signal(logs[0].signal).dense, y = c->signal(logs[1].signal).dense;
+    EXPECT_LT((x - y).norm(), 1e-12 * y.norm()) << setting;
+    const std::vector<std::string> remarks = block_remarks(*c, "x");
+    ASSERT_EQ(remarks.size(), 1u) << setting;
+    if (setting.empty()) EXPECT_EQ(remarks[0].rfind("factorisation klu (automatic): n = 108", 0), 0u) << remarks[0];
+    else EXPECT_EQ(remarks[0], "factorisation " + setting + " (the factorisation setting)");
+    EXPECT_TRUE(block_remarks(*c, "y").empty());  // its own method: nothing chosen
+  }
+}
+
 TEST(Solve, SparseNonsymmetricUsesUmfpackAndMatchesEigenSparseLu) {
   auto c = compile_text("M = laplacian2d(12, 9) + (2 + sin(t))*speye(108) + 0.3*tridiag(108, 0, 0, 1)\nb = [ones(54, 1); 2*ones(54, 1)]\n"
                         "x = solve(M, b, method = \"umfpack\")\nlog x\n");

@@ -57,17 +57,25 @@ inline RunResult run_file(const std::string& path, std::vector<std::pair<std::st
   return run_loaded(language::load_diagram_file(path, o));
 }
 
-// The statistics of the block named `name`, or of the first block of type `name`.
-inline std::map<std::string, double> block_statistics(const CompiledDiagram& c, const std::string& name) {
+// The block named `name`, or the first block of type `name`.
+inline const Block& find_block(const CompiledDiagram& c, const std::string& name) {
   const Diagram& d = c.diagram();
   int b = d.find(name);
   for (int i = 0; b < 0 && i < d.size(); ++i)
     if (d.block(i).type == name) b = i;
-  std::map<std::string, double> out;
   if (b < 0) throw std::runtime_error("no block " + name);
-  for (const auto& s : d.block(b).block->statistics()) out[s.name] = s.value;
+  return *d.block(b).block;
+}
+
+// The statistics of that block.
+inline std::map<std::string, double> block_statistics(const CompiledDiagram& c, const std::string& name) {
+  std::map<std::string, double> out;
+  for (const auto& s : find_block(c, name).statistics()) out[s.name] = s.value;
   return out;
 }
+
+// What that block chose and why (Block::remarks).
+inline std::vector<std::string> block_remarks(const CompiledDiagram& c, const std::string& name) { return find_block(c, name).remarks(); }
 
 // Evaluates a diagram once at time t, from its initial state, and returns a logged
 // signal as a dense matrix.
