@@ -98,6 +98,14 @@ add_executable(terminus_cli ${TERMINUS_CLI_SOURCES})
 set_target_properties(terminus_cli PROPERTIES OUTPUT_NAME terminus)
 target_link_libraries(terminus_cli PRIVATE terminus CLI11::CLI11)
 target_compile_options(terminus_cli PRIVATE ${TERMINUS_WARNINGS})
+# Sweeps over MPI's ranks (mpirun -n N terminus sweep ...): OpenMPI where it is installed; without
+# it terminus builds, and says so to a sweep that mpirun starts.
+set(MPI_CXX_SKIP_MPICXX ON)  # the C API only, not the deprecated C++ bindings
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  target_link_libraries(terminus_cli PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(terminus_cli PRIVATE TERMINUS_HAVE_MPI=1)
+endif()
 
 # The front end and the compiler build a diagram of up to 10^6 small blocks at once, and
 # glibc's malloc was half of `terminus check`'s time on a chain of 10^5 definitions;

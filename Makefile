@@ -7,7 +7,7 @@ SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 PACKAGES = cmake make g++ pkg-config clang libclang-rt-14-dev \
   libeigen3-dev libsuitesparse-dev libopenblas0-pthread \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox \
-  liborocos-kdl-dev libboost-dev libmatio-dev libjemalloc-dev graphviz octave python3-scipy python3-numpy
+  liborocos-kdl-dev libboost-dev libopenmpi-dev openmpi-bin libmatio-dev libjemalloc-dev graphviz octave python3-scipy python3-numpy
 
 FUZZ_SECONDS ?= 600
 PROPERTY_SECONDS ?= 600
@@ -43,7 +43,7 @@ demo: build
 # one process (a few minutes), then each n = 10^6 case in a process of its own, so that the
 # peak memory it reports is its own (about a quarter of an hour more).
 BENCHMARK_LARGE = BareFactorisation/spd_cholmod Network/spd_cholmod BareFactorisation/nonsymmetric_klu Network/nonsymmetric_klu \
-  BareFactorisation/nonsymmetric_umfpack Network/nonsymmetric_umfpack
+  BareFactorisation/nonsymmetric_umfpack Network/nonsymmetric_umfpack Network/nonsymmetric_auto
 benchmark: build
 	$(BUILD)/tests/benchmarks/terminus_benchmarks --benchmark_filter='-/1000/'
 	for f in $(BENCHMARK_LARGE); do $(BUILD)/tests/benchmarks/terminus_benchmarks --benchmark_filter="^$$f/1000/" || exit 1; done

@@ -66,14 +66,37 @@ void run_sweep_case(SweepCase& c, const SweepLoader& load, const std::atomic<boo
       else if (stat.name == settling_statistics::predicted) c.predicted_times.push_back({diagram.user_name(b), stat.value});
 }
 
+namespace {
+
+// The value of `name` in a case's list, NaN where the case has none (a case that failed before
+// logging, or was killed).
+double value_of(const std::vector<std::pair<std::string, double>>& values, const std::string& name) {
+  for (const auto& [n, v] : values)
+    if (n == name) return v;
+  return std::nan("");
+}
+
+// The columns of a list: those of the first case that has any.
+std::vector<std::string> names_of(const std::vector<SweepCase>& cases, std::vector<std::pair<std::string, double>> SweepCase::*list) {
+  std::vector<std::string> names;
+  for (const auto& c : cases)
+    if (!(c.*list).empty()) {
+      for (const auto& [name, v] : c.*list) names.push_back(name);
+      break;
+    }
+  return names;
+}
+
+}  // namespace
+
 SweepTable sweep_table(const std::vector<SweepAxis>& axes, const std::vector<SweepCase>& cases) {
+  const std::vector<std::string> norms = names_of(cases, &SweepCase::final_norms), settling = names_of(cases, &SweepCase::settling_times),
+                                 predicted = names_of(cases, &SweepCase::predicted_times);
   std::vector<std::string> header;
   for (const auto& [name, values] : axes) header.push_back(name);
-  if (!cases.empty()) {
-    for (const auto& [name, v] : cases[0].final_norms) header.push_back("|" + name + "|(end)");
-    for (const auto& [name, v] : cases[0].settling_times) header.push_back("settling " + name);
-    for (const auto& [name, v] : cases[0].predicted_times) header.push_back("predicted " + name);
-  }
+  for (const auto& name : norms) header.push_back("|" + name + "|(end)");
+  for (const auto& name : settling) header.push_back("settling " + name);
+  for (const auto& name : predicted) header.push_back("predicted " + name);
   header.insert(header.end(), {"steps", "wall_s", "status"});
   auto csv_field = [](const std::string& f) { return f.find_first_of(",\"") == std::string::npos ? f : "\"" + f + "\""; };
   std::ostringstream csv, md;
@@ -99,9 +122,9 @@ SweepTable sweep_table(const std::vector<SweepAxis>& axes, const std::vector<Swe
       readable.push_back(w);
     };
     for (const auto& [name, v] : c.params) word(v);
-    for (const auto& [name, v] : c.final_norms) number(v);
-    for (const auto& [name, v] : c.settling_times) number(v);
-    for (const auto& [name, v] : c.predicted_times) number(v);
+    for (const auto& name : norms) number(value_of(c.final_norms, name));
+    for (const auto& name : settling) number(value_of(c.settling_times, name));
+    for (const auto& name : predicted) number(value_of(c.predicted_times, name));
     word(std::to_string(c.steps));
     number(c.wall);
     word(c.status);
@@ -120,19 +143,21 @@ SweepTable sweep_table(const std::vector<SweepAxis>& axes, const std::vector<Swe
 
 bool in_shard(size_t case_index, int shard, int shards) { return static_cast<int>(case_index % static_cast<size_t>(shards)) == shard - 1; }
 
-std::string sweep_shard_csv(const std::vector<SweepAxis>& axes, const std::vector<SweepCase>& cases, int shard, int shards) {
-  std::vector<SweepCase> mine;
-  std::vector<size_t> index;
-  for (size_t k = 0; k < cases.size(); ++k)
-    if (in_shard(k, shard, shards)) {
-      mine.push_back(cases[k]);
-      index.push_back(k);
-    }
-  const std::string table = sweep_table(axes, mine).csv;
+std::string sweep_rows_csv(const std::vector<SweepAxis>& axes, const std::vector<SweepCase>& cases, const std::vector<size_t>& index) {
+  std::vector<SweepCase> chosen;
+  for (size_t k : index) chosen.push_back(cases[k]);
+  const std::string table = sweep_table(axes, chosen).csv;
   std::istringstream lines(table);
   std::string line, out;
   for (size_t row = 0; std::getline(lines, line); ++row) out += (row == 0 ? std::string("case") : std::to_string(index[row - 1])) + "," + line + "\n";
   return out;
+}
+
+std::string sweep_shard_csv(const std::vector<SweepAxis>& axes, const std::vector<SweepCase>& cases, int shard, int shards) {
+  std::vector<size_t> index;
+  for (size_t k = 0; k < cases.size(); ++k)
+    if (in_shard(k, shard, shards)) index.push_back(k);
+  return sweep_rows_csv(axes, cases, index);
 }
 
 namespace {

@@ -51,10 +51,12 @@ SweepTable sweep_table(const std::vector<SweepAxis>& axes, const std::vector<Swe
 // Shard i of n (1 <= i <= n) holds the cases whose index k has k mod n = i - 1 (round robin, so
 // each shard gets a share of every part of the grid).
 bool in_shard(size_t case_index, int shard, int shards);
-// The table of the shard's cases (run), as CSV with a first column `case`, their index among
-// all the sweep's cases.
+// The table of some cases (run), as CSV with a first column `case`, their index among all the
+// sweep's cases: what a shard writes, and what a process that ran one case sends (MPI).
+std::string sweep_rows_csv(const std::vector<SweepAxis>& axes, const std::vector<SweepCase>& cases, const std::vector<size_t>& index);
+// Those of shard i of n.
 std::string sweep_shard_csv(const std::vector<SweepAxis>& axes, const std::vector<SweepCase>& cases, int shard, int shards);
-// Reads a shard's CSV (from `source`, for errors) into the sweep's cases, marking each one read in
+// Reads such a table (from `source`, for errors) into the sweep's cases, marking each one read in
 // `read`. Throws UsageError for a table of another sweep (other parameters or values), a case
 // given twice, or a malformed line.
 void read_sweep_shard(const std::string& text, const std::string& source, std::vector<SweepCase>& cases, std::vector<char>& read);

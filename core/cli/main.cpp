@@ -12,6 +12,7 @@
 #include "core/registry.hpp"
 #include "core/simulation.hpp"
 #include "core/sweep.hpp"
+#include "core/cli/sweep_processes.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -204,6 +205,13 @@ void print_settling(const CompiledDiagram& compiled) {
   }
 }
 
+// What each block chose and why (the factorisation of a sparse solve).
+void print_remarks(const CompiledDiagram& compiled) {
+  for (int b = 0; b < compiled.diagram().size(); ++b)
+    for (const std::string& remark : compiled.diagram().block(b).block->remarks())
+      std::printf("  %s: %s\n", compiled.describe_block(b).c_str(), remark.c_str());
+}
+
 // A linear system solved badly conditioned at some accepted step is said, with when.
 void warn_conditioning(const CompiledDiagram& compiled) {
   const Diagram& d = compiled.diagram();
@@ -353,6 +361,7 @@ int run(const DiagramOptions& d, const RunOptions& o) {
   else if (!o.quiet)
   {
     print_summary(d.file, s, r, sim.log(), o.out);
+    print_remarks(*compiled);
     print_settling(*compiled);
   }
   if (r.status != RunStatus::completed) {
@@ -437,6 +446,20 @@ std::pair<int, int> parse_shard(const std::string& text) {
   return {i, n};
 }
 
+// Says each case of the shard that did not complete, with its parameters and why; true if any.
+bool report_unfinished(const std::vector<SweepCase>& cases, int shard, int shards) {
+  bool any = false;
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const SweepCase& c = cases[k];
+    if (!in_shard(k, shard, shards) || c.status == "completed") continue;
+    any = true;
+    std::string params;
+    for (const auto& [name, value] : c.params) params += (params.empty() ? "" : ", ") + name + " = " + value;
+    std::fprintf(stderr, "error: case %zu (%s): %s\n", k, params.c_str(), c.message.empty() ? c.status.c_str() : c.message.c_str());
+  }
+  return any;
+}
+
 // Runs every combination of the --set values (core/sweep.hpp), --jobs at a time, and tabulates
 // them; or one shard of them; or merges the shards' tables.
 int sweep(const DiagramOptions& d, const SweepOptions& options) {
@@ -491,28 +514,27 @@ int sweep(const DiagramOptions& d, const SweepOptions& options) {
       run_sweep_case(cases[i], load, &interrupted);
     }
   };
-  std::signal(SIGINT, on_signal);
-  std::vector<std::thread> threads;
-  for (int j = 0; j < std::max(1, options.jobs); ++j) threads.emplace_back(worker);
-  for (auto& t : threads) t.join();
-  std::signal(SIGINT, SIG_DFL);
+  if (launched_by_mpirun()) {  // over MPI's ranks; rank 0 writes the table
+    std::vector<char> wanted(cases.size());
+    for (size_t k = 0; k < cases.size(); ++k) wanted[k] = in_shard(k, shard, shards);
+    if (!run_sweep_over_mpi(axes, cases, wanted, load, options.quiet)) return exit_success;
+  } else {
+    std::signal(SIGINT, on_signal);
+    std::vector<std::thread> threads;
+    for (int j = 0; j < std::max(1, options.jobs); ++j) threads.emplace_back(worker);
+    for (auto& t : threads) t.join();
+    std::signal(SIGINT, SIG_DFL);
+  }
 
   if (!options.shard.empty()) {
     write_file_atomically(shard_file(out_prefix, shard, shards), [&](std::ostream& o) { o << sweep_shard_csv(axes, cases, shard, shards); });
-    bool completed = true;
-    for (size_t k = 0; k < cases.size(); ++k)
-      if (in_shard(k, shard, shards) && cases[k].status != "completed") {
-        completed = false;
-        std::fprintf(stderr, "error: case %zu: %s\n", k, cases[k].message.c_str());
-      }
-    return completed ? exit_success : exit_simulation_failed;
+    return report_unfinished(cases, shard, shards) ? exit_simulation_failed : exit_success;
   }
   const SweepTable table = sweep_table(axes, cases);
   write_file_atomically(out_prefix + ".csv", [&](std::ostream& o) { o << table.csv; });
   write_file_atomically(out_prefix + ".md", [&](std::ostream& o) { o << table.markdown; });
   if (!options.quiet) std::fputs(table.markdown.c_str(), stdout);
-  for (const auto& c : cases)
-    if (c.status != "completed") std::fprintf(stderr, "error: case %s: %s\n", c.params.empty() ? "" : c.params[0].second.c_str(), c.message.c_str());
+  report_unfinished(cases, 1, 1);
   return table.all_completed ? exit_success : exit_simulation_failed;
 }
 

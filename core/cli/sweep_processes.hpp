@@ -1,0 +1,29 @@
+// The sweep's cases across processes: over MPI's ranks when mpirun started this process
+// (OpenMPI), each case in a child process of its rank, so that a case that crashes or is
+// killed is reported in the table and the others complete.
+#pragma once
+
+#include "core/sweep.hpp"
+
+#include <vector>
+
+namespace terminus {
+
+// True when mpirun started this process (its environment says so).
+bool launched_by_mpirun();
+
+// Runs every case whose `wanted` entry is set over the ranks of MPI_COMM_WORLD: rank 0 hands
+// out one case at a time to whichever rank asks (dynamic scheduling) and gathers each case's
+// table row; ranks 1.. run them, each in a child process. With one rank, rank 0 runs them so
+// itself. Returns true on rank 0, which then holds every result in `cases`; false on the
+// others. Throws UsageError where this terminus was built without MPI.
+bool run_sweep_over_mpi(const std::vector<SweepAxis>& axes, std::vector<SweepCase>& cases, const std::vector<char>& wanted,
+                        const SweepLoader& load, bool quiet);
+
+// Runs case k in a child process and returns its table row (sweep_rows_csv); a child killed
+// by a signal, or one that ended without its row, gives a row whose status says so. Unless
+// `said` is empty, says on stderr "case k of n<said> (process PID)" as the child starts.
+std::string run_sweep_case_in_child(const std::vector<SweepAxis>& axes, std::vector<SweepCase>& cases, size_t k, const SweepLoader& load,
+                                    const std::string& said);
+
+}  // namespace terminus

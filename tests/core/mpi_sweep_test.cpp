@@ -1,0 +1,124 @@
+// `mpirun -n 3 terminus sweep`: every case against its own single run (terminus run --json),
+// bitwise, and the table against the one-process sweep's; a case whose process is killed is
+// reported in the table while the others complete. OpenMPI refuses root unless told: its two
+// variables are set here, for these commands only.
+#include "tests/support/cli.hpp"
+#include "tests/support/diagram_helpers.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <csignal>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <regex>
+
+namespace terminus::testing {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string mpirun =
+    "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ASAN_OPTIONS=detect_leaks=0 mpirun --oversubscribe -n 3 ";
+
+bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
+
+// The CSV as rows of named cells.
+std::vector<std::map<std::string, std::string>> table_of(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line;
+  std::vector<std::string> header;
+  std::vector<std::map<std::string, std::string>> rows;
+  for (bool first = true; std::getline(in, line); first = false) {
+    std::vector<std::string> cells;
+    std::istringstream fields(line);
+    for (std::string c; std::getline(fields, c, ',');) cells.push_back(c.size() > 1 && c.front() == '"' ? c.substr(1, c.size() - 2) : c);
+    if (first) {
+      header = cells;
+      continue;
+    }
+    std::map<std::string, std::string> row;
+    for (size_t k = 0; k < cells.size() && k < header.size(); ++k) row[header[k]] = cells[k];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string znn_diagram(const std::filesystem::path& dir) {
+  return write_file(dir / "net.tdl", "use \"" + source_path("diagrams/lib/znn.tdl") +
+                                         "\"\nparam kappa = 5\nparam delta = 0.5\n"
+                                         "A = [sin(3*t), cos(3*t); -cos(3*t), sin(3*t)]\n"
+                                         "X, E, J_E = znn(A, eye(2), initial = zeros(2, 2), gain = kappa, delta = delta)\n"
+                                         "log X, J_E\nsimulate stop = 1, solver = radau5, rtol = 1e-8, atol = 1e-10\n");
+}
+
+TEST(MpiSweep, EveryCaseIsItsSingleRunBitwise) {
+  ASSERT_TRUE(have_mpirun()) << "mpirun not found: `make deps` installs OpenMPI (openmpi-bin, libopenmpi-dev)";
+  auto dir = scratch_directory("mpi-sweep");
+  const std::string file = znn_diagram(dir), sets = " --set kappa=5,8,10,12 --set delta=0.5,0.3,0.7";
+  const std::string command = mpirun + TERMINUS_CLI + " sweep " + file + sets + " -q --out " + (dir / "mpi").string() + " >" +
+                              (dir / "mpi.out").string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << slurp((dir / "mpi.out").string());
+  const auto mpi = table_of(slurp((dir / "mpi.csv").string()));
+  ASSERT_EQ(mpi.size(), 12u);
+  ASSERT_EQ(run_cli("sweep " + file + sets + " -q --jobs 2 --out " + (dir / "threads").string()).exit_code, 0);
+  const auto threads = table_of(slurp((dir / "threads.csv").string()));
+  ASSERT_EQ(threads.size(), 12u);
+  for (size_t k = 0; k < 12; ++k) {
+    const auto& row = mpi[k];
+    EXPECT_EQ(row.at("status"), "completed");
+    auto single = run_cli("run " + file + " --set kappa=" + row.at("kappa") + " --set delta=" + row.at("delta") + " --json");
+    ASSERT_EQ(single.exit_code, 0) << single.err;
+    const nlohmann::json j = nlohmann::json::parse(single.out);
+    for (const char* name : {"X", "J_E"})
+      EXPECT_EQ(std::stod(row.at("|" + std::string(name) + "|(end)")), j["signals"][name]["norm"].get<double>()) << "case " << k << " " << name;
+    ASSERT_EQ(j["settling_times"].size(), 1u);
+    EXPECT_EQ(std::stod(row.at("settling J_E")), j["settling_times"][0]["measured"].get<double>()) << "case " << k;
+    EXPECT_EQ(std::stol(row.at("steps")), j["statistics"]["steps"].get<long>()) << "case " << k;
+    for (const auto& [column, value] : row)  // and the one-process sweep's table, cell for cell
+      if (column != "wall_s") EXPECT_EQ(value, threads[k].at(column)) << "case " << k << " " << column;
+  }
+}
+
+TEST(MpiSweep, AKilledCaseIsReportedAndTheOthersComplete) {
+  ASSERT_TRUE(have_mpirun()) << "mpirun not found: `make deps` installs OpenMPI (openmpi-bin, libopenmpi-dev)";
+  auto dir = scratch_directory("mpi-kill");
+  // Case 7 integrates 2 10^6 states for 1000 steps (a minute or more); the others one state.
+  const std::string file = write_file(dir / "slow.tdl",
+                                      "param slow = 0\nx = integrator(-x, initial = ones(1 + slow*2000000, 1))\nlog x\n"
+                                      "simulate stop = 1, solver = ode4, step = 1e-3\n");
+  // Without -q each rank says, on stderr, which process runs which case: that is the one killed.
+  const std::string command = mpirun + TERMINUS_CLI + " sweep " + file + " --set slow=0,0,0,0,0,0,0,1,0,0,0,0 --out " + (dir / "t").string() +
+                              " 2>&1 >/dev/null";
+  FILE* stderr_of_sweep = popen(command.c_str(), "r");
+  ASSERT_NE(stderr_of_sweep, nullptr);
+  const std::regex case_7(R"(case 7 of 12 on rank [12] \(process ([0-9]+)\))");
+  std::string said;
+  long killed = 0;
+  char line[1024];
+  while (std::fgets(line, sizeof line, stderr_of_sweep)) {
+    said += line;
+    std::cmatch match;
+    if (!killed && std::regex_search(line, match, case_7)) {
+      killed = std::stol(match[1].str());
+      EXPECT_EQ(::kill(static_cast<pid_t>(killed), SIGKILL), 0);
+    }
+  }
+  const int status = pclose(stderr_of_sweep);
+  ASSERT_NE(killed, 0) << said;
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << said;  // a case did not complete
+  EXPECT_THAT(said, HasSubstr("error: case 7 (slow = 1): killed by signal 9\n"));
+  const auto table = table_of(slurp((dir / "t.csv").string()));
+  ASSERT_EQ(table.size(), 12u);
+  for (size_t k = 0; k < 12; ++k) {
+    EXPECT_EQ(table[k].at("status"), k == 7 ? "killed by signal 9" : "completed") << "case " << k;
+    if (k != 7) EXPECT_NEAR(std::stod(table[k].at("|x|(end)")), std::exp(-1.0), 1e-10) << "case " << k;  // x(1) = e^-1, ode4's error ~1e-14
+  }
+  EXPECT_EQ(table[7].at("|x|(end)"), "nan");
+}
+
+}  // namespace
+}  // namespace terminus::testing
