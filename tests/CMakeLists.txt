@@ -32,4 +32,8 @@ add_test(NAME package.find_package
          COMMAND ${PROJECT_SOURCE_DIR}/tests/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${TERMINUS_PACKAGE_TEST_FLAGS}")
 set_tests_properties(package.find_package PROPERTIES TIMEOUT 600)
 
-add_subdirectory(benchmarks)
+# The benchmarks (`make benchmark`); the sanitizer build leaves them out.
+option(TERMINUS_BENCHMARKS "Build the Google Benchmark suite" ON)
+if(TERMINUS_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
