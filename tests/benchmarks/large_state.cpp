@@ -1,0 +1,128 @@
+// Large states: the engine on dx/dt = -x with x of n = 10^4, 10^5, 10^6 elements, beside the
+// same method written by hand as an Eigen loop on one VectorXd (issue 22: the engine should
+// cost what the memory traffic costs). Compared per element and evaluation of f, so that an
+// adaptive run and its hand-written twin compare even where their step sequences differ.
+#include "core/compiled_diagram.hpp"
+#include "core/language/front_end.hpp"
+#include "core/simulation.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+
+using namespace terminus;
+
+namespace {
+
+constexpr double rk4_step = 1e-3, rk4_stop = 0.1;  // 100 steps, 400 evaluations
+constexpr double dp_rtol = 1e-6, dp_atol = 1e-8, dp_stop = 1;
+
+void per_element_evaluation(benchmark::State& state, long evaluations, long n) {
+  state.counters["evaluations"] = static_cast<double>(evaluations) / static_cast<double>(state.iterations());
+  state.counters["ns_per_element_evaluation"] =
+      benchmark::Counter(static_cast<double>(evaluations) * static_cast<double>(n), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void Engine(benchmark::State& state, const char* solver) {
+  const long n = state.range(0);
+  auto loaded = language::load_diagram_text("large.tdl", "x = integrator(-x, initial = ones(" + std::to_string(n) + ", 1))\nlog x\n");
+  auto compiled = compile(std::move(loaded.diagram));
+  SimulationSettings s = loaded.settings;
+  s.solver = solver;
+  const bool fixed = s.solver == "ode4";
+  s.stop = fixed ? rk4_stop : dp_stop;
+  s.solver_options.step = rk4_step;
+  s.solver_options.rtol = dp_rtol;
+  s.solver_options.atol = dp_atol;
+  s.log_step = s.stop;  // the ends only: this measures the stepping
+  long evaluations = 0;
+  double end_value = 0;
+  for (auto _ : state) {
+    Simulation sim(*compiled, s);
+    sim.keep(KeptSamples::last);
+    RunSummary r = sim.run();
+    evaluations += r.stats.derivative_evaluations;
+    end_value = sim.log().channels[0].sample(sim.log().channels[0].samples() - 1)(0, 0);
+  }
+  per_element_evaluation(state, evaluations, n);
+  state.counters["error"] = std::abs(end_value - std::exp(-s.stop));
+}
+
+void HandRk4(benchmark::State& state) {
+  const long n = state.range(0);
+  Vector x(n), k1(n), k2(n), k3(n), k4(n), stage(n);
+  long evaluations = 0;
+  const long steps = std::lround(rk4_stop / rk4_step);
+  for (auto _ : state) {
+    x.setOnes();
+    for (long i = 0; i < steps; ++i) {
+      const double h = rk4_step;
+      k1 = -x;
+      stage = x + (h / 2) * k1;
+      k2 = -stage;
+      stage = x + (h / 2) * k2;
+      k3 = -stage;
+      stage = x + h * k3;
+      k4 = -stage;
+      x += (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4);
+      evaluations += 4;
+    }
+    benchmark::DoNotOptimize(x.data());
+  }
+  per_element_evaluation(state, evaluations, n);
+  state.counters["error"] = std::abs(x[0] - std::exp(-rk4_stop));
+}
+
+// Dormand & Prince's 5(4) pair (Hairer, Nørsett & Wanner I, II.5, table 5.2), FSAL, the error
+// in the max norm scaled by atol + rtol max(|x|, |x_new|), h by the standard controller.
+void HandDp45(benchmark::State& state) {
+  const long n = state.range(0);
+  static const double a[7][6] = {{},
+                                 {1.0 / 5},
+                                 {3.0 / 40, 9.0 / 40},
+                                 {44.0 / 45, -56.0 / 15, 32.0 / 9},
+                                 {19372.0 / 6561, -25360.0 / 2187, 64448.0 / 6561, -212.0 / 729},
+                                 {9017.0 / 3168, -355.0 / 33, 46732.0 / 5247, 49.0 / 176, -5103.0 / 18656},
+                                 {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84}};
+  static const double e[7] = {71.0 / 57600, 0, -71.0 / 16695, 71.0 / 1920, -17253.0 / 339200, 22.0 / 525, -1.0 / 40};
+  Vector x(n), stage(n), x_new(n), error(n);
+  std::vector<Vector> k(7, Vector(n));
+  long evaluations = 0;
+  for (auto _ : state) {
+    x.setOnes();
+    double t = 0, h = 1e-3;
+    k[0] = -x;
+    ++evaluations;
+    while (t < dp_stop) {
+      h = std::min(h, dp_stop - t);
+      for (int i = 1; i < 7; ++i) {
+        stage = x;
+        for (int j = 0; j < i; ++j)
+          if (a[i][j] != 0) stage += (h * a[i][j]) * k[static_cast<size_t>(j)];
+        k[static_cast<size_t>(i)] = -stage;
+        ++evaluations;
+      }
+      x_new = stage;  // the last stage is the solution (FSAL)
+      error = (h * e[0]) * k[0];
+      for (int j = 2; j < 7; ++j) error += (h * e[j]) * k[static_cast<size_t>(j)];
+      const double err = (error.array().abs() / (dp_atol + dp_rtol * x.array().abs().max(x_new.array().abs()))).maxCoeff();
+      if (err <= 1) {
+        t += h;
+        x.swap(x_new);
+        k[0].swap(k[6]);
+      }
+      h *= std::min(5.0, std::max(0.2, 0.9 * std::pow(std::max(err, 1e-10), -0.2)));
+    }
+    benchmark::DoNotOptimize(x.data());
+  }
+  per_element_evaluation(state, evaluations, n);
+  state.counters["error"] = std::abs(x[0] - std::exp(-dp_stop));
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(Engine, ode4, "ode4")->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(HandRk4)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(Engine, ode45, "ode45")->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(HandDp45)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
