@@ -33,6 +33,11 @@ inline constexpr double supernodal_from_fill = 4;
 // (the grid of 4 10^4 unknowns), UMFPACK between 3.5e6 and 1.2e7 (the grid of 10^4).
 inline constexpr double cholmod_from_flops = 5e7;
 inline constexpr double umfpack_from_flops = 1e7;
+// An implicit solver's Newton matrices (linear/sparse_lu.hpp: a real E1 and a complex E2 on one
+// pattern, refactored many times) go to UMFPACK from more work: on the heat equation of a 2-D
+// grid under radau5 KLU was the faster at 22,500 unknowns (2e7 multiply-subtracts; 1.43 against
+// 1.9 s for the run) and UMFPACK at 10^5 (2.7e8; 9.9 against 16.5 s).
+inline constexpr double newton_umfpack_from_flops = 1e8;
 
 FactorisationEstimate estimate_factorisation(const SparseMatrix& m);
 

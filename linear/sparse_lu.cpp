@@ -1,6 +1,9 @@
 #include "linear/sparse_lu.hpp"
 
+#include "linear/factorisation_choice.hpp"
+
 #include <klu.h>
+#include <umfpack.h>
 
 #include <stdexcept>
 #include <string>
@@ -25,6 +28,73 @@ struct SparseLu<Scalar>::Klu {
   ~Klu() {
     free_numeric();
     if (symbolic) klu_free_symbolic(&symbolic, &common);
+  }
+};
+
+// UMFPACK's multifrontal LU (real: umfpack_di_*, complex: umfpack_zi_* with the values
+// interleaved, "packed", as std::complex stores them): symmetric strategy and METIS ordering,
+// as for solve's UMFPACK (linear/linear_solvers.cpp); each factorisation is a fresh one.
+template <class Scalar>
+struct SparseLu<Scalar>::Umfpack {
+  static constexpr bool complex = !std::is_same_v<Scalar, double>;
+  double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+  void *symbolic = nullptr, *numeric = nullptr;
+  std::vector<int> p, i, work_int;
+  std::vector<double> work;
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> rhs;
+  const Scalar* values = nullptr;  // the last factored
+  int n = 0;
+
+  Umfpack() {
+    if constexpr (complex) umfpack_zi_defaults(control);
+    else umfpack_di_defaults(control);
+    control[UMFPACK_IRSTEP] = 0;
+    control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC;
+    control[UMFPACK_ORDERING] = UMFPACK_ORDERING_METIS;
+  }
+  void free_numeric() {
+    if (!numeric) return;
+    if constexpr (complex) umfpack_zi_free_numeric(&numeric);
+    else umfpack_di_free_numeric(&numeric);
+  }
+  ~Umfpack() {
+    free_numeric();
+    if (!symbolic) return;
+    if constexpr (complex) umfpack_zi_free_symbolic(&symbolic);
+    else umfpack_di_free_symbolic(&symbolic);
+  }
+  void analyse(const SparseMatrix& pattern) {
+    n = static_cast<int>(pattern.rows());
+    p.assign(pattern.outerIndexPtr(), pattern.outerIndexPtr() + pattern.outerSize() + 1);
+    i.assign(pattern.innerIndexPtr(), pattern.innerIndexPtr() + pattern.nonZeros());
+    int status = 0;
+    if constexpr (complex) status = umfpack_zi_symbolic(n, n, p.data(), i.data(), nullptr, nullptr, &symbolic, control, info);
+    else status = umfpack_di_symbolic(n, n, p.data(), i.data(), nullptr, &symbolic, control, info);
+    if (status != UMFPACK_OK) throw std::runtime_error("UMFPACK could not analyse the Newton matrix (status " + std::to_string(status) + ")");
+    work_int.resize(static_cast<size_t>(n));
+    work.resize(static_cast<size_t>(10 * n));
+  }
+  bool factor(const Scalar* x) {
+    free_numeric();
+    const double* v = reinterpret_cast<const double*>(x);
+    int status = 0;
+    if constexpr (complex) status = umfpack_zi_numeric(p.data(), i.data(), v, nullptr, symbolic, &numeric, control, info);
+    else status = umfpack_di_numeric(p.data(), i.data(), v, symbolic, &numeric, control, info);
+    if (status == UMFPACK_ERROR_out_of_memory)
+      throw std::runtime_error("UMFPACK ran out of memory factoring a " + std::to_string(n) + " x " + std::to_string(n) + " matrix with " +
+                               std::to_string(p.back()) + " nonzeros");
+    values = x;
+    return status == UMFPACK_OK;
+  }
+  void solve_in_place(Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& x) {
+    rhs = x;
+    const double* v = reinterpret_cast<const double*>(values);
+    double* out = reinterpret_cast<double*>(x.data());
+    const double* b = reinterpret_cast<const double*>(rhs.data());
+    if constexpr (complex)
+      umfpack_zi_wsolve(UMFPACK_A, p.data(), i.data(), v, nullptr, out, nullptr, b, nullptr, numeric, control, info, work_int.data(), work.data());
+    else
+      umfpack_di_wsolve(UMFPACK_A, p.data(), i.data(), v, out, b, numeric, control, info, work_int.data(), work.data());
   }
 };
 
@@ -54,16 +124,32 @@ double symmetric_fraction(const SparseMatrix& a) {
 }
 }  // namespace
 
+// Automatically KLU, unless the pattern is nearly symmetric and AMD estimates much fill and
+// work for it (a large 2-D or 3-D grid): then UMFPACK. A ZNN's Newton matrix, far from
+// symmetric, stays with KLU and COLAMD (below).
 template <class Scalar>
-void SparseLu<Scalar>::analyse(const SparseMatrix& pattern) {
+void SparseLu<Scalar>::analyse(const SparseMatrix& pattern, Method method) {
+  umfpack_.reset();
+  klu_->free_numeric();
+  if (klu_->symbolic) klu_free_symbolic(&klu_->symbolic, &klu_->common);
+  const double symmetry = symmetric_fraction(pattern);
+  if (method == Method::automatic && symmetry >= 0.5) {
+    SparseMatrix ones = pattern;
+    for (Index e = 0; e < ones.nonZeros(); ++e) ones.valuePtr()[e] = 1;
+    const FactorisationEstimate e = estimate_factorisation(ones);
+    if (e.fill >= supernodal_from_fill && e.flops >= newton_umfpack_from_flops) method = Method::umfpack;
+  }
+  if (method == Method::umfpack) {
+    umfpack_ = std::make_unique<Umfpack>();
+    umfpack_->analyse(pattern);
+    return;
+  }
   Klu& k = *klu_;
-  k.free_numeric();
-  if (k.symbolic) klu_free_symbolic(&k.symbolic, &k.common);
   k.n = static_cast<int>(pattern.rows());
   // KLU's guide: AMD (on A + A') for a nearly symmetric pattern, COLAMD (on A'A) otherwise.
   // A ZNN's Newton matrix, whose rows z' = ... meet x' = z, is far from symmetric, and AMD's
   // fill there made its factorisations 6 to 9 times slower (examples/sparse/terminal_grid.tdl).
-  k.common.ordering = symmetric_fraction(pattern) >= 0.5 ? 0 : 1;
+  k.common.ordering = symmetry >= 0.5 ? 0 : 1;
   k.p.assign(pattern.outerIndexPtr(), pattern.outerIndexPtr() + pattern.outerSize() + 1);
   k.i.assign(pattern.innerIndexPtr(), pattern.innerIndexPtr() + pattern.nonZeros());
   k.symbolic = klu_analyze(k.n, k.p.data(), k.i.data(), &k.common);
@@ -75,6 +161,7 @@ void SparseLu<Scalar>::analyse(const SparseMatrix& pattern) {
 // and the first time, with fresh partial pivoting.
 template <class Scalar>
 bool SparseLu<Scalar>::factor(const Scalar* values) {
+  if (umfpack_) return umfpack_->factor(values);
   Klu& k = *klu_;
   // KLU's complex interface takes the values interleaved (re, im), as std::complex stores them.
   double* x = const_cast<double*>(reinterpret_cast<const double*>(values));
@@ -100,6 +187,7 @@ bool SparseLu<Scalar>::factor(const Scalar* values) {
 
 template <class Scalar>
 void SparseLu<Scalar>::solve_in_place(Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& x) {
+  if (umfpack_) return umfpack_->solve_in_place(x);
   Klu& k = *klu_;
   double* b = reinterpret_cast<double*>(x.data());
   if constexpr (Klu::complex) klu_z_solve(k.symbolic, k.numeric, k.n, 1, b, &k.common);
@@ -108,7 +196,13 @@ void SparseLu<Scalar>::solve_in_place(Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& 
 
 template <class Scalar>
 double SparseLu<Scalar>::factor_nonzeros() const {
+  if (umfpack_) return umfpack_->numeric ? umfpack_->info[UMFPACK_LNZ] + umfpack_->info[UMFPACK_UNZ] : 0.0;
   return klu_->numeric ? static_cast<double>(klu_->numeric->lnz) + static_cast<double>(klu_->numeric->unz) : 0.0;
+}
+
+template <class Scalar>
+const char* SparseLu<Scalar>::method() const {
+  return umfpack_ ? "UMFPACK" : "KLU";
 }
 
 template class SparseLu<double>;

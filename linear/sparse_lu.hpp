@@ -1,7 +1,8 @@
-// LU of a sparse square matrix with KLU (SuiteSparse), real or complex: the Newton matrices
-// of an implicit solver on a large sparse system. The pattern is analysed once (KLU's
-// ordering: block triangular form, then AMD); a numeric factorisation reuses the last pivot
-// order while the pivot growth stays moderate, and pivots afresh when it does not.
+// LU of a sparse square matrix, real or complex: the Newton matrices of an implicit solver on
+// a large sparse system. The pattern is analysed once. KLU (SuiteSparse; block triangular
+// form, then AMD or COLAMD) reuses the last pivot order while the pivot growth stays moderate,
+// and pivots afresh when it does not; UMFPACK's multifrontal LU takes a nearly symmetric
+// pattern with much fill and work (a large grid's; linear/factorisation_choice.hpp).
 #pragma once
 
 #include "core/value.hpp"
@@ -19,8 +20,10 @@ class SparseLu {
   SparseLu(const SparseLu&) = delete;
   SparseLu& operator=(const SparseLu&) = delete;
 
-  // The pattern (compressed, column-major), once. Throws std::runtime_error if KLU cannot.
-  void analyse(const SparseMatrix& pattern);
+  enum class Method { automatic, klu, umfpack };
+  // The pattern (compressed, column-major), once, and the factorisation chosen for it (or the
+  // one named). Throws std::runtime_error if the library cannot analyse it.
+  void analyse(const SparseMatrix& pattern, Method method = Method::automatic);
   // Factors the matrix of the analysed pattern whose values (in its order) are `values`.
   // Returns false when the matrix is singular to working precision (a zero pivot); throws
   // std::runtime_error when KLU runs out of memory.
@@ -29,10 +32,14 @@ class SparseLu {
   void solve_in_place(Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& x);
   // Nonzeros of L and U, for the summary.
   double factor_nonzeros() const;
+  // "KLU" or "UMFPACK", once analysed.
+  const char* method() const;
 
  private:
   struct Klu;
+  struct Umfpack;
   std::unique_ptr<Klu> klu_;
+  std::unique_ptr<Umfpack> umfpack_;
 };
 
 extern template class SparseLu<double>;

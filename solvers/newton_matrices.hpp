@@ -3,8 +3,9 @@
 //   E1 = gamma/h M - J (real) and E2 = (alpha + i beta)/h M - J (complex) for the simplified
 //   iteration, and with square-root coordinates the coupled matrix of all three stages,
 //   K = (h^-1 A^-1) (x) M - I (x) J with each stage's own slopes on the coordinates' diagonal.
-// Dense: linear/blocked_lu (interruptible). Sparse: KLU on the pattern of J (every diagonal
-// entry in it), analysed once per run, with KLU's complex interface for E2.
+// Dense: linear/blocked_lu (interruptible). Sparse: linear/sparse_lu (KLU, or UMFPACK for a
+// grid's pattern) on the pattern of J (every diagonal entry in it), analysed once per run,
+// with the complex interface for E2.
 #pragma once
 
 #include "core/solvers/implicit_system.hpp"
@@ -24,6 +25,8 @@ class NewtonMatrices {
   // dense factorisations.
   void set_up(const Jacobian& j, Index states, std::function<void()> pause);
   bool sparse() const { return sparse_; }
+  // The sparse factorisation E1 and E2 use: "KLU" or "UMFPACK" (linear/sparse_lu.hpp).
+  const char* sparse_method() const { return sparse_lu1_.method(); }
 
   // E1 and E2 from J; a singular one makes its solves give NaN, which fails the iteration.
   void factor(const Jacobian& j, double gamma_h, std::complex<double> alpha_beta_h);

@@ -162,7 +162,7 @@ void Radau5Solver::resume(const Vector& x, double t_end) {
 
 std::string Radau5Solver::jacobian_method() const {
   std::string method = ImplicitSolver::jacobian_method();
-  if (newton_.sparse()) method += "; sparse Newton matrices (KLU), J in " + std::to_string(jacobian_.colours) + " tangent sweeps";
+  if (newton_.sparse()) method += std::string("; sparse Newton matrices (") + newton_.sparse_method() + "), J in " + std::to_string(jacobian_.colours) + " tangent sweeps";
   return method;
 }
 

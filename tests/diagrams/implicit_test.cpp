@@ -349,3 +349,39 @@ TEST(LinearSolveUnknowns, Radau5WithSparseNewtonMatricesSolvesTheSparseTerminalN
 }
 
 }  // namespace
+
+namespace terminus::testing {
+namespace {
+
+// radau5 on the heat equation of a 250 x 250 grid, du/dt = -c L u, from the slowest eigenvector
+// of L (v(i) v(j), v(i) = sin(pi i / 251)): u(t) = exp(-c lambda t) u(0) exactly for the
+// semi-discrete system, lambda = 4 - 4 cos(pi / 251). Its Newton matrices have the grid's
+// pattern, much fill and work: factored by UMFPACK (linear/sparse_lu.hpp), real E1 and complex E2.
+TEST(SparseNewton, Radau5OnAGridsHeatEquationUsesUmfpackAndMeetsTheClosedForm) {
+  auto loaded = language::load_diagram_text("heat.tdl",
+                                            "param m = 250\nL = laplacian2d(m, m)\n"
+                                            "u = integrator(-50*(L*u), initial = kron(sin(pi*(1:m)'/(m + 1)), sin(pi*(1:m)'/(m + 1))))\nlog u\n");
+  auto c = compile(std::move(loaded.diagram));
+  SimulationSettings s;
+  s.solver = "radau5";
+  s.stop = 0.5;
+  s.solver_options.rtol = 1e-8;
+  s.solver_options.atol = 1e-10;
+  Simulation sim(*c, s);
+  sim.keep(KeptSamples::last);
+  const RunSummary r = sim.run();
+  ASSERT_EQ(r.status, RunStatus::completed) << r.message;
+  EXPECT_NE(r.jacobian.find("sparse Newton matrices (UMFPACK)"), std::string::npos) << r.jacobian;
+  const Index m = 250;
+  const double decay = std::exp(-50 * (4 - 4 * std::cos(M_PI / (m + 1))) * 0.5);
+  const auto& u = sim.log().channels[0];
+  const Matrix last = u.sample(u.samples() - 1);
+  Vector v(m), expected(m * m);
+  for (Index i = 0; i < m; ++i) v[i] = std::sin(M_PI * static_cast<double>(i + 1) / (m + 1));
+  for (Index j = 0; j < m; ++j)
+    for (Index i = 0; i < m; ++i) expected[j * m + i] = decay * v[j] * v[i];
+  EXPECT_LT((last - expected).cwiseAbs().maxCoeff(), 1e-7) << r.stats.steps << " steps";
+}
+
+}  // namespace
+}  // namespace terminus::testing
