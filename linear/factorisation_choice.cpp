@@ -10,6 +10,22 @@
 
 namespace terminus {
 
+// The share of off-diagonal entries (i, j) whose (j, i) is in the pattern too.
+double pattern_symmetry(const SparseMatrix& a) {
+  const SparseMatrix t = a.transpose();
+  long off = 0, matched = 0;
+  for (Index c = 0; c < a.outerSize(); ++c) {
+    SparseMatrix::InnerIterator x(a, c), y(t, c);  // column c of A and of A' (row c of A)
+    for (; x; ++x) {
+      if (x.row() == c) continue;
+      ++off;
+      while (y && y.row() < x.row()) ++y;
+      matched += y && y.row() == x.row();
+    }
+  }
+  return off == 0 ? 1.0 : static_cast<double>(matched) / static_cast<double>(off);
+}
+
 FactorisationEstimate estimate_factorisation(const SparseMatrix& m) {
   FactorisationEstimate e;
   e.n = m.rows();

@@ -41,6 +41,10 @@ inline constexpr double newton_umfpack_from_flops = 1e8;
 
 FactorisationEstimate estimate_factorisation(const SparseMatrix& m);
 
+// The share of a pattern's off-diagonal entries (i, j) whose (j, i) is in it too (1 for a
+// symmetric pattern): KLU's and UMFPACK's rule for an ordering of A + A' is a share of 0.5.
+double pattern_symmetry(const SparseMatrix& a);
+
 struct FactorisationChoice {
   std::string method;  // "klu", "umfpack" or "cholmod"
   std::string reason;  // why, in one sentence, for the summaries

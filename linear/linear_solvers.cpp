@@ -1,6 +1,7 @@
 #include "linear/linear_solvers.hpp"
 
 #include "core/error.hpp"
+#include "linear/factorisation_choice.hpp"
 
 #include <cholmod.h>
 #include <klu.h>
@@ -251,15 +252,16 @@ class Umfpack final : public LinearSolver {
   }
 
  private:
+  // UMFPACK's rule: the symmetric strategy for a full diagonal and a nearly symmetric pattern.
   static bool pattern_nearly_symmetric(const SparseMatrix& a) {
-    SparseMatrix pattern = a;
-    for (Index k = 0; k < pattern.nonZeros(); ++k) pattern.valuePtr()[k] = 1;
-    const SparseMatrix transposed = pattern.transpose();
-    const SparseMatrix both = pattern.cwiseProduct(transposed);
-    Index diagonal = 0;
-    for (Index j = 0; j < a.cols(); ++j) diagonal += pattern.coeff(j, j) != 0;
-    const double off = static_cast<double>(pattern.nonZeros() - diagonal);
-    return diagonal == a.rows() && (off == 0 || static_cast<double>(both.nonZeros() - diagonal) >= 0.5 * off);
+    for (Index j = 0; j < a.cols(); ++j)
+      if (!has_entry(a, j, j)) return false;
+    return pattern_symmetry(a) >= 0.5;
+  }
+  static bool has_entry(const SparseMatrix& a, Index i, Index j) {
+    for (SparseMatrix::InnerIterator e(a, j); e; ++e)
+      if (e.row() == i) return true;
+    return false;
   }
   double rcond_min_;
   double control_[UMFPACK_CONTROL];

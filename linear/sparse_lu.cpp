@@ -106,23 +106,6 @@ SparseLu<Scalar>::SparseLu() : klu_(std::make_unique<Klu>()) {
 template <class Scalar>
 SparseLu<Scalar>::~SparseLu() = default;
 
-namespace {
-// The share of off-diagonal entries (i, j) whose (j, i) is in the pattern too.
-double symmetric_fraction(const SparseMatrix& a) {
-  const SparseMatrix t = a.transpose();
-  long off = 0, matched = 0;
-  for (Index c = 0; c < a.outerSize(); ++c) {
-    SparseMatrix::InnerIterator x(a, c), y(t, c);  // column c of A and of A' (row c of A)
-    for (; x; ++x) {
-      if (x.row() == c) continue;
-      ++off;
-      while (y && y.row() < x.row()) ++y;
-      matched += y && y.row() == x.row();
-    }
-  }
-  return off == 0 ? 1.0 : static_cast<double>(matched) / static_cast<double>(off);
-}
-}  // namespace
 
 // Automatically KLU, unless the pattern is nearly symmetric and AMD estimates much fill and
 // work for it (a large 2-D or 3-D grid): then UMFPACK. A ZNN's Newton matrix, far from
@@ -132,7 +115,7 @@ void SparseLu<Scalar>::analyse(const SparseMatrix& pattern, Method method) {
   umfpack_.reset();
   klu_->free_numeric();
   if (klu_->symbolic) klu_free_symbolic(&klu_->symbolic, &klu_->common);
-  const double symmetry = symmetric_fraction(pattern);
+  const double symmetry = pattern_symmetry(pattern);
   if (method == Method::automatic && symmetry >= 0.5) {
     SparseMatrix ones = pattern;
     for (Index e = 0; e < ones.nonZeros(); ++e) ones.valuePtr()[e] = 1;

@@ -114,9 +114,9 @@ bool run_sweep_over_mpi(const std::vector<SweepAxis>& axes, std::vector<SweepCas
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   if (ranks == 1) {
+    std::vector<char> read(cases.size(), 0);
     for (size_t k = 0; k < cases.size(); ++k)
       if (wanted[k]) {
-        std::vector<char> read(cases.size(), 0);
         read_sweep_shard(run_sweep_case_in_child(axes, cases, k, load, quiet ? "" : " on rank 0"), "case " + std::to_string(k), cases, read);
       }
   } else if (rank == 0) {
