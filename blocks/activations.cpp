@@ -8,6 +8,7 @@
 // block's documentation off the law, so adding an activation is adding a law to this file
 // (and its formula to the tests).
 #include "blocks/activation.hpp"
+#include "core/operating_point.hpp"
 #include "core/registry.hpp"
 
 #include <algorithm>
@@ -40,6 +41,7 @@ class SlopeCap {
   }
   long count() const { return capped_; }
   void clear() { capped_ = 0; }
+  void operating_point(StateArchive& a) { a("slope_capped", capped_); }
 
  private:
   double epsilon_;
@@ -106,6 +108,9 @@ class ActivationBlock final : public Activation {
   }
   void reset() override {
     if constexpr (requires { law_.cap; }) law_.cap.clear();
+  }
+  void operating_point(const Context&, StateArchive& a) override {
+    if constexpr (requires { law_.cap; }) law_.cap.operating_point(a);
   }
 
  private:

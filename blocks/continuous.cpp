@@ -65,6 +65,15 @@ class Integrator final : public Block {
     modes_chosen_ = false;
     located_.clear();
   }
+  void operating_point(const Context&, StateArchive& a) override {
+    a("has_previous", has_previous_);
+    a("pending", pending_);
+    a("previous", previous_);
+    a("resets", resets_);
+    a("modes_chosen", modes_chosen_);
+    a("modes", modes_);
+    located_.operating_point(a);
+  }
   void prepare(const Context& c) override {
     size_ = c.output_shape(y_).size();
     if (limited_) modes_.assign(static_cast<size_t>(size_), 0);

@@ -22,6 +22,11 @@ class Modes {
     chosen_ = false;
     located_.clear();
   }
+  void operating_point(StateArchive& a) {
+    a("chosen", chosen_);
+    a("modes", modes_);
+    located_.operating_point(a);
+  }
   bool held() const { return held_ && chosen_; }
   double operator[](Index i) const { return modes_[i]; }
   // A located crossing decides element i's next mode, whatever its input's sign at the step's end.
@@ -60,6 +65,7 @@ class ElementSwitch : public Block {
   Dependence dependence(const Context&, PortRef, PortRef) const override { return Dependence::elementwise; }
   bool observes_major_steps() const override { return true; }
   void reset() override { modes_.reset(); }
+  void operating_point(const Context&, StateArchive& a) override { modes_.operating_point(a); }
   void hold_modes(bool held) override { modes_.hold(held); }
   void major_step(const Context& c) override {
     const Matrix& u = c.in(u_);
@@ -193,6 +199,7 @@ class Compare final : public Block {
   Dependence dependence(const Context&, PortRef, PortRef) const override { return Dependence::none; }
   bool observes_major_steps() const override { return locatable(); }
   void reset() override { modes_.reset(); }
+  void operating_point(const Context&, StateArchive& a) override { modes_.operating_point(a); }
   void hold_modes(bool held) override { modes_.hold(held); }
   void major_step(const Context& c) override {
     modes_.choose_at_major_step(c.time(), size_, [&](Index i) { return holds(difference(c, i)) ? 1.0 : 0.0; });
@@ -263,6 +270,7 @@ class Switch final : public Block {
   }
   bool observes_major_steps() const override { return true; }
   void reset() override { modes_.reset(); }
+  void operating_point(const Context&, StateArchive& a) override { modes_.operating_point(a); }
   void hold_modes(bool held) override { modes_.hold(held); }
   void major_step(const Context& c) override {
     modes_.choose_at_major_step(c.time(), 1, [&](Index) { return passes(c.in(u2_)(0, 0)) ? 1.0 : 0.0; });
@@ -327,6 +335,11 @@ class Relay final : public Block {
     located_.clear();
     on_.clear();
     switches_ = 0;
+  }
+  void operating_point(const Context&, StateArchive& a) override {
+    a("on", on_);
+    a("switches", switches_);
+    located_.operating_point(a);
   }
   void major_step(const Context& c) override {
     const Matrix& u = c.in(u_);
@@ -407,6 +420,13 @@ class HitCrossing final : public Block {
     hit_time_ = std::numeric_limits<double>::quiet_NaN();
     hits_ = 0;
   }
+  void operating_point(const Context&, StateArchive& a) override {
+    a("started", started_);
+    a("located", located_);
+    a("previous", previous_);
+    a("hit_time", hit_time_);
+    a("hits", hits_);
+  }
   void zero_crossing_located(Index, int) override { located_ = true; }
   void major_step(const Context& c) override {
     const double g = c.in(u_)(0, 0) - offset_;
@@ -462,6 +482,7 @@ class StopWhen final : public Block {
   Dependence dependence(const Context&, PortRef, PortRef) const override { return Dependence::none; }
   bool observes_major_steps() const override { return true; }
   void reset() override { stop_ = false; }
+  void operating_point(const Context&, StateArchive& a) override { a("stop", stop_); }
   void major_step(const Context& c) override { stop_ = stop_ || c.in(u_)(0, 0) != 0; }
   std::string stop_requested() const override { return stop_ ? "its condition became true" : ""; }
   void output(const Context& c) override { c.out(y_)(0, 0) = c.in(u_)(0, 0) != 0 ? 1.0 : 0.0; }

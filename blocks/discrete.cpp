@@ -3,12 +3,14 @@
 // integrator, discrete state space and transfer function, rate transition, band-limited noise.
 // Their outputs' time derivatives are 0 between hits (the compiler knows it from the rate).
 #include "blocks/realisation.hpp"
+#include "core/operating_point.hpp"
 #include "core/registry.hpp"
 
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <sstream>
 
 namespace terminus {
 namespace {
@@ -47,6 +49,7 @@ class UnitDelay final : public Block {
     reset();  // an evaluation before a run's start reads the initial state
   }
   void reset() override { x_ = filled(initial_, shape_); }
+  void operating_point(const Context&, StateArchive& a) override { a("x", x_); }
   void output(const Context& c) override { c.out(y_) = x_; }
   void update(const Context& c) override { x_ = c.in(u_); }
 
@@ -115,6 +118,10 @@ class Memory final : public Block {
     x_ = filled(initial_, shape_);
     started_ = false;
   }
+  void operating_point(const Context&, StateArchive& a) override {
+    a("x", x_);
+    a("started", started_);
+  }
   void output(const Context& c) override { c.out(y_) = x_; }
   void output_derivative(const Context& c, int order) override { c.dout(y_, order).setZero(); }
   int derivative_order() const override { return any_order; }
@@ -179,6 +186,12 @@ class DiscreteIntegrator final : public Block {
     x_ = filled(initial_, shape_);
     has_previous_ = false;
     resets_ = 0;
+  }
+  void operating_point(const Context&, StateArchive& a) override {
+    a("x", x_);
+    a("has_previous", has_previous_);
+    a("previous", previous_);
+    a("resets", resets_);
   }
   void output(const Context& c) override {
     if (resetting(c)) x_ = filled(initial_, shape_);
@@ -259,6 +272,7 @@ class DiscreteStateSpace : public Block {
   }
   void prepare(const Context&) override { reset(); }
   void reset() override { x_ = initial_; }
+  void operating_point(const Context&, StateArchive& a) override { a("x", x_); }
   void output(const Context& c) override {
     c.out(y_).noalias() = c_ * x_;
     if (direct_) c.out(y_).noalias() += d_ * c.in(u_);
@@ -324,6 +338,19 @@ class BandLimitedWhiteNoise final : public Block {
     normal_.reset();
     w_.resize(rows_, cols_);
     draw();
+  }
+  // The generator's and the distribution's states as the standard library writes them (exact:
+  // integers, and the distribution's kept sample to max_digits10).
+  void operating_point(const Context&, StateArchive& a) override {
+    std::ostringstream out;
+    out << random_ << ' ' << normal_;
+    std::string stream = out.str();
+    a("random_stream", stream);
+    a("w", w_);
+    if (!a.restoring()) return;
+    std::istringstream in(stream);
+    in >> random_ >> normal_;
+    if (!in) throw OperatingPointError("the state file's random stream of band_limited_white_noise cannot be read");
   }
   void output(const Context& c) override { c.out(y_) = scale_ * w_; }
   void update(const Context&) override { draw(); }

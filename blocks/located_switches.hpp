@@ -4,6 +4,7 @@
 // block's inputs may sit a rounding short of the level they crossed.
 #pragma once
 
+#include "core/operating_point.hpp"
 #include "core/value.hpp"
 
 #include <limits>
@@ -34,6 +35,21 @@ class LocatedSwitches {
     decided_.clear();
     fresh_ = false;
     at_ = std::numeric_limits<double>::quiet_NaN();
+  }
+  void operating_point(StateArchive& a) {
+    std::vector<double> elements, modes;
+    for (const auto& [element, mode] : decided_) {
+      elements.push_back(static_cast<double>(element));
+      modes.push_back(static_cast<double>(mode));
+    }
+    a("decided_elements", elements);
+    a("decided_modes", modes);
+    a("fresh", fresh_);
+    a("at", at_);
+    if (!a.restoring()) return;
+    decided_.clear();
+    for (size_t i = 0; i < elements.size() && i < modes.size(); ++i)
+      decided_.push_back({static_cast<Index>(elements[i]), static_cast<Mode>(modes[i])});
   }
 
  private:

@@ -2,8 +2,10 @@
 // time beside the prediction of the design formula; and each element's settling time.
 #include "blocks/activation.hpp"
 #include "blocks/settling_time.hpp"
+#include "core/operating_point.hpp"
 #include "core/registry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -60,6 +62,19 @@ class ErrorMonitor final : public Block {
   void reset() override {
     clock_.reset();
     started_ = false;
+  }
+  void operating_point(const Context&, StateArchive& a) override {
+    a("started", started_);
+    a("start", start_);
+    a("last", last_);
+    a("initial_error", initial_error_);
+    std::array<double, 4> clock = clock_.saved();
+    std::vector<double> saved(clock.begin(), clock.end());
+    a("clock", saved);
+    if (!a.restoring()) return;
+    if (saved.size() != 4) throw OperatingPointError("the state file's settling clock is not one");
+    std::copy(saved.begin(), saved.end(), clock.begin());
+    clock_.restore(clock);
   }
   void major_step(const Context& c) override {
     if (!started_) {
@@ -154,6 +169,17 @@ class ElementSettling final : public Block {
   bool observes_major_steps() const override { return true; }
   void reset() override {
     for (auto& clock : clocks_) clock.reset();
+  }
+  void operating_point(const Context&, StateArchive& a) override {
+    std::vector<double> saved;
+    for (const auto& clock : clocks_) {
+      const auto s = clock.saved();
+      saved.insert(saved.end(), s.begin(), s.end());
+    }
+    a("clocks", saved);
+    if (!a.restoring()) return;
+    if (saved.size() != 4 * clocks_.size()) throw OperatingPointError("the state file holds another number of settling clocks");
+    for (size_t i = 0; i < clocks_.size(); ++i) clocks_[i].restore({saved[4 * i], saved[4 * i + 1], saved[4 * i + 2], saved[4 * i + 3]});
   }
   void major_step(const Context& c) override {
     const Matrix& e = c.in(e_);

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <functional>
+#include <array>
 #include <limits>
 
 namespace terminus {
@@ -30,6 +31,14 @@ class SettlingClock {
     previous_value_ = value;
   }
   double since() const { return since_; }
+  // For an operating point: (started, since, previous time, previous value), and back.
+  std::array<double, 4> saved() const { return {started_ ? 1.0 : 0.0, since_, previous_time_, previous_value_}; }
+  void restore(const std::array<double, 4>& s) {
+    started_ = s[0] != 0;
+    since_ = s[1];
+    previous_time_ = s[2];
+    previous_value_ = s[3];
+  }
 
  private:
   bool started_ = false;

@@ -1,6 +1,7 @@
 // solve(M, B) = M \ B: the linear solve at the heart of every Zhang network.
 #include "blocks/leibniz.hpp"
 #include "linear/linear_solvers.hpp"
+#include "core/operating_point.hpp"
 #include "core/registry.hpp"
 
 #include <cmath>
@@ -82,6 +83,16 @@ class Solve final : public Block {
     smallest_rcond_ = std::numeric_limits<double>::infinity();
     sign_ = 0;
     crossings_ = 0;
+  }
+  void operating_point(const Context& c, StateArchive& a) override {
+    a("smallest_rcond", smallest_rcond_);
+    a("smallest_at", smallest_at_);
+    a("previous_time", previous_time_);
+    a("sign", sign_);
+    a("crossings", crossings_);
+    a("crossing_from", crossing_.first);
+    a("crossing_to", crossing_.second);
+    if (solver_) solver_->operating_point(a, *signal_of(c));
   }
   std::vector<std::string> remarks() const override {
     if (forced_ != "auto") return {"factorisation " + forced_ + " (the factorisation setting)"};

@@ -1,4 +1,5 @@
 // Sources: the simulation clock and constants.
+#include "core/operating_point.hpp"
 #include "core/registry.hpp"
 
 #include <algorithm>
@@ -73,6 +74,11 @@ class Step final : public Block {
   // The jump as a zero crossing of t - time: the adaptive solvers step onto it.
   bool observes_major_steps() const override { return true; }
   void reset() override { chosen_ = located_ = false; }
+  void operating_point(const Context&, StateArchive& a) override {
+    a("chosen", chosen_);
+    a("stepped", stepped_);
+    a("located", located_);
+  }
   void hold_modes(bool held) override { held_ = held; }
   void major_step(const Context& c) override {
     stepped_ = located_ || c.time() >= time_;

@@ -1,5 +1,6 @@
 // Newton's iteration on the diagram's algebraic constraints (core/algebraic_solve.hpp).
 #include "core/algebraic_solve.hpp"
+#include "core/operating_point.hpp"
 
 #include "core/compiled_diagram.hpp"
 #include "core/diagram_implicit_system.hpp"
@@ -38,6 +39,17 @@ void AlgebraicSolve::reset() {
   iterations_ = 0;
 }
 
+void AlgebraicSolve::operating_point(StateArchive& a) {
+  a("guess", guess_);
+  a("has_lu", has_lu_);
+  a("kept_jacobian", kept_jacobian_);
+  a("has_last", has_last_);
+  a("last_t", last_t_);
+  a("last_x", last_x_);
+  a("iterations", iterations_);
+  if (a.restoring() && has_lu_) lu_.compute(kept_jacobian_);
+}
+
 void AlgebraicSolve::solve(double t, const double* x, double* xdot, bool commit) {
   const Index n = n_, m = size_;
   y_.head(n) = Eigen::Map<const Vector>(x, n);
@@ -69,6 +81,7 @@ void AlgebraicSolve::iterate(double t, bool commit) {
       system_->coordinate_jacobian(t, y_, f_, jacobian_);
       lu = commit ? &lu_ : &observer_lu_;
       lu->compute(jacobian_);
+      if (commit) kept_jacobian_ = jacobian_;
       if (!(lu->rcond() > 1e3 * std::numeric_limits<double>::epsilon())) {
         char why[160];
         std::snprintf(why, sizeof why, "dg/dz is singular (reciprocal condition %.2g): the constraint does not determine z", lu->rcond());

@@ -14,6 +14,7 @@
 namespace terminus {
 
 class CompiledDiagram;
+class StateArchive;
 class DiagramImplicitSystem;
 
 class AlgebraicSolve {
@@ -34,6 +35,9 @@ class AlgebraicSolve {
   void solve(double t, const double* x, double* xdot, bool commit);
   // Back to the blocks' initial guesses, before a run.
   void reset();
+  // The committed solution, where the next solve starts, and the kept LU (its matrix saved,
+  // refactored when restored): core/operating_point.hpp.
+  void operating_point(StateArchive& archive);
 
   long size() const { return size_; }
   // The committed solves' Newton iterations since reset() (an observer's are not counted).
@@ -50,6 +54,7 @@ class AlgebraicSolve {
   Vector y_, f_, dz_;       // (x, z), (dx/dt, g), the update
   Matrix jacobian_;
   Eigen::PartialPivLU<Matrix> lu_, observer_lu_;  // the kept LU of dg/dz; an observer's own
+  Matrix kept_jacobian_;                          // the dg/dz that lu_ factors
   bool has_lu_ = false;
   bool has_last_ = false;  // the committed solve's point
   double last_t_ = 0;

@@ -24,6 +24,8 @@ namespace terminus {
 // Feedthrough::none on their inputs, and so break feedback loops.
 enum class Feedthrough { direct, none };
 
+class StateArchive;
+
 struct InputPort { int index = -1; };
 struct OutputPort { int index = -1; };
 struct StatePort { int index = -1; };
@@ -237,6 +239,11 @@ class Block {
   virtual std::string stop_requested() const { return ""; }
   // Called before a run starts, to clear what major_step() recorded.
   virtual void reset() {}
+  // What the block keeps from step to step besides its continuous states and its outputs (a
+  // discrete state, a mode, a random stream, what a monitor recorded, a factorisation's pivot
+  // order), saved or restored for an operating point (core/operating_point.hpp): a run resumed
+  // from it goes on as the saved one did, bitwise. A block that overrides reset() overrides this.
+  virtual void operating_point(const Context& /*c*/, StateArchive& /*archive*/) {}
   // After major_step(): a block may overwrite its states (an integrator's external
   // reset) through c.reset_state(); return true if it did, and the solver restarts there.
   virtual bool reset_states(const Context&) { return false; }

@@ -2,6 +2,7 @@
 
 #include "core/algebraic_solve.hpp"
 #include "core/error.hpp"
+#include "core/operating_point.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -188,6 +189,44 @@ void CompiledDiagram::reset() {
   time_only_time_ = std::numeric_limits<double>::quiet_NaN();
   for (int b = 0; b < diagram_.size(); ++b) diagram_.block(b).block->reset();
   if (algebraic_) algebraic_->reset();
+}
+
+void CompiledDiagram::operating_point(StateArchive& a) {
+  a.part("diagram");
+  a.require("blocks", std::to_string(diagram_.size()));
+  a.require("states", std::to_string(state_size_));
+  a.require("signals", std::to_string(storage_.size()));
+  // Every signal as the last evaluation left it: a discrete block's held outputs, and the
+  // values that the next evaluation skips (those on t alone, at time_only_time_).
+  Matrix dense;
+  SparseMatrix sparse;
+  for (const auto& signal : storage_) {
+    dense = signal->dense;
+    a("value", dense);
+    if (a.restoring()) {
+      if (dense.rows() != signal->dense.rows() || dense.cols() != signal->dense.cols())
+        throw OperatingPointError("the state file does not belong to this run: a signal of another size");
+      signal->dense = dense;
+    }
+    if (!signal->shape.sparse) continue;
+    sparse = signal->sparse;
+    a("sparse_value", sparse);
+    if (a.restoring()) {
+      const SparseMatrix& held = signal->sparse;
+      if (sparse.nonZeros() != held.nonZeros() || sparse.rows() != held.rows() || sparse.cols() != held.cols() ||
+          !std::equal(held.innerIndexPtr(), held.innerIndexPtr() + held.nonZeros(), sparse.innerIndexPtr()))
+        throw OperatingPointError("the state file does not belong to this run: a sparse signal of another pattern");
+      std::copy(sparse.valuePtr(), sparse.valuePtr() + sparse.nonZeros(), signal->sparse.valuePtr());
+    }
+  }
+  a("time_only_time", time_only_time_);
+  a("hit", hit_);
+  for (int b = 0; b < diagram_.size(); ++b) {
+    a.part("block " + std::to_string(b) + " " + diagram_.block(b).name);
+    diagram_.block(b).block->operating_point(contexts_[b], a);
+  }
+  a.part("algebraic constraints");
+  if (algebraic_) algebraic_->operating_point(a);
 }
 
 const Signal& CompiledDiagram::signal(SignalRef s) const {

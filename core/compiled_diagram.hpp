@@ -16,6 +16,7 @@
 namespace terminus {
 
 class AlgebraicSolve;
+class StateArchive;
 class BlockFault;
 
 
@@ -54,6 +55,9 @@ class CompiledDiagram {
   void major_step();
   // Clears what blocks recorded in earlier runs.
   void reset();
+  // Every signal's value and every block's state beyond the continuous state, saved or
+  // restored (core/operating_point.hpp).
+  void operating_point(StateArchive& archive);
   // Lets observing blocks overwrite their states in x (external resets); true if any did.
   // True when a block that observes major steps has states, which it may reset there.
   bool may_reset_states() const { return may_reset_states_; }

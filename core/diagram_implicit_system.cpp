@@ -2,6 +2,7 @@
 // Lipschitz at 0, and the exact Jacobian of dx/dt and of the coordinates' constraints,
 // assembled column by column from the blocks' tangent rules.
 #include "core/diagram_implicit_system.hpp"
+#include "core/operating_point.hpp"
 #include "core/diagram_implicit_system_parts.hpp"
 
 #include "core/context_wiring.hpp"
@@ -200,6 +201,10 @@ ImplicitSystem::Cost DiagramImplicitSystem::start(double t, const Vector& x, Vec
   consistent_point(t, x, y, f);
   choose_form();
   cost += jacobian(t, y, f, j);
+  if (chosen_) {
+    chosen_ = false;
+    return cost;
+  }
   std::vector<int> kept;
   for (Index q = 0; q < coordinate_size(); ++q) {
     if (index(state_size() + q) != 2 || coupled(q, j)) continue;
@@ -217,6 +222,20 @@ ImplicitSystem::Cost DiagramImplicitSystem::start(double t, const Vector& x, Vec
   choose_form();
   cost += jacobian(t, y, f, j);
   return cost;
+}
+
+void DiagramImplicitSystem::keep_own_coordinates(const std::vector<int>& blocks) {
+  own_coordinates_ = blocks;
+  kept_.clear();
+  for (int b : blocks) kept_ += (kept_.empty() ? "" : ", ") + diagram_.describe_block(b);
+  build();
+  chosen_ = true;
+}
+
+void DiagramImplicitSystem::operating_point(StateArchive& a) {
+  bool consistent = diagram_.evaluation_count() == consistent_evaluation_;
+  a("consistent", consistent);
+  if (a.restoring()) consistent_evaluation_ = consistent ? diagram_.evaluation_count() : diagram_.evaluation_count() - 1;
 }
 
 // Whether coordinate q's constraint reaches dx/dt and back: (dg_q/dx)(df/dw_q) nonzero, to the

@@ -33,6 +33,13 @@ class DiagramImplicitSystem final : public ImplicitSystem {
   // J is sparse where j.sparse_from asks for it (size() >= sparse_from > 0), the blocks'
   // declared dependences give its pattern, and the pattern is at most a tenth full.
   Cost start(double t, const Vector& x, Vector& y, Vector& f, Jacobian& j) override;
+  // The activations kept in their own coordinates so far; and, before a start(), those a run
+  // resumed from an operating point kept: that start() then keeps these and chooses none.
+  const std::vector<int>& own_coordinates() const { return own_coordinates_; }
+  void keep_own_coordinates(const std::vector<int>& blocks);
+  // Whether the diagram's signals are still those of the last consistent point (no observer
+  // evaluated since), saved and restored with the diagram's signals (core/operating_point.hpp).
+  void operating_point(StateArchive& archive);
   void consistent_point(double t, const Vector& x, Vector& y, Vector& f) override;
   void residual(double t, const Vector& y, Vector& f) override;
   void coordinate_slopes(const Vector& y, Vector& slopes) override;
@@ -72,6 +79,7 @@ class DiagramImplicitSystem final : public ImplicitSystem {
   CompiledDiagram& diagram_;
   Unknowns unknowns_;
   std::vector<int> own_coordinates_;  // activations kept in their own coordinates (index 3 at 0)
+  bool chosen_ = false;               // the next start() keeps own_coordinates_ as they are
   std::string kept_;                  // and how the run summary names them
   std::string singular_;              // activations left singular (der() of their output needed)
   std::unique_ptr<Parts> parts_;

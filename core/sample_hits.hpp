@@ -3,6 +3,7 @@
 // (equal in floating point) are one hit of both.
 #pragma once
 
+#include "core/operating_point.hpp"
 #include "core/sample_time.hpp"
 
 #include <algorithm>
@@ -36,6 +37,11 @@ class SampleHits {
   }
   // [rate]: whether it hit at the last take().
   const std::vector<char>& due() const { return due_; }
+  void operating_point(StateArchive& a) {
+    a.require("rates", std::to_string(rates_.size()));
+    a("next_hits", next_);
+    a("due", due_);
+  }
 
  private:
   std::vector<SampleTime> rates_;

@@ -2,6 +2,8 @@
 
 #include "core/diagram_implicit_system.hpp"
 #include "core/error.hpp"
+#include "core/operating_point.hpp"
+#include "core/provenance.hpp"
 #include "core/sample_hits.hpp"
 #include "core/zero_crossing_detector.hpp"
 
@@ -31,6 +33,20 @@ class DiagramSystem : public OdeSystem {
   CompiledDiagram& d_;
 };
 
+// A value as the state file's identity holds it: exact, and short (a long one by its hash).
+std::string exact_text(const Vector& v) {
+  std::string text;
+  char number[32];
+  for (Index i = 0; i < v.size(); ++i) {
+    std::snprintf(number, sizeof number, "%.17g", v[i]);
+    text += (i ? "," : "") + std::string(number);
+  }
+  if (v.size() <= 8) return text;
+  ContentHash hash;
+  hash.add(text);
+  return std::to_string(v.size()) + " values, " + hash.text();
+}
+
 }  // namespace
 
 const char* to_string(RunStatus s) {
@@ -38,6 +54,7 @@ const char* to_string(RunStatus s) {
     case RunStatus::completed: return "completed";
     case RunStatus::failed: return "failed";
     case RunStatus::interrupted: return "interrupted";
+    case RunStatus::paused: return "paused";
   }
   return "unknown";
 }
@@ -225,30 +242,107 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   double t = settings_.start, t_reached = settings_.start;
   long hits = 0, located = 0, stepped_over = 0;
   bool sinks_begun = false;
+
+  // ---- operating points: the run's own part of one, then the solver's and the diagram's --------
+  const bool saving = !points_.save.empty();
+  auto run_state = [&](StateArchive& a) {
+    a.part("run");
+    for (const auto& [name, value] : points_.identity) a.require(name.c_str(), value);
+    a.require("solver", settings_.solver);
+    for (const Setting& setting : settings_table()) a.require(setting.name, exact_text(setting.value(settings_)));
+    a("t", t);
+    a("t_reached", t_reached);
+    a("sample_hits", hits);
+    a("zero_crossings_located", located);
+    a("zero_crossings_stepped_over", stepped_over);
+    a("next_grid_index", next_grid_index_);
+    a("logged_samples", logged_samples_);
+    a("output_evaluations", output_evaluations_);
+    a("overwritten", overwritten_);
+    terminus::operating_point(a, restarted_);
+    hits_of.operating_point(a);
+    crossings_->operating_point(a);
+    std::vector<int> own = implicit ? implicit->own_coordinates() : std::vector<int>{};
+    a("own_coordinates", own);
+    if (a.restoring() && implicit) implicit->keep_own_coordinates(own);
+  };
+  auto rest_of_state = [&](StateArchive& a) {
+    solver->operating_point(a);
+    diagram_.operating_point(a);
+    a.part("implicit system");
+    if (implicit) implicit->operating_point(a);
+    a.finish();
+  };
+  auto last_save = std::chrono::steady_clock::now();
+  auto save_state = [&] {
+    StateArchive a;
+    Vector x = solver->state();
+    double t_end = solver->end_time();
+    run_state(a);
+    a("solver_state", x);
+    a("solver_end", t_end);
+    rest_of_state(a);
+    write_operating_point(points_.save, a);
+    last_save = std::chrono::steady_clock::now();
+    ++summary.states_saved;
+    summary.last_saved_at = t;
+  };
+
   try {
     diagram_.reset();
-    // Every discrete block's outputs from its initial state, and the updates of the hits at the start.
-    if (!rates.empty()) {
-      hits += hits_of.take(t);
-      diagram_.sample_hit(t, x0.data(), every_rate, hits_of.due());
+    if (!points_.resume.empty()) {
+      // The run goes on from the saved point: the solver is started there and then given its
+      // saved state, the blocks theirs, and the signals their values; nothing is logged at it
+      // (the saved run logged it).
+      StateArchive a = read_operating_point(points_.resume);
+      run_state(a);
+      Vector x;
+      double t_end = 0;
+      a("solver_state", x);
+      a("solver_end", t_end);
+      if (x.size() != diagram_.state_size()) throw OperatingPointError("the state file does not belong to this run: another state size");
+      start(t, x, t_end);
+      rest_of_state(a);
+      summary.resumed_from = t;
+      x0 = Vector();
+      for (LogSink* sink : sinks_) sink->begin(log_.channels);
+      sinks_begun = true;
+    } else {
+      // Every discrete block's outputs from its initial state, and the updates of the hits at the start.
+      if (!rates.empty()) {
+        hits += hits_of.take(t);
+        diagram_.sample_hit(t, x0.data(), every_rate, hits_of.due());
+      }
+      start(t, x0, segment_end());
+      x0 = Vector();  // the solver holds its own copy
+      // The outputs are created once the run has started: a run refused at its start (radau5
+      // without the memory it needs, a fault at t0) leaves no file behind.
+      for (LogSink* sink : sinks_) sink->begin(log_.channels);
+      sinks_begun = true;
+      diagram_.complete_outputs();
+      diagram_.major_step();
+      record(t);
+      if (crossings > 0) crossings_->remember();
     }
-    start(t, x0, segment_end());
-    x0 = Vector();  // the solver holds its own copy
-    // The outputs are created once the run has started: a run refused at its start (radau5
-    // without the memory it needs, a fault at t0) leaves no file behind.
-    for (LogSink* sink : sinks_) sink->begin(log_.channels);
-    sinks_begun = true;
-    diagram_.complete_outputs();
-    diagram_.major_step();
-    record(t);
-    if (crossings > 0) crossings_->remember();
-    diagram_.watch_interrupt(interrupt);  // from here on an interrupt stops the run inside a step
+    // From here on an interrupt stops the run inside a step; when its state is to be saved, at
+    // the end of the step (an accepted step's state).
+    if (!saving) diagram_.watch_interrupt(interrupt);
     while (t < settings_.stop) {
       if (interrupt && interrupt->load(std::memory_order_relaxed)) {
         summary.status = RunStatus::interrupted;
         summary.message = "interrupted at t = " + std::to_string(t);
+        if (saving) save_state();
         break;
       }
+      if (t >= points_.pause_at) {
+        summary.status = RunStatus::paused;
+        summary.message = "paused at t = " + std::to_string(t);
+        if (saving) save_state();
+        break;
+      }
+      if (saving && points_.save_every > 0 &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - last_save).count() >= points_.save_every)
+        save_state();
       bool switched = false;
       if (integrating) {
         solver->step();
@@ -312,6 +406,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
       }
       if (progress) progress(t);
     }
+    if (saving && summary.status == RunStatus::completed) save_state();  // the final state, from which a longer run may go on
   } catch (const SimulationError& e) {
     summary.status = RunStatus::failed;
     summary.message = e.what();

@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,7 +18,8 @@ namespace terminus {
 
 class ZeroCrossingDetector;
 
-enum class RunStatus { completed, failed, interrupted };
+// paused: stopped where it was asked to (OperatingPoints::pause_at), its state saved.
+enum class RunStatus { completed, failed, interrupted, paused };
 const char* to_string(RunStatus s);
 
 struct RunSummary {
@@ -40,6 +42,24 @@ struct RunSummary {
   std::string stopped_by;  // the block that ended the run early (stop_when), and why
   double wall_seconds = 0;
   std::string jacobian;  // implicit solvers: "exact", or "finite differences: why"
+  // Operating points: the time the run resumed from (NaN: it started at the start), and the
+  // states it saved.
+  double resumed_from = std::numeric_limits<double>::quiet_NaN();
+  long states_saved = 0;
+  double last_saved_at = std::numeric_limits<double>::quiet_NaN();
+};
+
+// Saving and resuming a run's operating point (core/operating_point.hpp), as Simulink's
+// SaveOperatingPoint / LoadInitialState: the whole state at an accepted step, from which a run
+// in a new process goes on bitwise as the saved one would have.
+struct OperatingPoints {
+  std::string save;         // written at the run's end (completed, paused, interrupted), "": not saved
+  double save_every = 0;    // > 0: also at the first step ending this many seconds of wall time after the last save
+  double pause_at = std::numeric_limits<double>::infinity();  // the run pauses at the first step ending at or after it
+  std::string resume;       // the run goes on from this file's point; "": from the start
+  // What identifies the diagram and its parameters (the caller's: the file's hash, each parameter's
+  // value), each a (name, value) that a resumed run must match; the settings are added to it.
+  std::vector<std::pair<std::string, std::string>> identity;
 };
 
 class Simulation {
@@ -54,6 +74,10 @@ class Simulation {
 
   // Sends every sample, as it is logged, to sink (which must outlive the runs), in the order added.
   void add_sink(LogSink& sink) { sinks_.push_back(&sink); }
+  // Where the run saves its state and what it resumes from. With a file to save to, an interrupt
+  // takes effect at the end of the step under way (not inside it), so that what is saved is an
+  // accepted step's state.
+  void operating_points(OperatingPoints points) { points_ = std::move(points); }
   // What log() keeps: every sample (the default), or the last only.
   void keep(KeptSamples kept) { kept_ = kept; }
   const SimulationLog& log() const { return log_; }
@@ -83,6 +107,7 @@ class Simulation {
   std::unique_ptr<ZeroCrossingDetector> crossings_;  // for the run under way
   bool overwritten_ = false;            // the signals hold a log point's values, not the step end's
   SolverStats restarted_;  // of the solver runs before the last restart
+  OperatingPoints points_;
 };
 
 }  // namespace terminus

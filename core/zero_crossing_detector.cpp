@@ -1,4 +1,5 @@
 #include "core/zero_crossing_detector.hpp"
+#include "core/operating_point.hpp"
 
 #include "core/error.hpp"
 
@@ -91,6 +92,15 @@ std::optional<LocatedCrossing> ZeroCrossingDetector::locate(double t0, double t1
     throw SimulationError(c.right, text);
   }
   return c;
+}
+
+void ZeroCrossingDetector::operating_point(StateArchive& a) {
+  a.require("functions", std::to_string(directions_.size()));
+  a("g_previous", g_previous_);
+  a("g_now", g_now_);
+  a("crossed_to", crossed_to_);
+  a("last_crossing", last_crossing_);
+  a("chattering", chattering_);
 }
 
 }  // namespace terminus

@@ -28,6 +28,8 @@ class ZeroCrossingDetector {
   std::optional<LocatedCrossing> locate(double t0, double t1, const std::function<void(double, Vector&)>& g_at);
   // Without location: how many functions crossed between the remembered g and the signals now.
   long crossed_since_remembered();
+  // What it remembers of the last steps (core/operating_point.hpp).
+  void operating_point(StateArchive& archive);
 
  private:
   bool any_crossed(const Vector& from, const Vector& to) const;

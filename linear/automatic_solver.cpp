@@ -3,6 +3,7 @@
 // chosen for CHOLMOD that turns out not to be positive definite is given to UMFPACK then.
 #include "linear/factorisation_choice.hpp"
 #include "linear/linear_solvers.hpp"
+#include "core/operating_point.hpp"
 
 namespace terminus {
 namespace {
@@ -27,6 +28,19 @@ class AutomaticSolver final : public LinearSolver {
     rcond_ = chosen_->rcond();
   }
   void solve(const Matrix& rhs, Matrix& x) override { chosen_->solve(rhs, x); }
+  // The method chosen (and any fallback), then the chosen solver's own.
+  void operating_point(StateArchive& a, const Signal& m) override {
+    LinearSolver::operating_point(a, m);
+    std::string in_use = !chosen_ ? "" : fallback_.empty() ? choice_.method : "umfpack";
+    a("chosen", in_use);
+    a("choice", choice_.method);
+    a("reason", choice_.reason);
+    a("fallback", fallback_);
+    a("factorisations", factorisations_);
+    if (in_use.empty()) return;
+    if (a.restoring()) use(in_use, m);
+    chosen_->operating_point(a, m);
+  }
   int determinant_sign() const override { return chosen_ ? chosen_->determinant_sign() : 0; }
   std::vector<BlockStatistic> statistics() const override { return chosen_ ? chosen_->statistics() : std::vector<BlockStatistic>{}; }
   std::vector<std::string> remarks() const override {

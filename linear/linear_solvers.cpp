@@ -1,6 +1,7 @@
 #include "linear/linear_solvers.hpp"
 
 #include "core/error.hpp"
+#include "core/operating_point.hpp"
 #include "linear/factorisation_choice.hpp"
 
 #include <cholmod.h>
@@ -14,6 +15,8 @@
 #include <stdexcept>
 
 namespace terminus {
+
+void LinearSolver::operating_point(StateArchive& a, const Signal&) { a("rcond", rcond_); }
 
 namespace {
 
@@ -77,6 +80,7 @@ class Klu final : public LinearSolver {
       numeric_ = klu_factor(p, i, x, symbolic_, &common_);
       ++factorisations_;
       fresh = true;
+      pivoted_.assign(x, x + a.nonZeros());
       if (!numeric_) throw BlockFault(singular_message(0.0));
     }
     klu_rcond(symbolic_, numeric_, &common_);
@@ -85,15 +89,36 @@ class Klu final : public LinearSolver {
       klu_free_numeric(&numeric_, &common_);
       numeric_ = klu_factor(p, i, x, symbolic_, &common_);
       ++factorisations_;
+      fresh = true;
+      pivoted_.assign(x, x + a.nonZeros());
       if (!numeric_) throw BlockFault(singular_message(0.0));
       klu_rcond(symbolic_, numeric_, &common_);
     }
+    last_fresh_ = fresh;
     rcond_ = common_.rcond;
     if (!(common_.rcond >= rcond_min_)) throw BlockFault(singular_message(common_.rcond));
   }
   void solve(const Matrix& rhs, Matrix& x) override {
     x = rhs;
     klu_solve(symbolic_, numeric_, n_, static_cast<int>(x.cols()), x.data(), &common_);
+  }
+  // The factorisation the saved run held: pivoted afresh at the values it last pivoted at, and
+  // refactored at M's values (the ones restored) where its last factorisation was a refactorisation.
+  void operating_point(StateArchive& a, const Signal& m) override {
+    LinearSolver::operating_point(a, m);
+    a("klu_analyses", analyses_);
+    a("klu_factorisations", factorisations_);
+    a("klu_refactorisations", refactorisations_);
+    a("klu_pivoted", pivoted_);
+    a("klu_last_fresh", last_fresh_);
+    if (!a.restoring() || pivoted_.empty()) return;
+    const SparseMatrix& s = m.sparse;
+    if (static_cast<Index>(pivoted_.size()) != s.nonZeros()) throw OperatingPointError("the state file's KLU factorisation is of another pattern");
+    int* p = const_cast<int*>(s.outerIndexPtr());
+    int* i = const_cast<int*>(s.innerIndexPtr());
+    if (numeric_) klu_free_numeric(&numeric_, &common_);
+    numeric_ = klu_factor(p, i, pivoted_.data(), symbolic_, &common_);
+    if (numeric_ && !last_fresh_) klu_refactor(p, i, const_cast<double*>(s.valuePtr()), symbolic_, numeric_, &common_);
   }
   std::vector<BlockStatistic> statistics() const override {
     const double factor_nonzeros = numeric_ ? static_cast<double>(numeric_->lnz) + numeric_->unz : 0.0;
@@ -110,6 +135,8 @@ class Klu final : public LinearSolver {
   klu_numeric* numeric_ = nullptr;
   int n_ = 0;
   long analyses_ = 0, factorisations_ = 0, refactorisations_ = 0;
+  std::vector<double> pivoted_;  // M's values at the last fresh factorisation, whose pivots refactor reuses
+  bool last_fresh_ = false;
 };
 
 // Sparse symmetric positive definite M: CHOLMOD, reading the upper triangle.

@@ -34,6 +34,10 @@ class LinearSolver {
   virtual int determinant_sign() const { return 0; }
   // What the solver chose and why, a sentence each, for the summaries (the automatic choice).
   virtual std::vector<std::string> remarks() const { return {}; }
+  // What a factorisation keeps from one to the next (core/operating_point.hpp), for m's
+  // pattern: KLU the values it last pivoted at, the automatic choice what it chose. Restored,
+  // the next factorisations are those of the saved run, bitwise.
+  virtual void operating_point(StateArchive& archive, const Signal& m);
 
  protected:
   double rcond_ = 1;

@@ -5,6 +5,7 @@
 #include <klu.h>
 #include <umfpack.h>
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -19,6 +20,7 @@ struct SparseLu<Scalar>::Klu {
   klu_numeric* numeric = nullptr;
   std::vector<int> p, i;
   int n = 0;
+  std::vector<Scalar> pivoted;  // the values of the last fresh factorisation
 
   void free_numeric() {
     if (!numeric) return;
@@ -162,10 +164,29 @@ bool SparseLu<Scalar>::factor(const Scalar* values) {
   }
   if constexpr (Klu::complex) k.numeric = klu_z_factor(k.p.data(), k.i.data(), x, k.symbolic, &k.common);
   else k.numeric = klu_factor(k.p.data(), k.i.data(), x, k.symbolic, &k.common);
+  k.pivoted.assign(values, values + k.p.back());
   if (k.common.status == KLU_OUT_OF_MEMORY)
     throw std::runtime_error("KLU ran out of memory factoring a " + std::to_string(k.n) + " x " + std::to_string(k.n) + " matrix with " +
                              std::to_string(k.p.back()) + " nonzeros");
   return k.numeric != nullptr && k.common.status == KLU_OK;
+}
+
+template <class Scalar>
+std::vector<double> SparseLu<Scalar>::pivoted_values() const {
+  if (umfpack_ || klu_->pivoted.empty()) return {};
+  const double* v = reinterpret_cast<const double*>(klu_->pivoted.data());
+  return std::vector<double>(v, v + klu_->pivoted.size() * (Klu::complex ? 2 : 1));
+}
+
+template <class Scalar>
+void SparseLu<Scalar>::repivot(const std::vector<double>& values) {
+  if (umfpack_ || values.empty()) return;
+  const size_t count = values.size() / (Klu::complex ? 2 : 1);
+  if (count != static_cast<size_t>(klu_->p.back())) throw std::invalid_argument("SparseLu::repivot: values of another pattern");
+  std::vector<Scalar> x(count);
+  std::copy(values.begin(), values.end(), reinterpret_cast<double*>(x.data()));
+  klu_->free_numeric();
+  factor(x.data());
 }
 
 template <class Scalar>

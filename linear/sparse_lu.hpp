@@ -34,6 +34,12 @@ class SparseLu {
   double factor_nonzeros() const;
   // "KLU" or "UMFPACK", once analysed.
   const char* method() const;
+  // KLU's refactorisations reuse the pivots of its last fresh factorisation: these are the
+  // values that one was of (interleaved re, im for complex; empty for UMFPACK, or before any).
+  // A run resumed from an operating point repivots at them, and then factors as the saved run
+  // did, bitwise.
+  std::vector<double> pivoted_values() const;
+  void repivot(const std::vector<double>& values);
 
  private:
   struct Klu;

@@ -1,5 +1,6 @@
 #include "solvers/newton_matrices.hpp"
 
+#include "core/operating_point.hpp"
 #include "core/sparsity.hpp"
 
 #include <limits>
@@ -24,6 +25,17 @@ void NewtonMatrices::set_up(const Jacobian& j, Index states, std::function<void(
   e2_values_.resize(static_cast<size_t>(p.nonZeros()));
   sparse_lu1_.analyse(p);
   sparse_lu2_.analyse(p);
+}
+
+void NewtonMatrices::operating_point(StateArchive& a) {
+  std::vector<double> e1 = sparse_lu1_.pivoted_values(), e2 = sparse_lu2_.pivoted_values(), k = sparse_coupled_lu_.pivoted_values();
+  a("pivoted_e1", e1);
+  a("pivoted_e2", e2);
+  a("pivoted_coupled", k);
+  if (!a.restoring() || !sparse_) return;
+  sparse_lu1_.repivot(e1);
+  sparse_lu2_.repivot(e2);
+  coupled_repivot_ = std::move(k);  // once K's pattern is built again (coupled_base)
 }
 
 void NewtonMatrices::factor(const Jacobian& j, double gamma_h, std::complex<double> alpha_beta_h) {
@@ -108,6 +120,8 @@ void NewtonMatrices::coupled_base(const Jacobian& j, const Eigen::Matrix3d& a_in
       for (int k = 0; k < 3; ++k)
         for (Index q = 0; q < n_; ++q) k_mass_[static_cast<size_t>((i * 3 + k) * n_ + q)] = at(i * s + q, k * s + q);
     sparse_coupled_lu_.analyse(k_);
+    sparse_coupled_lu_.repivot(coupled_repivot_);
+    coupled_repivot_.clear();
   }
   k_base_.setZero(k_.nonZeros());
   const double* v = j.values.valuePtr();

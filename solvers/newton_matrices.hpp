@@ -39,6 +39,10 @@ class NewtonMatrices {
   void factor_coupled(const std::array<Vector, 3>& slopes);
   void solve_coupled(Vector& x);
 
+  // Sparse: the values KLU last pivoted at, per matrix (linear/sparse_lu.hpp); restored, each
+  // LU is repivoted there, so that refactoring goes on as in the saved run.
+  void operating_point(StateArchive& archive);
+
  private:
   bool sparse_ = false;
   Index n_ = 0, size_ = 0;
@@ -60,6 +64,7 @@ class NewtonMatrices {
   std::array<std::vector<Index>, 3> k_of_j_;        // [stage]: J's entry e goes to K's k_of_j_[i][e]
   std::vector<Index> k_mass_;                       // [(i*3 + j)*n + q]: K's (i s + q, j s + q)
   std::array<std::vector<Index>, 3> k_coordinate_;  // [stage][q]: K's coordinate diagonal
+  std::vector<double> coupled_repivot_;             // restored: where K's LU last pivoted
 };
 
 }  // namespace terminus

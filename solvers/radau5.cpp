@@ -3,6 +3,7 @@
 #include "core/limits.hpp"
 
 #include "core/error.hpp"
+#include "core/operating_point.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -158,6 +159,34 @@ void Radau5Solver::resume(const Vector& x, double t_end) {
   t_start_ = t_start;
   step_index_ = index;
   h_ = h;
+}
+
+void Radau5Solver::operating_point(StateArchive& a) {
+  Solver::operating_point(a);
+  a.require("unknowns", std::to_string(size_));
+  a("y", y_);
+  a("f0", f0_);
+  a("z_accepted", z_accepted_);
+  a("h", h_);
+  a("h_accepted", h_accepted_);
+  a("error_accepted", error_accepted_);
+  a("theta", theta_);
+  a("newton_shrink", newton_shrink_);
+  a("contraction", contraction_);
+  a("have_previous_step", have_previous_step_);
+  a("rejected_last", rejected_last_);
+  a("first_step", first_step_);
+  a("last_fault", last_fault_);
+  a("jacobian_usable", jacobian_usable_);
+  a("jacobian_fresh", jacobian_fresh_);
+  a("factored_h", factored_h_);
+  if (jacobian_.sparse) a("jacobian", jacobian_.values);
+  else a("jacobian", jacobian_.dense);
+  newton_.operating_point(a);
+  if (a.restoring() && factored_h_ > 0) {  // the LUs the saved run held, of this J and h
+    const Coefficients& k = coefficients();
+    newton_.factor(jacobian_, k.gamma / factored_h_, {k.alpha / factored_h_, k.beta / factored_h_});
+  }
 }
 
 std::string Radau5Solver::jacobian_method() const {

@@ -27,6 +27,10 @@ class Radau5Solver : public ImplicitSolver {
   // The collocation polynomial of the last step, in x.
   void interpolate(double t, Vector& x) const override;
   void resume(const Vector& x, double t_end) override;
+  // With the base's: the step size and controller's history, the last step's stages (its dense
+  // output and the next starting values), J and whether it is kept; restored, the Newton
+  // matrices are factored again where the saved run held them factored.
+  void operating_point(StateArchive& archive) override;
   // The system's, and whether the Newton matrices are sparse.
   std::string jacobian_method() const override;
 

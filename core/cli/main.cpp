@@ -54,6 +54,7 @@ struct RunOptions {
   bool json = false;
   bool quiet = false;
   bool log_y = false;
+  OperatingPoints points;  // --save-state, --save-every, --pause-at, --resume
 };
 
 // A progress line on a terminal (stderr) for runs longer than a second: simulated time,
@@ -160,6 +161,7 @@ void print_summary(const std::string& file, const SimulationSettings& s, const R
     std::printf("  %ld zero crossings stepped over, not located (%s)\n", r.zero_crossings_stepped_over,
                 s.zero_crossings ? "a fixed-step solver switches only at its steps" : "zero_crossings = off");
   if (!r.stopped_by.empty()) std::printf("  stopped by %s\n", r.stopped_by.c_str());
+  if (!std::isnan(r.resumed_from)) std::printf("  resumed from t = %.17g (the steps and evaluations counted are the whole run's)\n", r.resumed_from);
   for (const auto& c : log.channels) {
     if (c.samples() == 0) continue;
     Matrix last = c.sample(c.samples() - 1);
@@ -268,6 +270,31 @@ void warn_singular_activations(CompiledDiagram& compiled, const std::string& sol
                solver.c_str(), singular.c_str());
 }
 
+// What a state file must match to be resumed by this run: the diagram's text (with every file it
+// uses) and each parameter's value, exactly.
+std::vector<std::pair<std::string, std::string>> operating_point_identity(const Provenance& p) {
+  std::vector<std::pair<std::string, std::string>> identity = {{"diagram text (with the files it uses), by its hash,", p.diagram_hash}};
+  for (const auto& [name, value] : p.parameters) {
+    std::string text;
+    if (const auto* m = std::get_if<Matrix>(&value)) {
+      std::ostringstream out;
+      out.precision(17);
+      out << m->rows() << "x" << m->cols() << ":";
+      for (Index i = 0; i < m->size(); ++i) out << (i ? "," : "") << (*m)(i);
+      text = out.str();
+      if (m->size() > 8) {
+        ContentHash hash;
+        hash.add(text);
+        text = std::to_string(m->rows()) + "x" + std::to_string(m->cols()) + " " + hash.text();
+      }
+    } else {
+      text = std::get<std::string>(value);
+    }
+    identity.push_back({"parameter " + name, text});
+  }
+  return identity;
+}
+
 int run(const DiagramOptions& d, const RunOptions& o) {
   language::LoadedDiagram loaded;
   auto compiled = load_and_compile(d, &loaded);
@@ -311,6 +338,9 @@ int run(const DiagramOptions& d, const RunOptions& o) {
   const Provenance provenance{loaded.content_hash, loaded.params};
   Simulation sim(*compiled, s);
   sim.keep(KeptSamples::last);
+  OperatingPoints points = o.points;
+  points.identity = operating_point_identity(provenance);
+  sim.operating_points(points);
   const bool csv_out = std::filesystem::path(o.out).extension() == ".csv";
   std::unique_ptr<LogSink> out_sink, plot_sink;
   if (!o.out.empty()) {
@@ -364,8 +394,12 @@ int run(const DiagramOptions& d, const RunOptions& o) {
     print_remarks(*compiled);
     print_settling(*compiled);
   }
+  if (r.states_saved > 0 && !o.quiet)
+    std::fprintf(stderr, "state at t = %.17g saved to %s (go on with --resume %s)\n", r.last_saved_at, o.points.save.c_str(), o.points.save.c_str());
+  if (r.status == RunStatus::paused) return exit_success;
   if (r.status != RunStatus::completed) {
     std::fprintf(stderr, "error: %s\n", r.message.c_str());
+    if (!o.points.save.empty() && r.states_saved == 0) std::fprintf(stderr, "note: no state was saved (a failed run's state is not one to go on from)\n");
     return exit_simulation_failed;
   }
   return exit_success;
@@ -593,6 +627,16 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--logy", run_options.log_y, "with --plot: |values| on a log scale");
   run_cmd->add_flag("--json", run_options.json, "print a JSON summary instead of text");
   run_cmd->add_flag("--quiet,-q", run_options.quiet, "print nothing but errors");
+  auto* save_state = run_cmd->add_option("--save-state", run_options.points.save,
+                                         "save the run's whole state (its operating point) to FILE where it ends: completed, paused or interrupted");
+  run_cmd->add_option("--save-every", run_options.points.save_every, "with --save-state: save it also every SECONDS of wall time")
+      ->check(CLI::PositiveNumber)
+      ->needs(save_state);
+  run_cmd->add_option("--pause-at", run_options.points.pause_at, "with --save-state: stop at the first step ending at or after time T")
+      ->needs(save_state);
+  run_cmd->add_option("--resume", run_options.points.resume,
+                      "go on from the state FILE holds (saved by --save-state of the same diagram, parameters and settings)")
+      ->check(CLI::ExistingFile);
 
   CLI::App* check_cmd = app.add_subcommand("check", "compile a diagram and print its blocks in evaluation order");
   add_diagram_options(check_cmd, diagram);

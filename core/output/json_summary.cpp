@@ -1,5 +1,7 @@
 #include "core/output/json_summary.hpp"
 
+#include <cmath>
+
 namespace terminus {
 
 namespace {
@@ -82,6 +84,9 @@ nlohmann::json run_summary_json(const std::string& diagram_name, const Simulatio
       {"start", settings.start},
       {"stop", settings.stop},
       {"end_time", summary.end_time},
+      // Operating points: where the run resumed from (null: from the start), and what it saved.
+      {"resumed_from", std::isnan(summary.resumed_from) ? nlohmann::json() : nlohmann::json(summary.resumed_from)},
+      {"states_saved", summary.states_saved},
       {"statistics",
        {{"steps", summary.stats.steps},
         {"rejected_steps", summary.stats.rejected_steps},

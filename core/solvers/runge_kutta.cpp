@@ -1,6 +1,7 @@
 #include "core/solvers/runge_kutta.hpp"
 
 #include "core/error.hpp"
+#include "core/operating_point.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -35,6 +36,15 @@ void RungeKuttaSolver::resume(const Vector& x, double t_end) {
   Solver::resume(x, t_end);
   rejected_last_ = false;
   last_fault_.clear();
+}
+
+void RungeKuttaSolver::operating_point(StateArchive& a) {
+  Solver::operating_point(a);
+  a("k", k_);
+  a("k_accepted", k_accepted_);
+  a("h", h_);
+  a("rejected_last", rejected_last_);
+  a("last_fault", last_fault_);
 }
 
 void RungeKuttaSolver::combine(double h, const std::vector<double>& weights, int stages, Vector& out) const {

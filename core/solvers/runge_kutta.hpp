@@ -15,6 +15,7 @@ class RungeKuttaSolver : public Solver {
   void step() override;
   void interpolate(double t, Vector& x) const override;
   void resume(const Vector& x, double t_end) override;
+  void operating_point(StateArchive& archive) override;
 
  private:
   void fixed_step();

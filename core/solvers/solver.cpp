@@ -3,6 +3,7 @@
 #include "core/solvers/solver.hpp"
 
 #include "core/error.hpp"
+#include "core/operating_point.hpp"
 #include "core/settings.hpp"
 
 #include <algorithm>
@@ -70,6 +71,32 @@ void Solver::resume(const Vector& x, double t_end) {
   t_end_ = t_end;
   evaluate(t_, x_, f_);
   f_previous_ = f_;
+}
+
+void operating_point(StateArchive& a, SolverStats& s) {
+  a("steps", s.steps);
+  a("rejected_steps", s.rejected_steps);
+  a("derivative_evaluations", s.derivative_evaluations);
+  a("jacobian_evaluations", s.jacobian_evaluations);
+  a("newton_iterations", s.newton_iterations);
+  a("factorisations", s.factorisations);
+  a("factorisation_seconds", s.factorisation_seconds);
+  a("trial_faults", s.trial_faults);
+}
+
+void Solver::operating_point(StateArchive& a) {
+  a.part("solver " + name());
+  a("initial_step", options_.initial_step);
+  terminus::operating_point(a, stats_);
+  a("t", t_);
+  a("t_previous", t_previous_);
+  a("t_end", t_end_);
+  a("t_start", t_start_);
+  a("step_index", step_index_);
+  a("x", x_);
+  a("x_previous", x_previous_);
+  a("f", f_);
+  a("f_previous", f_previous_);
 }
 
 double Solver::largest_step() const { return options_.max_step > 0 ? options_.max_step : (t_end_ - t_start_) / 10; }

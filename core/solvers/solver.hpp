@@ -46,6 +46,9 @@ struct SolverStats {
   long trial_faults = 0;           // adaptive solvers: trials rejected for a NaN or a fault in a stage
   SolverStats& operator+=(const SolverStats& more);
 };
+class StateArchive;
+// The counts, saved or restored with an operating point (core/operating_point.hpp).
+void operating_point(StateArchive& archive, SolverStats& stats);
 
 class Solver;
 
@@ -84,6 +87,10 @@ class Solver {
   virtual void resume(const Vector& x, double t_end);
   // The step to try first after the next start() (0: chosen from the problem).
   void set_initial_step(double h) { options_.initial_step = h; }
+  // Its whole state after an accepted step, saved or restored (core/operating_point.hpp):
+  // restored after a start() on the same system, it steps on exactly as the saved run did.
+  // Each method adds what it keeps from step to step to the base's.
+  virtual void operating_point(StateArchive& archive);
 
   double time() const { return t_; }
   double previous_time() const { return t_previous_; }
