@@ -256,6 +256,31 @@ TEST(OperatingPoints, AKilledRunGoesOnFromItsLastPeriodicSave) {
   for (size_t i = 0; i < after.size(); ++i) ASSERT_EQ(after[i], whole[first + i]) << "the sample at t = " << after[i][0];
 }
 
+// KLU refactors with the pivots of its last fresh factorisation: M = [t - 1, 1; 1, 0.5] is
+// factored with the diagonal pivot until t = 1, where that pivot is 0 and KLU pivots afresh, off
+// the diagonal; at t = 1.5 a fresh factorisation would take the diagonal again. The resumed run
+// repivots where the saved one last did, and its solutions are the uninterrupted run's, bitwise.
+TEST(OperatingPoints, AKluSolveGoesOnWithThePivotsItHad) {
+  auto dir = scratch_directory("pivots");
+  const std::string file = (dir / "pivots.tdl").string(), state = (dir / "s.top").string();
+  std::ofstream(file) << "M = spdiags([t - 1; 0.5]) + tridiag(2, 1, 0, 1)\n"
+                         "y = solve(M, [1; 3] + [sin(t); cos(t)], method = \"klu\", rcond_min = 1e-7)\n"
+                         "x = integrator(y - x, initial = [0; 0])\n"
+                         "log x, y\n"
+                         "simulate stop = 2, solver = ode4, step = 1e-3\n";
+  const std::string full = (dir / "full.csv").string(), first = (dir / "first.csv").string(), second = (dir / "second.csv").string();
+  CliResult r = run_cli("run " + file + " --out " + full + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["blocks"]["y"]["factorisations"], 2) << "the pivots did not change at t = 1";
+  ASSERT_EQ(run_cli("run " + file + " --out " + first + " --save-state " + state + " --pause-at 1.5 -q").exit_code, 0);
+  ASSERT_EQ(run_cli("run " + file + " --out " + second + " --resume " + state + " -q").exit_code, 0);
+  auto joined = csv_lines(first, true);
+  const auto after = csv_lines(second, false), whole = csv_lines(full, true);
+  joined.insert(joined.end(), after.begin(), after.end());
+  ASSERT_EQ(joined.size(), whole.size());
+  for (size_t i = 0; i < whole.size(); ++i) ASSERT_EQ(joined[i], whole[i]) << "row " << i;
+}
+
 // Another parameter, another solver or a damaged file: exit code 2 and the reason; nothing run.
 TEST(OperatingPoints, AStateOfAnotherRunOrADamagedOneIsRefused) {
   auto dir = scratch_directory("refused");
