@@ -502,6 +502,8 @@ int sweep(const DiagramOptions& d, const SweepOptions& options) {
   for (const auto& s : d.sets) axes.push_back(sweep_axis(s));
   std::vector<SweepCase> cases = sweep_cases(axes);
   if (options.merge > 0) {
+    // Every rank would read and write the same files.
+    if (launched_by_mpirun()) throw UsageError("--merge reads the shards and writes the table once: run it without mpirun");
     std::vector<char> read(cases.size(), 0);
     for (int i = 1; i <= options.merge; ++i) {
       const std::string file = shard_file(out_prefix, i, options.merge);
@@ -534,18 +536,24 @@ int sweep(const DiagramOptions& d, const SweepOptions& options) {
     auto loaded = load(cases[k].params);
     require_blocks(*compile(std::move(loaded.diagram), loaded.settings.compile), d.file);
   }
+  // --jobs workers, each running one case at a time in a child process (core/cli/sweep_processes):
+  // a case that crashes or is killed is reported in its row, and the others go on. After an
+  // interrupt no case is started.
   std::mutex lock;
   size_t next_case = 0;
+  std::vector<char> read(cases.size(), 0);
   auto worker = [&] {
     for (;;) {
       size_t i;
       {
         std::lock_guard<std::mutex> guard(lock);
         while (next_case < cases.size() && !in_shard(next_case, shard, shards)) ++next_case;
-        if (next_case >= cases.size()) return;
+        if (next_case >= cases.size() || interrupted.load()) return;
         i = next_case++;
       }
-      run_sweep_case(cases[i], load, &interrupted);
+      const std::string row = run_sweep_case_in_child(axes, cases, i, load, !options.quiet);
+      std::lock_guard<std::mutex> guard(lock);
+      read_sweep_shard(row, "case " + std::to_string(i), cases, read);
     }
   };
   if (launched_by_mpirun()) {  // over MPI's ranks; rank 0 writes the table
@@ -558,6 +566,8 @@ int sweep(const DiagramOptions& d, const SweepOptions& options) {
     for (int j = 0; j < std::max(1, options.jobs); ++j) threads.emplace_back(worker);
     for (auto& t : threads) t.join();
     std::signal(SIGINT, SIG_DFL);
+    for (size_t k = 0; k < cases.size(); ++k)
+      if (in_shard(k, shard, shards) && cases[k].status.empty()) cases[k].status = "not run (interrupted)";
   }
 
   if (!options.shard.empty()) {

@@ -21,7 +21,7 @@ namespace terminus {
 bool launched_by_mpirun() { return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") || std::getenv("PMI_RANK"); }
 
 std::string run_sweep_case_in_child(const std::vector<SweepAxis>& axes, std::vector<SweepCase>& cases, size_t k, const SweepLoader& load,
-                                    const std::string& said) {
+                                    bool announce, const std::string& where) {
   const auto start = std::chrono::steady_clock::now();
   int pipe_ends[2];
   if (pipe(pipe_ends) != 0) throw std::runtime_error(std::string("cannot make a pipe for a sweep case: ") + std::strerror(errno));
@@ -47,7 +47,7 @@ std::string run_sweep_case_in_child(const std::vector<SweepAxis>& axes, std::vec
     _exit(0);
   }
   close(pipe_ends[1]);
-  if (!said.empty()) std::fprintf(stderr, "case %zu of %zu%s (process %ld)\n", k, cases.size(), said.c_str(), static_cast<long>(child));
+  if (announce) std::fprintf(stderr, "case %zu of %zu%s (process %ld)\n", k, cases.size(), where.c_str(), static_cast<long>(child));
   std::string row;
   char buffer[4096];
   for (ssize_t n; (n = read(pipe_ends[0], buffer, sizeof buffer)) != 0;) {
@@ -101,7 +101,7 @@ void work(const std::vector<SweepAxis>& axes, std::vector<SweepCase>& cases, con
     long k = no_more_cases;
     MPI_Recv(&k, 1, MPI_LONG, 0, assignment_tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     if (k == no_more_cases) return;
-    report = run_sweep_case_in_child(axes, cases, static_cast<size_t>(k), load, quiet ? "" : " on rank " + std::to_string(rank));
+    report = run_sweep_case_in_child(axes, cases, static_cast<size_t>(k), load, !quiet, " on rank " + std::to_string(rank));
   }
 }
 
@@ -117,7 +117,7 @@ bool run_sweep_over_mpi(const std::vector<SweepAxis>& axes, std::vector<SweepCas
     std::vector<char> read(cases.size(), 0);
     for (size_t k = 0; k < cases.size(); ++k)
       if (wanted[k]) {
-        read_sweep_shard(run_sweep_case_in_child(axes, cases, k, load, quiet ? "" : " on rank 0"), "case " + std::to_string(k), cases, read);
+        read_sweep_shard(run_sweep_case_in_child(axes, cases, k, load, !quiet, " on rank 0"), "case " + std::to_string(k), cases, read);
       }
   } else if (rank == 0) {
     hand_out(cases, wanted, ranks);

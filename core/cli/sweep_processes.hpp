@@ -1,6 +1,6 @@
-// The sweep's cases across processes: over MPI's ranks when mpirun started this process
-// (OpenMPI), each case in a child process of its rank, so that a case that crashes or is
-// killed is reported in the table and the others complete.
+// The sweep's cases across processes: each case in a child process (of one of MPI's ranks when
+// mpirun started this one, OpenMPI; else of this process, --jobs at a time), so that a case
+// that crashes or is killed is reported in the table and the others complete.
 #pragma once
 
 #include "core/sweep.hpp"
@@ -21,9 +21,9 @@ bool run_sweep_over_mpi(const std::vector<SweepAxis>& axes, std::vector<SweepCas
                         const SweepLoader& load, bool quiet);
 
 // Runs case k in a child process and returns its table row (sweep_rows_csv); a child killed
-// by a signal, or one that ended without its row, gives a row whose status says so. Unless
-// `said` is empty, says on stderr "case k of n<said> (process PID)" as the child starts.
+// by a signal, or one that ended without its row, gives a row whose status says so. With
+// `announce`, says on stderr "case k of n<where> (process PID)" as the child starts.
 std::string run_sweep_case_in_child(const std::vector<SweepAxis>& axes, std::vector<SweepCase>& cases, size_t k, const SweepLoader& load,
-                                    const std::string& said);
+                                    bool announce, const std::string& where = "");
 
 }  // namespace terminus

@@ -1,7 +1,8 @@
-// `mpirun -n 3 terminus sweep`: every case against its own single run (terminus run --json),
-// bitwise, and the table against the one-process sweep's; a case whose process is killed is
-// reported in the table while the others complete. OpenMPI refuses root unless told: its two
-// variables are set here, for these commands only.
+// The sweep's cases in processes of their own (core/cli/sweep_processes): `mpirun -n 3 terminus
+// sweep`, every case against its own single run (terminus run --json), bitwise, and the table
+// against the one-process sweep's; on MPI's ranks and on one machine (--jobs), a case whose
+// process is killed is reported in the table while the others complete. OpenMPI refuses root
+// unless told: its two variables are set here, for these commands only.
 #include "tests/support/cli.hpp"
 #include "tests/support/diagram_helpers.hpp"
 
@@ -118,6 +119,40 @@ TEST(MpiSweep, AKilledCaseIsReportedAndTheOthersComplete) {
     if (k != 7) EXPECT_NEAR(std::stod(table[k].at("|x|(end)")), std::exp(-1.0), 1e-10) << "case " << k;  // x(1) = e^-1, ode4's error ~1e-14
   }
   EXPECT_EQ(table[7].at("|x|(end)"), "nan");
+}
+
+// Without MPI, --jobs 2: each case in a child process of the sweep, which says which.
+TEST(SweepProcesses, AKilledCaseOnOneMachineIsReportedAndTheOthersComplete) {
+  auto dir = scratch_directory("jobs-kill");
+  const std::string file = write_file(dir / "slow.tdl",
+                                      "param slow = 0\nx = integrator(-x, initial = ones(1 + slow*2000000, 1))\nlog x\n"
+                                      "simulate stop = 1, solver = ode4, step = 1e-3\n");
+  const std::string command = std::string(TERMINUS_CLI) + " sweep " + file + " --set slow=0,0,0,1,0,0 --jobs 2 --out " + (dir / "t").string() +
+                              " 2>&1 >/dev/null";
+  FILE* stderr_of_sweep = popen(command.c_str(), "r");
+  ASSERT_NE(stderr_of_sweep, nullptr);
+  const std::regex case_3(R"(case 3 of 6 \(process ([0-9]+)\))");
+  std::string said;
+  long killed = 0;
+  char line[1024];
+  while (std::fgets(line, sizeof line, stderr_of_sweep)) {
+    said += line;
+    std::cmatch match;
+    if (!killed && std::regex_search(line, match, case_3)) {
+      killed = std::stol(match[1].str());
+      EXPECT_EQ(::kill(static_cast<pid_t>(killed), SIGKILL), 0);
+    }
+  }
+  const int status = pclose(stderr_of_sweep);
+  ASSERT_NE(killed, 0) << said;
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << said;
+  EXPECT_THAT(said, HasSubstr("error: case 3 (slow = 1): killed by signal 9\n"));
+  const auto table = table_of(slurp((dir / "t.csv").string()));
+  ASSERT_EQ(table.size(), 6u);
+  for (size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(table[k].at("status"), k == 3 ? "killed by signal 9" : "completed") << "case " << k;
+    if (k != 3) EXPECT_NEAR(std::stod(table[k].at("|x|(end)")), std::exp(-1.0), 1e-10) << "case " << k;
+  }
 }
 
 }  // namespace
