@@ -40,7 +40,7 @@ void RungeKuttaSolver::resume(const Vector& x, double t_end) {
 
 void RungeKuttaSolver::operating_point(StateArchive& a) {
   Solver::operating_point(a);
-  a("k", k_);
+  // The stages of the accepted step (its dense output); k_ is scratch, written in each step before it is read.
   a("k_accepted", k_accepted_);
   a("h", h_);
   a("rejected_last", rejected_last_);
