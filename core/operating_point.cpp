@@ -67,33 +67,31 @@ void StateArchive::header(const char* name, Kind kind, std::uint64_t count) {
   put(&count, sizeof count);
 }
 
-std::uint64_t StateArchive::expect(const char* name, Kind kind) {
+// The next field's name, kind and count.
+StateArchive::Header StateArchive::next_header() {
+  Header h;
   std::uint16_t length = 0;
   get(&length, sizeof length);
-  std::string found(length, '\0');
-  get(found.data(), length);
-  Kind found_kind{};
-  get(&found_kind, sizeof found_kind);
-  std::uint64_t count = 0;
-  get(&count, sizeof count);
-  if (found != name) mismatch(std::string("expected ") + name + ", found " + found);
-  if (found_kind != kind)
-    mismatch(std::string(name) + " is " + kind_name(static_cast<int>(found_kind)) + " there, " + kind_name(static_cast<int>(kind)) + " here");
-  return count;
+  h.name.assign(length, '\0');
+  get(h.name.data(), length);
+  get(&h.kind, sizeof h.kind);
+  get(&h.count, sizeof h.count);
+  return h;
+}
+
+std::uint64_t StateArchive::expect(const char* name, Kind kind) {
+  const Header h = next_header();
+  if (h.name != name) mismatch(std::string("expected ") + name + ", found " + h.name);
+  if (h.kind != kind)
+    mismatch(std::string(name) + " is " + kind_name(static_cast<int>(h.kind)) + " there, " + kind_name(static_cast<int>(kind)) + " here");
+  return h.count;
 }
 
 void StateArchive::part(const std::string& name) {
   if (!restoring_) return header(name.c_str(), Kind::part, 0);
   part_.clear();
-  std::uint16_t length = 0;
-  get(&length, sizeof length);
-  std::string found(length, '\0');
-  get(found.data(), length);
-  Kind kind{};
-  get(&kind, sizeof kind);
-  std::uint64_t count = 0;
-  get(&count, sizeof count);
-  if (kind != Kind::part || found != name) mismatch("expected the part " + name + ", found " + found);
+  const Header h = next_header();
+  if (h.kind != Kind::part || h.name != name) mismatch("expected the part " + name + ", found " + h.name);
   part_ = name;
 }
 

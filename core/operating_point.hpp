@@ -64,7 +64,13 @@ class StateArchive {
 
  private:
   enum class Kind : std::uint8_t { part = 1, real, integer, text, real_array, int_array, byte_array, sparse };
+  struct Header {
+    std::string name;
+    Kind kind{};
+    std::uint64_t count = 0;
+  };
   void header(const char* name, Kind kind, std::uint64_t count);
+  Header next_header();
   std::uint64_t expect(const char* name, Kind kind);
   void put(const void* data, size_t bytes);
   void get(void* data, size_t bytes);

@@ -187,35 +187,48 @@ std::vector<std::string> csv_lines(const std::string& path, bool header) {
   return lines;
 }
 
+// Runs `file` (with `options`) through, and again paused at `pause_at` with its state saved and
+// then resumed in a new process; the two parts' samples, joined, must be the whole run's, row
+// by row as written (every digit). Returns the resumed run's JSON summary.
+nlohmann::json expect_resumed_run_is_the_whole_run(const std::string& file, const std::string& options, const std::string& pause_at) {
+  const std::filesystem::path dir = std::filesystem::path(file).parent_path();
+  const std::string state = (dir / "paused.top").string(), full = (dir / "full.csv").string(), first = (dir / "first.csv").string(),
+                    second = (dir / "second.csv").string();
+  CliResult r = run_cli("run " + file + options + " --out " + full + " -q");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = run_cli("run " + file + options + " --out " + first + " --save-state " + state + " --pause-at " + pause_at + " -q");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = run_cli("run " + file + options + " --out " + second + " --resume " + state + " --json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  if (r.exit_code != 0) return {};
+  const auto whole = csv_lines(full, true), before = csv_lines(first, true), after = csv_lines(second, false);
+  EXPECT_GT(before.size(), 10u);
+  EXPECT_GT(after.size(), 10u) << "the resumed run logged almost nothing";
+  std::vector<std::string> joined = before;
+  joined.insert(joined.end(), after.begin(), after.end());
+  EXPECT_EQ(joined.size(), whole.size());
+  for (size_t i = 0; i < std::min(whole.size(), joined.size()); ++i)
+    if (joined[i] != whole[i]) {
+      ADD_FAILURE() << "row " << i << " of " << full << ": " << whole[i] << "; paused and resumed: " << joined[i];
+      break;
+    }
+  return nlohmann::json::parse(r.out);
+}
+
 class EverySolver : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EverySolver, ResumesAPausedRunBitwise) {
   const std::string solver = GetParam();
   auto dir = scratch_directory("resume-" + solver);
-  const std::string file = (dir / "mixed.tdl").string(), state = (dir / "paused.top").string();
+  const std::string file = (dir / "mixed.tdl").string();
   std::ofstream(file) << mixed_diagram;
   const std::string options = " --solver " + solver + (solver_info(solver).adaptive ? "" : " --step 1e-3");
-  const std::string full = (dir / "full.csv").string(), first = (dir / "first.csv").string(), second = (dir / "second.csv").string();
-
-  CliResult r = run_cli("run " + file + options + " --out " + full + " -q");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = run_cli("run " + file + options + " --out " + first + " --save-state " + state + " --pause-at 1.3 -q");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = run_cli("run " + file + options + " --out " + second + " --resume " + state + " --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto summary = nlohmann::json::parse(r.out);
+  const auto summary = expect_resumed_run_is_the_whole_run(file, options, "1.3");
+  ASSERT_FALSE(summary.is_null());
   EXPECT_EQ(summary["status"], "completed");
   EXPECT_GE(summary["resumed_from"].get<double>(), 1.3);
-
-  const auto whole = csv_lines(full, true), before = csv_lines(first, true), after = csv_lines(second, false);
-  ASSERT_GT(before.size(), 10u);
-  ASSERT_GT(after.size(), 10u) << "the resumed run logged almost nothing";
-  std::vector<std::string> joined = before;
-  joined.insert(joined.end(), after.begin(), after.end());
-  ASSERT_EQ(joined.size(), whole.size());
-  for (size_t i = 0; i < whole.size(); ++i) ASSERT_EQ(joined[i], whole[i]) << "sample " << i << " (row " << i << " of " << full << ")";
   // The counts go on as well: the resumed run reports the whole run's steps.
-  r = run_cli("run " + file + options + " --json");
+  const CliResult r = run_cli("run " + file + options + " --json");
   EXPECT_EQ(nlohmann::json::parse(r.out)["statistics"]["steps"], summary["statistics"]["steps"]);
 }
 
@@ -262,23 +275,16 @@ TEST(OperatingPoints, AKilledRunGoesOnFromItsLastPeriodicSave) {
 // repivots where the saved one last did, and its solutions are the uninterrupted run's, bitwise.
 TEST(OperatingPoints, AKluSolveGoesOnWithThePivotsItHad) {
   auto dir = scratch_directory("pivots");
-  const std::string file = (dir / "pivots.tdl").string(), state = (dir / "s.top").string();
+  const std::string file = (dir / "pivots.tdl").string();
   std::ofstream(file) << "M = spdiags([t - 1; 0.5]) + tridiag(2, 1, 0, 1)\n"
                          "y = solve(M, [1; 3] + [sin(t); cos(t)], method = \"klu\", rcond_min = 1e-7)\n"
                          "x = integrator(y - x, initial = [0; 0])\n"
                          "log x, y\n"
                          "simulate stop = 2, solver = ode4, step = 1e-3\n";
-  const std::string full = (dir / "full.csv").string(), first = (dir / "first.csv").string(), second = (dir / "second.csv").string();
-  CliResult r = run_cli("run " + file + " --out " + full + " --json");
+  const CliResult r = run_cli("run " + file + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["blocks"]["y"]["factorisations"], 2) << "the pivots did not change at t = 1";
-  ASSERT_EQ(run_cli("run " + file + " --out " + first + " --save-state " + state + " --pause-at 1.5 -q").exit_code, 0);
-  ASSERT_EQ(run_cli("run " + file + " --out " + second + " --resume " + state + " -q").exit_code, 0);
-  auto joined = csv_lines(first, true);
-  const auto after = csv_lines(second, false), whole = csv_lines(full, true);
-  joined.insert(joined.end(), after.begin(), after.end());
-  ASSERT_EQ(joined.size(), whole.size());
-  for (size_t i = 0; i < whole.size(); ++i) ASSERT_EQ(joined[i], whole[i]) << "row " << i;
+  expect_resumed_run_is_the_whole_run(file, "", "1.5");
 }
 
 // Another parameter, another solver or a damaged file: exit code 2 and the reason; nothing run.

@@ -84,26 +84,20 @@ TEST(MpiSweep, EveryCaseIsItsSingleRunBitwise) {
   }
 }
 
-TEST(MpiSweep, AKilledCaseIsReportedAndTheOthersComplete) {
-  ASSERT_TRUE(have_mpirun()) << "mpirun not found: `make deps` installs OpenMPI (openmpi-bin, libopenmpi-dev)";
-  auto dir = scratch_directory("mpi-kill");
-  // Case 7 integrates 2 10^6 states for 1000 steps (a minute or more); the others one state.
-  const std::string file = write_file(dir / "slow.tdl",
-                                      "param slow = 0\nx = integrator(-x, initial = ones(1 + slow*2000000, 1))\nlog x\n"
-                                      "simulate stop = 1, solver = ode4, step = 1e-3\n");
-  // Without -q each rank says, on stderr, which process runs which case: that is the one killed.
-  const std::string command = mpirun + TERMINUS_CLI + " sweep " + file + " --set slow=0,0,0,0,0,0,0,1,0,0,0,0 --out " + (dir / "t").string() +
-                              " 2>&1 >/dev/null";
-  FILE* stderr_of_sweep = popen(command.c_str(), "r");
+// Runs the sweep `command` (its stderr, where it says which process runs which case, read
+// here), kills the process of the case `announced` names as soon as it is said, and checks that
+// the table reports that case killed and every other one completed, with its closed-form value.
+void expect_killed_case_reported(const std::string& command, const std::regex& announced, size_t victim, size_t count,
+                                 const std::filesystem::path& table_file) {
+  FILE* stderr_of_sweep = popen((command + " 2>&1 >/dev/null").c_str(), "r");
   ASSERT_NE(stderr_of_sweep, nullptr);
-  const std::regex case_7(R"(case 7 of 12 on rank [12] \(process ([0-9]+)\))");
   std::string said;
   long killed = 0;
   char line[1024];
   while (std::fgets(line, sizeof line, stderr_of_sweep)) {
     said += line;
     std::cmatch match;
-    if (!killed && std::regex_search(line, match, case_7)) {
+    if (!killed && std::regex_search(line, match, announced)) {
       killed = std::stol(match[1].str());
       EXPECT_EQ(::kill(static_cast<pid_t>(killed), SIGKILL), 0);
     }
@@ -111,48 +105,36 @@ TEST(MpiSweep, AKilledCaseIsReportedAndTheOthersComplete) {
   const int status = pclose(stderr_of_sweep);
   ASSERT_NE(killed, 0) << said;
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << said;  // a case did not complete
-  EXPECT_THAT(said, HasSubstr("error: case 7 (slow = 1): killed by signal 9\n"));
-  const auto table = table_of(slurp((dir / "t.csv").string()));
-  ASSERT_EQ(table.size(), 12u);
-  for (size_t k = 0; k < 12; ++k) {
-    EXPECT_EQ(table[k].at("status"), k == 7 ? "killed by signal 9" : "completed") << "case " << k;
-    if (k != 7) EXPECT_NEAR(std::stod(table[k].at("|x|(end)")), std::exp(-1.0), 1e-10) << "case " << k;  // x(1) = e^-1, ode4's error ~1e-14
+  EXPECT_THAT(said, HasSubstr("error: case " + std::to_string(victim) + " (slow = 1): killed by signal 9\n"));
+  const auto table = table_of(slurp(table_file.string()));
+  ASSERT_EQ(table.size(), count);
+  for (size_t k = 0; k < count; ++k) {
+    EXPECT_EQ(table[k].at("status"), k == victim ? "killed by signal 9" : "completed") << "case " << k;
+    if (k != victim) EXPECT_NEAR(std::stod(table[k].at("|x|(end)")), std::exp(-1.0), 1e-10) << "case " << k;  // x(1) = e^-1, ode4's error ~1e-14
   }
-  EXPECT_EQ(table[7].at("|x|(end)"), "nan");
+  EXPECT_EQ(table[victim].at("|x|(end)"), "nan");
+}
+
+// The case with slow = 1 integrates 2 10^6 states for 1000 steps (a minute or more); the others one state.
+std::string slow_diagram(const std::filesystem::path& dir) {
+  return write_file(dir / "slow.tdl",
+                    "param slow = 0\nx = integrator(-x, initial = ones(1 + slow*2000000, 1))\nlog x\n"
+                    "simulate stop = 1, solver = ode4, step = 1e-3\n");
+}
+
+TEST(MpiSweep, AKilledCaseIsReportedAndTheOthersComplete) {
+  ASSERT_TRUE(have_mpirun()) << "mpirun not found: `make deps` installs OpenMPI (openmpi-bin, libopenmpi-dev)";
+  auto dir = scratch_directory("mpi-kill");
+  // Without -q each rank says, on stderr, which process runs which case: that is the one killed.
+  expect_killed_case_reported(mpirun + TERMINUS_CLI + " sweep " + slow_diagram(dir) + " --set slow=0,0,0,0,0,0,0,1,0,0,0,0 --out " + (dir / "t").string(),
+                              std::regex(R"(case 7 of 12 on rank [12] \(process ([0-9]+)\))"), 7, 12, dir / "t.csv");
 }
 
 // Without MPI, --jobs 2: each case in a child process of the sweep, which says which.
 TEST(SweepProcesses, AKilledCaseOnOneMachineIsReportedAndTheOthersComplete) {
   auto dir = scratch_directory("jobs-kill");
-  const std::string file = write_file(dir / "slow.tdl",
-                                      "param slow = 0\nx = integrator(-x, initial = ones(1 + slow*2000000, 1))\nlog x\n"
-                                      "simulate stop = 1, solver = ode4, step = 1e-3\n");
-  const std::string command = std::string(TERMINUS_CLI) + " sweep " + file + " --set slow=0,0,0,1,0,0 --jobs 2 --out " + (dir / "t").string() +
-                              " 2>&1 >/dev/null";
-  FILE* stderr_of_sweep = popen(command.c_str(), "r");
-  ASSERT_NE(stderr_of_sweep, nullptr);
-  const std::regex case_3(R"(case 3 of 6 \(process ([0-9]+)\))");
-  std::string said;
-  long killed = 0;
-  char line[1024];
-  while (std::fgets(line, sizeof line, stderr_of_sweep)) {
-    said += line;
-    std::cmatch match;
-    if (!killed && std::regex_search(line, match, case_3)) {
-      killed = std::stol(match[1].str());
-      EXPECT_EQ(::kill(static_cast<pid_t>(killed), SIGKILL), 0);
-    }
-  }
-  const int status = pclose(stderr_of_sweep);
-  ASSERT_NE(killed, 0) << said;
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << said;
-  EXPECT_THAT(said, HasSubstr("error: case 3 (slow = 1): killed by signal 9\n"));
-  const auto table = table_of(slurp((dir / "t.csv").string()));
-  ASSERT_EQ(table.size(), 6u);
-  for (size_t k = 0; k < 6; ++k) {
-    EXPECT_EQ(table[k].at("status"), k == 3 ? "killed by signal 9" : "completed") << "case " << k;
-    if (k != 3) EXPECT_NEAR(std::stod(table[k].at("|x|(end)")), std::exp(-1.0), 1e-10) << "case " << k;
-  }
+  expect_killed_case_reported(std::string(TERMINUS_CLI) + " sweep " + slow_diagram(dir) + " --set slow=0,0,0,1,0,0 --jobs 2 --out " + (dir / "t").string(),
+                              std::regex(R"(case 3 of 6 \(process ([0-9]+)\))"), 3, 6, dir / "t.csv");
 }
 
 }  // namespace
