@@ -3,10 +3,10 @@
 #include "core/error.hpp"
 #include "core/operating_point.hpp"
 #include "linear/factorisation_choice.hpp"
+#include "linear/sparse_lu.hpp"
 
 #include <cholmod.h>
 #include <klu.h>
-#include <umfpack.h>
 
 #include <algorithm>
 #include <cmath>
@@ -226,79 +226,46 @@ class Cholmod final : public LinearSolver {
 // that keeps its memory), and solves reuse their workspace (umfpack_di_wsolve).
 class Umfpack final : public LinearSolver {
  public:
-  explicit Umfpack(double rcond_min) : rcond_min_(rcond_min) {
-    umfpack_di_defaults(control_);
-    control_[UMFPACK_IRSTEP] = 0;  // no iterative refinement: the solve then needs only the factors
-    // Nested dissection (METIS): on a 2-D grid of 10^6 unknowns 16.7 s a factorisation, where AMD
-    // takes 41-45 s (tests/benchmarks/sparse_scaling.cpp).
-    control_[UMFPACK_ORDERING] = UMFPACK_ORDERING_METIS;
-  }
-  ~Umfpack() override {
-    if (numeric_) umfpack_di_free_numeric(&numeric_);
-    if (symbolic_) umfpack_di_free_symbolic(&symbolic_);
-  }
+  explicit Umfpack(double rcond_min) : rcond_min_(rcond_min) {}
   void analyse(const Signal& m) override {
-    const SparseMatrix& a = m.sparse;
-    n_ = static_cast<int>(a.rows());
-    // UMFPACK's own rule, with the pattern's symmetry measured here: the symmetric strategy (an
-    // ordering of A + A' and pivots on the diagonal) where at least half the off-diagonal entries
-    // have their transposed partner and the diagonal is full; its automatic choice took the
-    // unsymmetric one on the grid above (381 ms against 443 at 10^5).
-    control_[UMFPACK_STRATEGY] = pattern_nearly_symmetric(a) ? UMFPACK_STRATEGY_SYMMETRIC : UMFPACK_STRATEGY_UNSYMMETRIC;
-    const int status = umfpack_di_symbolic(n_, n_, a.outerIndexPtr(), a.innerIndexPtr(), nullptr, &symbolic_, control_, info_);
-    if (status != UMFPACK_OK) throw BlockFault("UMFPACK could not analyse the matrix (status " + std::to_string(status) + ")");
-    work_int_.resize(static_cast<size_t>(n_));
-    work_.resize(static_cast<size_t>(5 * n_));
+    try {
+      lu_.analyse(m.sparse, SparseLu<double>::Method::umfpack);
+    } catch (const std::runtime_error& e) {
+      throw BlockFault(e.what());
+    }
+    column_.resize(m.sparse.rows());
     ++analyses_;
   }
   void factor(const Signal& m, const std::function<void()>&) override {
-    const SparseMatrix& a = m.sparse;
-    if (numeric_) umfpack_di_free_numeric(&numeric_);
-    const int status = umfpack_di_numeric(a.outerIndexPtr(), a.innerIndexPtr(), a.valuePtr(), symbolic_, &numeric_, control_, info_);
+    bool regular = false;
+    try {
+      regular = lu_.factor(m.sparse.valuePtr());
+    } catch (const std::runtime_error& e) {  // out of memory
+      throw BlockFault(e.what());
+    }
     ++factorisations_;
-    if (status == UMFPACK_ERROR_out_of_memory) throw BlockFault("UMFPACK ran out of memory factoring the matrix");
-    if (status == UMFPACK_WARNING_singular_matrix) throw BlockFault(singular_message(0.0));
-    if (status != UMFPACK_OK) throw BlockFault("UMFPACK failed (status " + std::to_string(status) + ")");
-    rcond_ = info_[UMFPACK_RCOND];  // the ratio of U's smallest and largest diagonal magnitudes: a rough estimate
+    if (!regular) throw BlockFault(singular_message(0.0));
+    rcond_ = lu_.rcond();
     if (!(rcond_ >= rcond_min_)) throw BlockFault(singular_message(rcond_));
-    matrix_ = &a;
   }
   void solve(const Matrix& rhs, Matrix& x) override {
     x.resize(rhs.rows(), rhs.cols());
     for (Index j = 0; j < rhs.cols(); ++j) {
-      const int status = umfpack_di_wsolve(UMFPACK_A, matrix_->outerIndexPtr(), matrix_->innerIndexPtr(), matrix_->valuePtr(), x.col(j).data(),
-                                           rhs.col(j).data(), numeric_, control_, info_, work_int_.data(), work_.data());
-      if (status != UMFPACK_OK && status != UMFPACK_WARNING_singular_matrix)
-        throw BlockFault("UMFPACK solve failed (status " + std::to_string(status) + ")");
+      column_ = rhs.col(j);
+      lu_.solve_in_place(column_);
+      x.col(j) = column_;
     }
   }
   std::vector<BlockStatistic> statistics() const override {
     return {{"symbolic_analyses", static_cast<double>(analyses_)},
             {"factorisations", static_cast<double>(factorisations_)},
-            {"factor_nonzeros", numeric_ ? info_[UMFPACK_LNZ] + info_[UMFPACK_UNZ] : 0.0}};
+            {"factor_nonzeros", lu_.factor_nonzeros()}};
   }
 
  private:
-  // UMFPACK's rule: the symmetric strategy for a full diagonal and a nearly symmetric pattern.
-  static bool pattern_nearly_symmetric(const SparseMatrix& a) {
-    for (Index j = 0; j < a.cols(); ++j)
-      if (!has_entry(a, j, j)) return false;
-    return pattern_symmetry(a) >= 0.5;
-  }
-  static bool has_entry(const SparseMatrix& a, Index i, Index j) {
-    for (SparseMatrix::InnerIterator e(a, j); e; ++e)
-      if (e.row() == i) return true;
-    return false;
-  }
   double rcond_min_;
-  double control_[UMFPACK_CONTROL];
-  double info_[UMFPACK_INFO];
-  void* symbolic_ = nullptr;
-  void* numeric_ = nullptr;
-  const SparseMatrix* matrix_ = nullptr;  // the last one factored
-  int n_ = 0;
-  std::vector<int> work_int_;
-  std::vector<double> work_;
+  SparseLu<double> lu_;  // UMFPACK's multifrontal LU, as the Newton matrices of a large grid have it
+  Vector column_;
   long analyses_ = 0, factorisations_ = 0;
 };
 

@@ -6,6 +6,7 @@
 #include <umfpack.h>
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -34,8 +35,13 @@ struct SparseLu<Scalar>::Klu {
 };
 
 // UMFPACK's multifrontal LU (real: umfpack_di_*, complex: umfpack_zi_* with the values
-// interleaved, "packed", as std::complex stores them): symmetric strategy and METIS ordering,
-// as for solve's UMFPACK (linear/linear_solvers.cpp); each factorisation is a fresh one.
+// interleaved, "packed", as std::complex stores them); each factorisation is a fresh one, without
+// iterative refinement (the solve then needs only the factors). Nested dissection (METIS): on a
+// 2-D grid of 10^6 unknowns 16.7 s a factorisation, where AMD takes 41-45 s
+// (tests/benchmarks/sparse_scaling.cpp). UMFPACK's own rule for the strategy, with the pattern's
+// symmetry measured here: symmetric (an ordering of A + A' and pivots on the diagonal) where at
+// least half the off-diagonal entries have their transposed partner and the diagonal is full; its
+// automatic choice took the unsymmetric one on that grid (381 ms against 443 at 10^5).
 template <class Scalar>
 struct SparseLu<Scalar>::Umfpack {
   static constexpr bool complex = !std::is_same_v<Scalar, double>;
@@ -51,8 +57,15 @@ struct SparseLu<Scalar>::Umfpack {
     if constexpr (complex) umfpack_zi_defaults(control);
     else umfpack_di_defaults(control);
     control[UMFPACK_IRSTEP] = 0;
-    control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC;
     control[UMFPACK_ORDERING] = UMFPACK_ORDERING_METIS;
+  }
+  static bool full_diagonal(const SparseMatrix& a) {
+    for (Index j = 0; j < a.cols(); ++j) {
+      bool found = false;
+      for (SparseMatrix::InnerIterator e(a, j); e && !found; ++e) found = e.row() == j;
+      if (!found) return false;
+    }
+    return true;
   }
   void free_numeric() {
     if (!numeric) return;
@@ -69,10 +82,11 @@ struct SparseLu<Scalar>::Umfpack {
     n = static_cast<int>(pattern.rows());
     p.assign(pattern.outerIndexPtr(), pattern.outerIndexPtr() + pattern.outerSize() + 1);
     i.assign(pattern.innerIndexPtr(), pattern.innerIndexPtr() + pattern.nonZeros());
+    control[UMFPACK_STRATEGY] = full_diagonal(pattern) && pattern_symmetry(pattern) >= 0.5 ? UMFPACK_STRATEGY_SYMMETRIC : UMFPACK_STRATEGY_UNSYMMETRIC;
     int status = 0;
     if constexpr (complex) status = umfpack_zi_symbolic(n, n, p.data(), i.data(), nullptr, nullptr, &symbolic, control, info);
     else status = umfpack_di_symbolic(n, n, p.data(), i.data(), nullptr, &symbolic, control, info);
-    if (status != UMFPACK_OK) throw std::runtime_error("UMFPACK could not analyse the Newton matrix (status " + std::to_string(status) + ")");
+    if (status != UMFPACK_OK) throw std::runtime_error("UMFPACK could not analyse the matrix (status " + std::to_string(status) + ")");
     work_int.resize(static_cast<size_t>(n));
     work.resize(static_cast<size_t>(10 * n));
   }
@@ -202,6 +216,11 @@ template <class Scalar>
 double SparseLu<Scalar>::factor_nonzeros() const {
   if (umfpack_) return umfpack_->numeric ? umfpack_->info[UMFPACK_LNZ] + umfpack_->info[UMFPACK_UNZ] : 0.0;
   return klu_->numeric ? static_cast<double>(klu_->numeric->lnz) + static_cast<double>(klu_->numeric->unz) : 0.0;
+}
+
+template <class Scalar>
+double SparseLu<Scalar>::rcond() const {
+  return umfpack_ && umfpack_->numeric ? umfpack_->info[UMFPACK_RCOND] : std::numeric_limits<double>::quiet_NaN();
 }
 
 template <class Scalar>

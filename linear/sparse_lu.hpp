@@ -1,5 +1,5 @@
 // LU of a sparse square matrix, real or complex: the Newton matrices of an implicit solver on
-// a large sparse system. The pattern is analysed once. KLU (SuiteSparse; block triangular
+// a large sparse system, and solve's UMFPACK (linear/linear_solvers). The pattern is analysed once. KLU (SuiteSparse; block triangular
 // form, then AMD or COLAMD) reuses the last pivot order while the pivot growth stays moderate,
 // and pivots afresh when it does not; UMFPACK's multifrontal LU takes a nearly symmetric
 // pattern with much fill and work (a large grid's; linear/factorisation_choice.hpp).
@@ -32,6 +32,9 @@ class SparseLu {
   void solve_in_place(Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& x);
   // Nonzeros of L and U, for the summary.
   double factor_nonzeros() const;
+  // UMFPACK's estimate of the last factorisation's reciprocal condition: the ratio of U's
+  // smallest and largest diagonal magnitudes (rough); NaN for KLU.
+  double rcond() const;
   // "KLU" or "UMFPACK", once analysed.
   const char* method() const;
   // KLU's refactorisations reuse the pivots of its last fresh factorisation: these are the
