@@ -128,6 +128,26 @@ TEST(StateArchive, RefusesAFieldOfAnotherNameKindOrValue) {
   EXPECT_THROW(more.finish(), OperatingPointError);  // stop is left unread
 }
 
+// A payload that claims more than it holds (a field of 2^60 reals) is refused before any memory
+// is taken for it: an OperatingPointError, not std::bad_alloc.
+TEST(StateArchive, RefusesASizeLargerThanThePayload) {
+  StateArchive saved;
+  Matrix m = Matrix::Ones(2, 2);
+  saved("m", m);
+  std::string payload = saved.payload();
+  const size_t count_at = sizeof(std::uint16_t) + 1 + 1;  // after the name's length, "m" and the kind
+  const std::uint64_t huge = std::uint64_t{1} << 60;
+  payload.replace(count_at, sizeof huge, reinterpret_cast<const char*>(&huge), sizeof huge);
+  StateArchive a = StateArchive::restoring_from(payload);
+  Matrix back;
+  try {
+    a("m", back);
+    FAIL() << "a size of 2^60 was accepted";
+  } catch (const OperatingPointError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("impossible size"));
+  }
+}
+
 // The file's checks: each damage is named.
 TEST(StateFile, RefusesATruncatedCorruptOrForeignFile) {
   auto dir = scratch_directory("state-file");
