@@ -282,7 +282,11 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
     a("solver_state", x);
     a("solver_end", t_end);
     rest_of_state(a);
-    write_operating_point(points_.save, a);
+    try {
+      write_operating_point(points_.save, a);
+    } catch (const std::runtime_error& e) {  // the run ends there, its outputs whole
+      throw SimulationError(t, std::string("cannot save the state: ") + e.what());
+    }
     last_save = std::chrono::steady_clock::now();
     ++summary.states_saved;
     summary.last_saved_at = t;

@@ -329,6 +329,11 @@ int run(const DiagramOptions& d, const RunOptions& o) {
     if (ext != ".png" && ext != ".svg") throw UsageError("--plot " + o.plot + ": the format is chosen by the extension, .png or .svg");
   }
 
+  if (!o.points.save.empty()) {  // said now, not after an hour's run
+    const std::filesystem::path dir = std::filesystem::path(o.points.save).parent_path();
+    if (::access(dir.empty() ? "." : dir.c_str(), W_OK) != 0)
+      throw UsageError("--save-state " + o.points.save + ": cannot write in " + (dir.empty() ? std::string(".") : dir.string()));
+  }
   require_blocks(*compiled, d.file);
   warn_unread_options(o, s.solver);
   warn_singular_activations(*compiled, s.solver);

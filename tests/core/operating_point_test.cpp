@@ -321,6 +321,9 @@ TEST(OperatingPoints, AStateOfAnotherRunOrADamagedOneIsRefused) {
   refused("--set k=3", "its parameter k is 1x1:2, this run's 1x1:3");
   refused("--solver ode23", "its solver is ode45, this run's ode23");
   refused("--stop 5", "its stop is 4, this run's 5");
+  const CliResult nowhere = run_cli("run " + file + " --save-state " + (dir / "no-such-directory" / "s.top").string() + " -q");
+  EXPECT_EQ(nowhere.exit_code, 2);
+  EXPECT_THAT(nowhere.err, HasSubstr("cannot write in"));  // before the run, not after it
   std::string bytes = slurp(state);
   bytes[bytes.size() / 2] ^= 0x01;
   std::ofstream(state, std::ios::binary) << bytes;
