@@ -33,20 +33,25 @@ class SampleHits {
       next_[j] += due_[j];
       any = any || due_[j];
     }
+    if (any) last_hit_ = t;
     return any;
   }
+  // The time of the last hit taken (NaN before any).
+  double last_hit() const { return last_hit_; }
   // [rate]: whether it hit at the last take().
   const std::vector<char>& due() const { return due_; }
   void operating_point(StateArchive& a) {
     a.require("rates", std::to_string(rates_.size()));
     a("next_hits", next_);
     a("due", due_);
+    a("last_hit", last_hit_);
   }
 
  private:
   std::vector<SampleTime> rates_;
   std::vector<long> next_;  // [rate]: the index of its next hit
   std::vector<char> due_;
+  double last_hit_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace terminus

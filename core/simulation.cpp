@@ -245,11 +245,16 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
 
   // ---- operating points: the run's own part of one, then the solver's and the diagram's --------
   const bool saving = !points_.save.empty();
+  double saved_stop = settings_.stop;  // restoring: the saved run's
   auto run_state = [&](StateArchive& a) {
     a.part("run");
     for (const auto& [name, value] : points_.identity) a.require(name.c_str(), value);
     a.require("solver", settings_.solver);
-    for (const Setting& setting : settings_table()) a.require(setting.name, exact_text(setting.value(settings_)));
+    // Every setting but the stop time: a run may go on past the saved run's stop (Simulink's
+    // operating point, resumed with a later stop time).
+    for (const Setting& setting : settings_table())
+      if (std::string(setting.name) != "stop") a.require(setting.name, exact_text(setting.value(settings_)));
+    a("stop", saved_stop);
     a("t", t);
     a("t_reached", t_reached);
     a("sample_hits", hits);
@@ -305,8 +310,24 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
       a("solver_state", x);
       a("solver_end", t_end);
       if (x.size() != diagram_.state_size()) throw OperatingPointError("the state file does not belong to this run: another state size");
+      if (settings_.stop < t) {
+        char text[160];
+        std::snprintf(text, sizeof text, "the state file's run is at t = %.17g, past this run's stop time %.17g", t, settings_.stop);
+        throw OperatingPointError(text);
+      }
       start(t, x, t_end);
       rest_of_state(a);
+      if (saved_stop != settings_.stop) {  // on to this run's stop, and its log grid with it
+        // A hit at the saved run's stop: the solver goes on from it as the longer run's did there.
+        if (integrating && t == saved_stop && hits_of.last_hit() == t) {
+          solver->resume(solver->state(), segment_end());
+          diagram_.complete_outputs();
+        } else {
+          solver->set_end_time(segment_end());
+        }
+        if (settings_.log_step > 0 && next_grid_index_ < 0)
+          next_grid_index_ = static_cast<long>(std::floor((t - settings_.start) / settings_.log_step + 1e-9)) + 1;
+      }
       summary.resumed_from = t;
       x0 = Vector();
       for (LogSink* sink : sinks_) sink->begin(log_.channels);

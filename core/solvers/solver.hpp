@@ -95,6 +95,8 @@ class Solver {
   double time() const { return t_; }
   double previous_time() const { return t_previous_; }
   double end_time() const { return t_end_; }
+  // The next steps land on t_end instead (a run resumed with a later stop time); nothing else changes.
+  void set_end_time(double t_end) { t_end_ = t_end; }
   bool done() const { return t_ >= t_end_; }
   const Vector& state() const { return x_; }
   const Vector& previous_state() const { return x_previous_; }

@@ -307,6 +307,29 @@ TEST(OperatingPoints, AKluSolveGoesOnWithThePivotsItHad) {
   expect_resumed_run_is_the_whole_run(file, "", "1.5");
 }
 
+// A run saved at its end (t = 2, a sample hit) goes on to a later stop, and is then the run to
+// that stop from the start: for an explicit and the implicit solver.
+TEST(OperatingPoints, ARunSavedAtItsStopGoesOnToALaterOne) {
+  auto dir = scratch_directory("later-stop");
+  const std::string file = (dir / "mixed.tdl").string(), state = (dir / "end.top").string();
+  std::ofstream(file) << mixed_diagram;
+  for (const std::string solver : {"ode45", "radau5"}) {
+    const std::string full = (dir / "full.csv").string(), first = (dir / "first.csv").string(), second = (dir / "second.csv").string();
+    ASSERT_EQ(run_cli("run " + file + " --solver " + solver + " --stop 4 --out " + full + " -q").exit_code, 0);
+    ASSERT_EQ(run_cli("run " + file + " --solver " + solver + " --stop 2 --out " + first + " --save-state " + state + " -q").exit_code, 0);
+    const CliResult r = run_cli("run " + file + " --solver " + solver + " --stop 4 --out " + second + " --resume " + state + " -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto joined = csv_lines(first, true);
+    const auto after = csv_lines(second, false), whole = csv_lines(full, true);
+    ASSERT_GT(after.size(), 10u) << solver;
+    joined.insert(joined.end(), after.begin(), after.end());
+    EXPECT_EQ(joined, whole) << solver;
+    const CliResult earlier = run_cli("run " + file + " --solver " + solver + " --stop 1 --resume " + state + " -q");
+    EXPECT_EQ(earlier.exit_code, 2);
+    EXPECT_THAT(earlier.err, HasSubstr("past this run's stop time 1"));
+  }
+}
+
 // Another parameter, another solver or a damaged file: exit code 2 and the reason; nothing run.
 TEST(OperatingPoints, AStateOfAnotherRunOrADamagedOneIsRefused) {
   auto dir = scratch_directory("refused");
@@ -320,7 +343,6 @@ TEST(OperatingPoints, AStateOfAnotherRunOrADamagedOneIsRefused) {
   };
   refused("--set k=3", "its parameter k is 1x1:2, this run's 1x1:3");
   refused("--solver ode23", "its solver is ode45, this run's ode23");
-  refused("--stop 5", "its stop is 4, this run's 5");
   const CliResult nowhere = run_cli("run " + file + " --save-state " + (dir / "no-such-directory" / "s.top").string() + " -q");
   EXPECT_EQ(nowhere.exit_code, 2);
   EXPECT_THAT(nowhere.err, HasSubstr("cannot write in"));  // before the run, not after it
