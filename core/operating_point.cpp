@@ -50,10 +50,14 @@ void StateArchive::mismatch(const std::string& why) const {
   throw OperatingPointError("the state file does not belong to this run" + (part_.empty() ? "" : " (in " + part_ + ")") + ": " + why);
 }
 
-void StateArchive::put(const void* data, size_t bytes) { bytes_.append(static_cast<const char*>(data), bytes); }
+// (An empty field's data may be a null pointer, which memcpy must not be given.)
+void StateArchive::put(const void* data, size_t bytes) {
+  if (bytes > 0) bytes_.append(static_cast<const char*>(data), bytes);
+}
 
 void StateArchive::get(void* data, size_t bytes) {
   if (bytes > bytes_.size() - read_) mismatch("it ends early");
+  if (bytes == 0) return;
   std::memcpy(data, bytes_.data() + read_, bytes);
   read_ += bytes;
 }
