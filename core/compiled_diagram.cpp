@@ -201,23 +201,22 @@ void CompiledDiagram::operating_point(StateArchive& a) {
   Matrix dense;
   SparseMatrix sparse;
   for (const auto& signal : storage_) {
-    dense = signal->dense;
+    if (!a.restoring()) {
+      a("value", signal->dense);
+      if (signal->shape.sparse) a("sparse_value", signal->sparse);
+      continue;
+    }
     a("value", dense);
-    if (a.restoring()) {
-      if (dense.rows() != signal->dense.rows() || dense.cols() != signal->dense.cols())
-        throw OperatingPointError("the state file does not belong to this run: a signal of another size");
-      signal->dense = dense;
-    }
+    if (dense.rows() != signal->dense.rows() || dense.cols() != signal->dense.cols())
+      throw OperatingPointError("the state file does not belong to this run: a signal of another size");
+    signal->dense = dense;
     if (!signal->shape.sparse) continue;
-    sparse = signal->sparse;
     a("sparse_value", sparse);
-    if (a.restoring()) {
-      const SparseMatrix& held = signal->sparse;
-      if (sparse.nonZeros() != held.nonZeros() || sparse.rows() != held.rows() || sparse.cols() != held.cols() ||
-          !std::equal(held.innerIndexPtr(), held.innerIndexPtr() + held.nonZeros(), sparse.innerIndexPtr()))
-        throw OperatingPointError("the state file does not belong to this run: a sparse signal of another pattern");
-      std::copy(sparse.valuePtr(), sparse.valuePtr() + sparse.nonZeros(), signal->sparse.valuePtr());
-    }
+    const SparseMatrix& held = signal->sparse;
+    if (sparse.nonZeros() != held.nonZeros() || sparse.rows() != held.rows() || sparse.cols() != held.cols() ||
+        !std::equal(held.innerIndexPtr(), held.innerIndexPtr() + held.nonZeros(), sparse.innerIndexPtr()))
+      throw OperatingPointError("the state file does not belong to this run: a sparse signal of another pattern");
+    std::copy(sparse.valuePtr(), sparse.valuePtr() + sparse.nonZeros(), signal->sparse.valuePtr());
   }
   a("time_only_time", time_only_time_);
   a("hit", hit_);

@@ -1,6 +1,7 @@
 #include "core/operating_point.hpp"
 
 #include "core/output/atomic_file.hpp"
+#include "core/provenance.hpp"
 
 #include <boost/crc.hpp>
 
@@ -175,23 +176,26 @@ void StateArchive::operator()(const char* name, std::vector<long>& v) {
   v.assign(x.begin(), x.end());
 }
 
+// Reals with their shape (a Vector is one column).
+void StateArchive::put_reals(const char* name, Index rows, Index cols, const double* data) {
+  const std::int64_t shape[2] = {rows, cols};
+  header(name, Kind::real_array, static_cast<std::uint64_t>(rows * cols));
+  put(shape, sizeof shape);
+  put(data, static_cast<size_t>(rows * cols) * sizeof(double));
+}
+
 void StateArchive::operator()(const char* name, Vector& v) {
-  Matrix m = v;  // as one column
+  if (!restoring_) return put_reals(name, v.size(), 1, v.data());
+  Matrix m;
   (*this)(name, m);
-  if (restoring_) {
-    if (m.cols() != 1 && m.size() > 0) mismatch(std::string(name) + " is not a vector");
-    v = Eigen::Map<const Vector>(m.data(), m.size());
-  }
+  if (m.cols() != 1 && m.size() > 0) mismatch(std::string(name) + " is not a vector");
+  v = Eigen::Map<const Vector>(m.data(), m.size());
 }
 
 void StateArchive::operator()(const char* name, Matrix& v) {
-  std::int64_t shape[2] = {v.rows(), v.cols()};
-  if (!restoring_) {
-    header(name, Kind::real_array, static_cast<std::uint64_t>(v.size()));
-    put(shape, sizeof shape);
-    return put(v.data(), static_cast<size_t>(v.size()) * sizeof(double));
-  }
+  if (!restoring_) return put_reals(name, v.rows(), v.cols(), v.data());
   const std::uint64_t n = expect(name, Kind::real_array);
+  std::int64_t shape[2] = {0, 0};
   get(shape, sizeof shape);
   if (shape[0] < 0 || shape[1] < 0 || static_cast<std::uint64_t>(shape[0]) * static_cast<std::uint64_t>(shape[1]) != n ||
       n > (bytes_.size() - read_) / sizeof(double))
@@ -246,6 +250,18 @@ void StateArchive::require(const char* name, const std::string& value) {
 
 void StateArchive::finish() const {
   if (restoring_ && read_ != bytes_.size()) throw OperatingPointError("the state file does not belong to this run: it holds more than this run has");
+}
+
+std::string exact_text(const Eigen::Ref<const Matrix>& value) {
+  std::ostringstream out;
+  out.precision(17);
+  out << value.rows() << "x" << value.cols() << ":";
+  for (Index j = 0; j < value.cols(); ++j)
+    for (Index i = 0; i < value.rows(); ++i) out << (i + j ? "," : "") << value(i, j);
+  if (value.size() <= 8) return out.str();
+  ContentHash hash;
+  hash.add(out.str());
+  return std::to_string(value.rows()) + "x" + std::to_string(value.cols()) + " " + hash.text();
 }
 
 void write_operating_point(const std::string& path, const StateArchive& archive) {

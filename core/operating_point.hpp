@@ -73,6 +73,7 @@ class StateArchive {
   Header next_header();
   std::uint64_t expect(const char* name, Kind kind);
   void put(const void* data, size_t bytes);
+  void put_reals(const char* name, Index rows, Index cols, const double* data);
   void get(void* data, size_t bytes);
   template <class T>
   void array(const char* name, Kind kind, std::vector<T>& v);
@@ -83,6 +84,10 @@ class StateArchive {
   size_t read_ = 0;
   std::string part_;  // the part being read, for messages
 };
+
+// A value as a state file's identity holds it, exactly: "2x1:0.5,1e-06", or for more than 8
+// elements its shape and a hash of that text ("4x4 fnv1a64:...").
+std::string exact_text(const Eigen::Ref<const Matrix>& value);
 
 // The file: a line naming the format and its version, the payload's size and CRC-32, the
 // payload. Written atomically (a crash while saving leaves the previous file).

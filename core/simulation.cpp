@@ -3,7 +3,6 @@
 #include "core/diagram_implicit_system.hpp"
 #include "core/error.hpp"
 #include "core/operating_point.hpp"
-#include "core/provenance.hpp"
 #include "core/sample_hits.hpp"
 #include "core/zero_crossing_detector.hpp"
 
@@ -32,20 +31,6 @@ class DiagramSystem : public OdeSystem {
  private:
   CompiledDiagram& d_;
 };
-
-// A value as the state file's identity holds it: exact, and short (a long one by its hash).
-std::string exact_text(const Vector& v) {
-  std::string text;
-  char number[32];
-  for (Index i = 0; i < v.size(); ++i) {
-    std::snprintf(number, sizeof number, "%.17g", v[i]);
-    text += (i ? "," : "") + std::string(number);
-  }
-  if (v.size() <= 8) return text;
-  ContentHash hash;
-  hash.add(text);
-  return std::to_string(v.size()) + " values, " + hash.text();
-}
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 #include "core/diagram_implicit_system.hpp"
 #include "core/error.hpp"
 #include "core/language/front_end.hpp"
+#include "core/operating_point.hpp"
 #include "core/output/atomic_file.hpp"
 #include "core/output/csv_writer.hpp"
 #include "core/output/json_summary.hpp"
@@ -275,21 +276,8 @@ void warn_singular_activations(CompiledDiagram& compiled, const std::string& sol
 std::vector<std::pair<std::string, std::string>> operating_point_identity(const Provenance& p) {
   std::vector<std::pair<std::string, std::string>> identity = {{"diagram text (with the files it uses), by its hash,", p.diagram_hash}};
   for (const auto& [name, value] : p.parameters) {
-    std::string text;
-    if (const auto* m = std::get_if<Matrix>(&value)) {
-      std::ostringstream out;
-      out.precision(17);
-      out << m->rows() << "x" << m->cols() << ":";
-      for (Index i = 0; i < m->size(); ++i) out << (i ? "," : "") << (*m)(i);
-      text = out.str();
-      if (m->size() > 8) {
-        ContentHash hash;
-        hash.add(text);
-        text = std::to_string(m->rows()) + "x" + std::to_string(m->cols()) + " " + hash.text();
-      }
-    } else {
-      text = std::get<std::string>(value);
-    }
+    const auto* m = std::get_if<Matrix>(&value);
+    const std::string text = m ? exact_text(*m) : std::get<std::string>(value);
     identity.push_back({"parameter " + name, text});
   }
   return identity;
