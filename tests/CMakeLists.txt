@@ -1,6 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# No test takes more than about a minute and a half, even under the sanitizers: one that takes
+# ten is hung, and is ended and named as failed rather than holding up the whole run.
+set(TERMINUS_TEST_TIMEOUT 600)
+
 # Unit tests of the engine's parts and of the block families, and whole-diagram tests.
 file(GLOB TERMINUS_TEST_SOURCES CONFIGURE_DEPENDS core/*_test.cpp blocks/*_test.cpp diagrams/*_test.cpp linear/*_test.cpp)
 list(FILTER TERMINUS_TEST_SOURCES EXCLUDE REGEX "allocation_test.cpp$")
@@ -12,16 +16,17 @@ target_compile_definitions(terminus_tests PRIVATE
   TERMINUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TERMINUS_CLI="$<TARGET_FILE:terminus_cli>")
 add_dependencies(terminus_tests terminus_cli)
-gtest_discover_tests(terminus_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(terminus_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT})
 
 # Counts heap allocations by replacing operator new, so it is a program of its own.
 add_executable(allocation_test core/allocation_test.cpp)
 target_link_libraries(allocation_test PRIVATE terminus GTest::gtest_main)
 target_compile_definitions(allocation_test PRIVATE TERMINUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(allocation_test DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(allocation_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT})
 
 # The C++ example checks itself against the exact solution.
 add_test(NAME example.harmonic_oscillator COMMAND harmonic_oscillator)
+set_tests_properties(example.harmonic_oscillator PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT})
 
 # cmake --install, then a program outside the tree built with find_package(terminus).
 set(TERMINUS_PACKAGE_TEST_FLAGS "")
@@ -30,7 +35,7 @@ if(TERMINUS_SANITIZE)
 endif()
 add_test(NAME package.find_package
          COMMAND ${PROJECT_SOURCE_DIR}/tests/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${TERMINUS_PACKAGE_TEST_FLAGS}")
-set_tests_properties(package.find_package PROPERTIES TIMEOUT 600)
+set_tests_properties(package.find_package PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT})
 
 # The benchmarks (`make benchmark`); the sanitizer build leaves them out.
 option(TERMINUS_BENCHMARKS "Build the Google Benchmark suite" ON)

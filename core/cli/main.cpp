@@ -459,6 +459,8 @@ struct SweepOptions {
   bool quiet = false;
   std::string shard;  // "i/n": run only shard i of n, and write PREFIX.shard-i-of-n.csv
   int merge = 0;      // n: read PREFIX.shard-1-of-n.csv ... and write the whole table
+  long only_case = -1;  // --case k (hidden): run case k here and print its row (a sweep's child process)
+  std::vector<std::string> command;  // this sweep's command line, which its child processes run with --case k
 };
 
 std::string shard_file(const std::string& prefix, int shard, int shards) {
@@ -523,6 +525,12 @@ int sweep(const DiagramOptions& d, const SweepOptions& options) {
     apply_choices(d, loaded.settings);
     return loaded;
   };
+  if (options.only_case >= 0) {  // a child process of the sweep (core/cli/sweep_processes)
+    const size_t k = static_cast<size_t>(options.only_case);
+    if (k >= cases.size()) throw UsageError("--case " + std::to_string(k) + ": the sweep has " + std::to_string(cases.size()) + " cases");
+    std::fputs(run_sweep_case_here(axes, cases, k, load).c_str(), stdout);
+    return exit_success;
+  }
   // Check the diagram and every case's parameters (the shard's) before starting any run.
   for (size_t k = 0; k < cases.size(); ++k) {
     if (!in_shard(k, shard, shards)) continue;
@@ -544,7 +552,7 @@ int sweep(const DiagramOptions& d, const SweepOptions& options) {
         if (next_case >= cases.size() || interrupted.load()) return;
         i = next_case++;
       }
-      const std::string row = run_sweep_case_in_child(axes, cases, i, load, !options.quiet);
+      const std::string row = run_sweep_case_in_child(axes, cases, i, options.command, !options.quiet);
       std::lock_guard<std::mutex> guard(lock);
       read_sweep_shard(row, "case " + std::to_string(i), cases, read);
     }
@@ -552,7 +560,7 @@ int sweep(const DiagramOptions& d, const SweepOptions& options) {
   if (launched_by_mpirun()) {  // over MPI's ranks; rank 0 writes the table
     std::vector<char> wanted(cases.size());
     for (size_t k = 0; k < cases.size(); ++k) wanted[k] = in_shard(k, shard, shards);
-    if (!run_sweep_over_mpi(axes, cases, wanted, load, options.quiet)) return exit_success;
+    if (!run_sweep_over_mpi(axes, cases, wanted, options.command, options.quiet)) return exit_success;
   } else {
     std::signal(SIGINT, on_signal);
     std::vector<std::thread> threads;
@@ -667,6 +675,10 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--merge", sweep_options.merge, "n: merge PREFIX.shard-1-of-n.csv ... into the sweep's table, checking every case is there once")
       ->check(CLI::PositiveNumber)
       ->excludes(shard_option);
+  sweep_cmd->add_option("--case", sweep_options.only_case, "run only this case, here, and print its row (how a sweep starts its child processes)")
+      ->check(CLI::NonNegativeNumber)
+      ->group("");  // hidden: the sweep's own
+  sweep_options.command.assign(argv, argv + argc);
 
   try {
     app.parse(argc, argv);

@@ -2,6 +2,8 @@
 
 #include "core/error.hpp"
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,33 +22,40 @@ namespace terminus {
 
 bool launched_by_mpirun() { return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") || std::getenv("PMI_RANK"); }
 
-std::string run_sweep_case_in_child(const std::vector<SweepAxis>& axes, std::vector<SweepCase>& cases, size_t k, const SweepLoader& load,
-                                    bool announce, const std::string& where) {
+std::string run_sweep_case_in_child(const std::vector<SweepAxis>& axes, std::vector<SweepCase>& cases, size_t k,
+                                    const std::vector<std::string>& command, bool announce, const std::string& where) {
   const auto start = std::chrono::steady_clock::now();
+  // Close-on-exec: a child started meanwhile by another thread must not hold this pipe open.
   int pipe_ends[2];
-  if (pipe(pipe_ends) != 0) throw std::runtime_error(std::string("cannot make a pipe for a sweep case: ") + std::strerror(errno));
+  if (pipe2(pipe_ends, O_CLOEXEC) != 0) throw std::runtime_error(std::string("cannot make a pipe for a sweep case: ") + std::strerror(errno));
+  std::vector<std::string> arguments = command;
+  arguments.insert(arguments.end(), {"--case", std::to_string(k)});
+  std::vector<char*> argv;
+  for (std::string& a : arguments) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  // A new program, not a fork of this one: a fork copies the locks other threads (the other
+  // workers, MPI's progress threads, a sanitizer's allocator) held at that moment, and a child
+  // that needs one waits for ever. posix_spawn starts the child with nothing but this call.
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, pipe_ends[1], STDOUT_FILENO);  // the row, on its stdout
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  sigset_t defaults;
+  sigemptyset(&defaults);
+  sigaddset(&defaults, SIGINT);  // Ctrl-C ends the case, as it would a run
+  posix_spawnattr_setsigdefault(&attributes, &defaults);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGDEF);
   std::fflush(nullptr);
-  const pid_t child = fork();
-  if (child < 0) throw std::runtime_error(std::string("cannot start a process for a sweep case: ") + std::strerror(errno));
-  if (child == 0) {  // the case's own process: it runs the case, writes its row and ends
-    close(pipe_ends[0]);
-    std::signal(SIGINT, SIG_DFL);
-    try {
-      run_sweep_case(cases[k], load, nullptr);
-    } catch (const std::exception& e) {
-      cases[k].status = "failed";
-      cases[k].message = e.what();
-    }
-    std::string row = sweep_rows_csv(axes, cases, {k});
-    if (cases[k].status != "completed") std::fprintf(stderr, "error: case %zu: %s\n", k, cases[k].message.c_str());
-    for (size_t written = 0; written < row.size();) {
-      const ssize_t n = write(pipe_ends[1], row.data() + written, row.size() - written);
-      if (n <= 0) _exit(3);
-      written += static_cast<size_t>(n);
-    }
-    _exit(0);
-  }
+  pid_t child = 0;
+  const int spawned = posix_spawn(&child, "/proc/self/exe", &actions, &attributes, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attributes);
   close(pipe_ends[1]);
+  if (spawned != 0) {
+    close(pipe_ends[0]);
+    throw std::runtime_error(std::string("cannot start a process for a sweep case: ") + std::strerror(spawned));
+  }
   if (announce) std::fprintf(stderr, "case %zu of %zu%s (process %ld)\n", k, cases.size(), where.c_str(), static_cast<long>(child));
   std::string row;
   char buffer[4096];
@@ -63,6 +72,17 @@ std::string run_sweep_case_in_child(const std::vector<SweepAxis>& axes, std::vec
   SweepCase& c = cases[k];
   c.status = WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status)) : "ended with exit status " + std::to_string(WEXITSTATUS(status));
   c.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return sweep_rows_csv(axes, cases, {k});
+}
+
+std::string run_sweep_case_here(const std::vector<SweepAxis>& axes, std::vector<SweepCase>& cases, size_t k, const SweepLoader& load) {
+  try {
+    run_sweep_case(cases[k], load, nullptr);
+  } catch (const std::exception& e) {
+    cases[k].status = "failed";
+    cases[k].message = e.what();
+  }
+  if (cases[k].status != "completed") std::fprintf(stderr, "error: case %zu: %s\n", k, cases[k].message.c_str());
   return sweep_rows_csv(axes, cases, {k});
 }
 
@@ -94,21 +114,21 @@ void hand_out(std::vector<SweepCase>& cases, const std::vector<char>& wanted, in
 }
 
 // Ranks 1..: asks for a case, runs it in a child process, reports its row with the next request.
-void work(const std::vector<SweepAxis>& axes, std::vector<SweepCase>& cases, const SweepLoader& load, int rank, bool quiet) {
+void work(const std::vector<SweepAxis>& axes, std::vector<SweepCase>& cases, const std::vector<std::string>& command, int rank, bool quiet) {
   std::string report;
   for (;;) {
     MPI_Send(report.data(), static_cast<int>(report.size()), MPI_CHAR, 0, result_tag, MPI_COMM_WORLD);
     long k = no_more_cases;
     MPI_Recv(&k, 1, MPI_LONG, 0, assignment_tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     if (k == no_more_cases) return;
-    report = run_sweep_case_in_child(axes, cases, static_cast<size_t>(k), load, !quiet, " on rank " + std::to_string(rank));
+    report = run_sweep_case_in_child(axes, cases, static_cast<size_t>(k), command, !quiet, " on rank " + std::to_string(rank));
   }
 }
 
 }  // namespace
 
 bool run_sweep_over_mpi(const std::vector<SweepAxis>& axes, std::vector<SweepCase>& cases, const std::vector<char>& wanted,
-                        const SweepLoader& load, bool quiet) {
+                        const std::vector<std::string>& command, bool quiet) {
   MPI_Init(nullptr, nullptr);
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
@@ -117,12 +137,12 @@ bool run_sweep_over_mpi(const std::vector<SweepAxis>& axes, std::vector<SweepCas
     std::vector<char> read(cases.size(), 0);
     for (size_t k = 0; k < cases.size(); ++k)
       if (wanted[k]) {
-        read_sweep_shard(run_sweep_case_in_child(axes, cases, k, load, !quiet, " on rank 0"), "case " + std::to_string(k), cases, read);
+        read_sweep_shard(run_sweep_case_in_child(axes, cases, k, command, !quiet, " on rank 0"), "case " + std::to_string(k), cases, read);
       }
   } else if (rank == 0) {
     hand_out(cases, wanted, ranks);
   } else {
-    work(axes, cases, load, rank, quiet);
+    work(axes, cases, command, rank, quiet);
   }
   MPI_Finalize();
   return rank == 0;
@@ -130,7 +150,7 @@ bool run_sweep_over_mpi(const std::vector<SweepAxis>& axes, std::vector<SweepCas
 
 #else
 
-bool run_sweep_over_mpi(const std::vector<SweepAxis>&, std::vector<SweepCase>&, const std::vector<char>&, const SweepLoader&, bool) {
+bool run_sweep_over_mpi(const std::vector<SweepAxis>&, std::vector<SweepCase>&, const std::vector<char>&, const std::vector<std::string>&, bool) {
   throw UsageError("this terminus was built without MPI (CMake found no OpenMPI, Debian's libopenmpi-dev): run the sweep "
                    "with --jobs on one machine, or as a job array with --shard and --merge");
 }
