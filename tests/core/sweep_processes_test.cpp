@@ -99,6 +99,11 @@ void expect_killed_case_reported(const std::string& command, const std::regex& a
     std::cmatch match;
     if (!killed && std::regex_search(line, match, announced)) {
       killed = std::stol(match[1].str());
+      // terminus started afresh on the sweep's command line for this case, not a fork of the
+      // sweep (whose child can wait for ever on a lock another thread held)
+      const std::string cmdline = slurp("/proc/" + std::to_string(killed) + "/cmdline");
+      EXPECT_THAT(cmdline, HasSubstr(std::string("sweep\0", 6))) << "process " << killed;
+      EXPECT_THAT(cmdline, HasSubstr(std::string("\0--case\0", 8) + std::to_string(victim) + std::string("\0", 1))) << "process " << killed;
       EXPECT_EQ(::kill(static_cast<pid_t>(killed), SIGKILL), 0);
     }
   }
@@ -113,6 +118,30 @@ void expect_killed_case_reported(const std::string& command, const std::regex& a
     if (k != victim) EXPECT_NEAR(std::stod(table[k].at("|x|(end)")), std::exp(-1.0), 1e-10) << "case " << k;  // x(1) = e^-1, ode4's error ~1e-14
   }
   EXPECT_EQ(table[victim].at("|x|(end)"), "nan");
+}
+
+// A sweep's child process: `--case k` runs case k alone and prints its row (with the case's
+// index), whose values are the single run's; a case that fails says why, on stderr and in the row.
+TEST(SweepProcesses, OneCaseRunsAloneAndPrintsItsRow) {
+  auto dir = scratch_directory("one-case");
+  const std::string file = znn_diagram(dir);
+  const CliResult r = run_cli("sweep " + file + " --set kappa=5,8 --set delta=0.5,0.3 --case 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = table_of(r.out);
+  ASSERT_EQ(rows.size(), 1u) << r.out;
+  EXPECT_EQ(rows[0].at("case"), "2");
+  EXPECT_EQ(rows[0].at("kappa"), "8");
+  EXPECT_EQ(rows[0].at("delta"), "0.5");
+  EXPECT_EQ(rows[0].at("status"), "completed");
+  const auto single = run_cli("run " + file + " --set kappa=8 --set delta=0.5 --json");
+  ASSERT_EQ(single.exit_code, 0) << single.err;
+  EXPECT_EQ(std::stod(rows[0].at("|X|(end)")), nlohmann::json::parse(single.out)["signals"]["X"]["norm"].get<double>());
+
+  const CliResult failed = run_cli("sweep " + file + " --set kappa=5,-1 --case 1");
+  ASSERT_EQ(failed.exit_code, 0) << failed.err;  // the row says it; the sweep that asked reports it
+  EXPECT_EQ(table_of(failed.out).at(0).at("status"), "failed") << failed.out;
+  EXPECT_THAT(failed.err, HasSubstr("error: case 1: "));
+  EXPECT_EQ(run_cli("sweep " + file + " --set kappa=5,8 --case 2").exit_code, 2);  // there are two
 }
 
 // The case with slow = 1 integrates 2 10^6 states for 1000 steps (a minute or more); the others one state.
