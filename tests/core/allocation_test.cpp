@@ -1,5 +1,8 @@
-// After compilation, evaluating the diagram allocates nothing: this program replaces
-// operator new to count heap allocations while the figure-2 network is evaluated.
+// After compilation, evaluating the diagram allocates nothing: this program counts heap
+// allocations while the figure-2 network is evaluated. It replaces malloc and its kin (glibc's
+// documented way, "Replacing malloc", over its __libc_ functions) as well as operator new:
+// Eigen takes a matrix's storage from malloc, not from new, so counting new alone would not
+// see a temporary matrix. Under AddressSanitizer, whose allocator is malloc, only new is counted.
 #include "core/compiled_diagram.hpp"
 #include "core/language/front_end.hpp"
 #include "core/solvers/solver.hpp"
@@ -7,19 +10,65 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdlib>
 #include <new>
 
 namespace {
 std::atomic<bool> counting{false};
 std::atomic<long> allocations{0};
+void count() {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+}
 }  // namespace
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool counts_malloc = false;
 void* operator new(std::size_t n) {
-  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+  count();
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
+#else
+constexpr bool counts_malloc = true;
+extern "C" {
+void* __libc_malloc(size_t);
+void* __libc_calloc(size_t, size_t);
+void* __libc_realloc(void*, size_t);
+void* __libc_memalign(size_t, size_t);
+void __libc_free(void*);
+void* malloc(size_t n) {
+  count();
+  return __libc_malloc(n);
+}
+void* calloc(size_t n, size_t size) {
+  count();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, size_t n) {
+  count();
+  return __libc_realloc(p, n);
+}
+void free(void* p) { __libc_free(p); }
+void* memalign(size_t alignment, size_t n) {
+  count();
+  return __libc_memalign(alignment, n);
+}
+void* aligned_alloc(size_t alignment, size_t n) {
+  count();
+  return __libc_memalign(alignment, n);
+}
+int posix_memalign(void** result, size_t alignment, size_t n) {
+  count();
+  *result = __libc_memalign(alignment, n);
+  return *result ? 0 : ENOMEM;
+}
+}
+void* operator new(std::size_t n) {  // counted by malloc
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+#endif
 void* operator new[](std::size_t n) { return operator new(n); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
@@ -43,7 +92,12 @@ long allocations_during(const std::function<void()>& work) {
 }
 
 TEST(Allocation, CountingWorks) {
-  EXPECT_GT(allocations_during([] { std::make_unique<Matrix>(3, 3).reset(); }), 0);
+  EXPECT_GT(allocations_during([] { std::make_unique<int>(3).reset(); }), 0);
+  // A temporary matrix: its storage comes from malloc.
+  Matrix a = Matrix::Random(4, 4), b = Matrix::Random(4, 4);
+  double trace = 0;
+  const long seen = allocations_during([&] { trace = (a * b + a).eval().trace(); });
+  if (counts_malloc) EXPECT_GT(seen, 0) << trace;
 }
 
 TEST(Allocation, DiagramEvaluationAllocatesNothing) {
