@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <string>
 
 #if TERMINUS_HAVE_MPI
@@ -21,6 +22,20 @@
 namespace terminus {
 
 bool launched_by_mpirun() { return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") || std::getenv("PMI_RANK"); }
+
+namespace {
+
+// The file this process runs (its name, as `ps` shows the children, stays terminus's).
+const std::string& this_program() {
+  static const std::string path = [] {
+    std::error_code error;
+    const auto file = std::filesystem::read_symlink("/proc/self/exe", error);
+    return error ? std::string("/proc/self/exe") : file.string();
+  }();
+  return path;
+}
+
+}  // namespace
 
 std::string run_sweep_case_in_child(const std::vector<SweepAxis>& axes, std::vector<SweepCase>& cases, size_t k,
                                     const std::vector<std::string>& command, bool announce, const std::string& where) {
@@ -48,7 +63,7 @@ std::string run_sweep_case_in_child(const std::vector<SweepAxis>& axes, std::vec
   posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGDEF);
   std::fflush(nullptr);
   pid_t child = 0;
-  const int spawned = posix_spawn(&child, "/proc/self/exe", &actions, &attributes, argv.data(), environ);
+  const int spawned = posix_spawn(&child, this_program().c_str(), &actions, &attributes, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attributes);
   close(pipe_ends[1]);

@@ -10,11 +10,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <regex>
+#include <thread>
 
 namespace terminus::testing {
 namespace {
@@ -100,10 +102,16 @@ void expect_killed_case_reported(const std::string& command, const std::regex& a
     if (!killed && std::regex_search(line, match, announced)) {
       killed = std::stol(match[1].str());
       // terminus started afresh on the sweep's command line for this case, not a fork of the
-      // sweep (whose child can wait for ever on a lock another thread held)
-      const std::string cmdline = slurp("/proc/" + std::to_string(killed) + "/cmdline");
+      // sweep (whose child can wait for ever on a lock another thread held). The sweep goes on
+      // as soon as the child's exec has begun: its command line may take a moment to appear.
+      const std::string wanted = std::string("\0--case\0", 8) + std::to_string(victim) + std::string("\0", 1);
+      std::string cmdline;
+      for (int tries = 0; tries < 200 && cmdline.find(wanted) == std::string::npos; ++tries) {
+        if (tries > 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        cmdline = slurp("/proc/" + std::to_string(killed) + "/cmdline");
+      }
       EXPECT_THAT(cmdline, HasSubstr(std::string("sweep\0", 6))) << "process " << killed;
-      EXPECT_THAT(cmdline, HasSubstr(std::string("\0--case\0", 8) + std::to_string(victim) + std::string("\0", 1))) << "process " << killed;
+      EXPECT_THAT(cmdline, HasSubstr(wanted)) << "process " << killed;
       EXPECT_EQ(::kill(static_cast<pid_t>(killed), SIGKILL), 0);
     }
   }
