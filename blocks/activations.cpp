@@ -80,8 +80,8 @@ class ActivationBlock final : public Activation {
   // Element i of the result from element i of each argument (Jacobian sparsity).
   Dependence dependence(const Context&, PortRef, PortRef) const override { return Dependence::elementwise; }
   void output(const Context& c) override {
-    const Matrix& e = c.in(e_);
-    Matrix& y = c.out(y_);
+    const auto e = c.in(e_);
+    auto y = c.out(y_);
     for (Index i = 0; i < e.size(); ++i) y(i) = law_.value(e(i));
   }
   // dS(E)/dt = S'(E) .* dE
@@ -89,9 +89,9 @@ class ActivationBlock final : public Activation {
     if constexpr (is_linear) {
       c.dout(y_, order) = c.din(e_, order);
     } else {
-      const Matrix& e = c.in(e_);
-      const Matrix& de = c.din(e_, 1);
-      Matrix& y = c.dout(y_, 1);
+      const auto e = c.in(e_);
+      const auto de = c.din(e_, 1);
+      auto y = c.dout(y_, 1);
       for (Index i = 0; i < e.size(); ++i) y(i) = law_.slope(e(i)) * de(i);
     }
   }

@@ -81,7 +81,7 @@ class Integrator final : public Block {
   void major_step(const Context& c) override {
     if (limited_) {  // each element's limit mode from the point, or as a located crossing decided
       auto x = c.state(x_);
-      const Matrix& u = c.in(u_);
+      const auto u = c.in(u_);
       for (Index i = 0; i < size_; ++i) modes_[static_cast<size_t>(i)] = live_mode(x(i), u(i));
       located_.apply(c.time(), [&](Index i, int mode) { modes_[static_cast<size_t>(i)] = mode; });
       modes_chosen_ = true;
@@ -123,7 +123,7 @@ class Integrator final : public Block {
     if (reset_mode_ != "none") *g++ = c.in(reset_)(0, 0);
     if (!limited_) return;
     auto x = c.state(x_);
-    const Matrix& u = c.in(u_);
+    const auto u = c.in(u_);
     for (Index i = 0; i < size_; ++i) {
       const int mode = mode_of(x(i), u(i), i);
       g[i] = mode == 0 ? x(i) - upper_ : -1.0;
@@ -155,7 +155,7 @@ class Integrator final : public Block {
       c.dout(y_, order) = c.din(u_, order - 1);
       return;
     }
-    Matrix& d = c.dout(y_, order);
+    auto d = c.dout(y_, order);
     rate(c, c.din(u_, order - 1), d);
     if (order > 1)
       for (Index i = 0; i < d.size(); ++i)
@@ -170,7 +170,7 @@ class Integrator final : public Block {
   // Along a direction v of the state: dy = v and dx' = du, both zero where a limit holds.
   bool has_tangent_rule() const override { return true; }
   void output_tangent(const Context& value, const Context& tangent) override {
-    Matrix& y = tangent.out(y_);
+    auto y = tangent.out(y_);
     y = tangent.state(x_);
     if (!limited_) return;
     auto x = value.state(x_);
@@ -182,7 +182,7 @@ class Integrator final : public Block {
     d = tangent.in(u_);
     if (!limited_) return;
     auto x = value.state(x_);
-    const Matrix& u = value.in(u_);
+    const auto u = value.in(u_);
     for (Index i = 0; i < d.size(); ++i)
       if (mode_of(x(i), u(i), i) != 0) d(i) = 0;
   }
@@ -194,13 +194,13 @@ class Integrator final : public Block {
   int mode_of(double x, double u, Index i) const { return hold_ && modes_chosen_ ? modes_[static_cast<size_t>(i)] : live_mode(x, u); }
   Index limit_function(Index i) const { return reset_mode_ != "none" ? i - 1 : i; }
   template <class Out>
-  void rate(const Context& c, const Matrix& u, Out&& out) const {
+  void rate(const Context& c, ConstView u, Out&& out) const {
     if (!limited_) {
       out = u;
       return;
     }
     auto x = c.state(x_);
-    const Matrix& pushing = c.in(u_);
+    const auto pushing = c.in(u_);
     for (Index i = 0; i < u.size(); ++i) out(i) = mode_of(x(i), pushing(i), i) != 0 ? 0.0 : u(i);
   }
   Matrix initial_;

@@ -68,7 +68,7 @@ class ElementSwitch : public Block {
   void operating_point(const Context&, StateArchive& a) override { modes_.operating_point(a); }
   void hold_modes(bool held) override { modes_.hold(held); }
   void major_step(const Context& c) override {
-    const Matrix& u = c.in(u_);
+    const auto u = c.in(u_);
     modes_.choose_at_major_step(c.time(), size_, [&](Index i) { return mode_of(u(i)); });
   }
   void zero_crossing_located(Index i, int direction) override {
@@ -76,25 +76,25 @@ class ElementSwitch : public Block {
   }
   Index zero_crossing_count() const override { return size_ * static_cast<Index>(levels().size()); }
   void zero_crossings(const Context& c, double* g) const override {
-    const Matrix& u = c.in(u_);
+    const auto u = c.in(u_);
     const auto& l = levels();
     for (size_t j = 0; j < l.size(); ++j)
       for (Index i = 0; i < size_; ++i) g[static_cast<Index>(j) * size_ + i] = u(i) - l[j];
   }
   void output(const Context& c) override {
-    const Matrix& u = c.in(u_);
-    Matrix& y = c.out(y_);
+    const auto u = c.in(u_);
+    auto y = c.out(y_);
     for (Index i = 0; i < size_; ++i) y(i) = value(u(i), mode(u(i), i));
   }
   // Smooth inside a mode: d^k y = slope(mode) d^k u.
   void output_derivative(const Context& c, int order) override {
-    const Matrix& u = c.in(u_);
-    Matrix& d = c.dout(y_, order);
+    const auto u = c.in(u_);
+    auto d = c.dout(y_, order);
     if (c.din_is_zero(u_, order)) {
       d.setZero();
       return;
     }
-    const Matrix& du = c.din(u_, order);
+    const auto du = c.din(u_, order);
     for (Index i = 0; i < size_; ++i) d(i) = slope(mode(u(i), i)) * du(i);
   }
   int derivative_order() const override { return any_order; }
@@ -210,7 +210,7 @@ class Compare final : public Block {
     for (Index i = 0; i < size_; ++i) g[i] = difference(c, i);
   }
   void output(const Context& c) override {
-    Matrix& y = c.out(y_);
+    auto y = c.out(y_);
     for (Index i = 0; i < size_; ++i) y(i) = modes_.held() ? modes_[i] : (holds(difference(c, i)) ? 1.0 : 0.0);
   }
   void output_derivative(const Context& c, int order) override { c.dout(y_, order).setZero(); }
@@ -342,7 +342,7 @@ class Relay final : public Block {
     located_.operating_point(a);
   }
   void major_step(const Context& c) override {
-    const Matrix& u = c.in(u_);
+    const auto u = c.in(u_);
     if (on_.empty()) {  // the start: on where u has reached the on point
       on_.resize(static_cast<size_t>(size_));
       for (Index i = 0; i < size_; ++i) on_[static_cast<size_t>(i)] = u(i) >= on_point_;
@@ -363,7 +363,7 @@ class Relay final : public Block {
   Index zero_crossing_count() const override { return 2 * size_; }
   int zero_crossing_direction(Index i) const override { return i < size_ ? +1 : -1; }
   void zero_crossings(const Context& c, double* g) const override {
-    const Matrix& u = c.in(u_);
+    const auto u = c.in(u_);
     for (Index i = 0; i < size_; ++i) {
       const bool on = is_on(u, i);
       g[i] = on ? 1.0 : u(i) - on_point_;
@@ -371,8 +371,8 @@ class Relay final : public Block {
     }
   }
   void output(const Context& c) override {
-    const Matrix& u = c.in(u_);
-    Matrix& y = c.out(y_);
+    const auto u = c.in(u_);
+    auto y = c.out(y_);
     for (Index i = 0; i < size_; ++i) y(i) = is_on(u, i) ? on_value_ : off_value_;
   }
   void output_derivative(const Context& c, int order) override { c.dout(y_, order).setZero(); }
@@ -380,7 +380,7 @@ class Relay final : public Block {
   std::vector<BlockStatistic> statistics() const override { return {{"switches", static_cast<double>(switches_)}}; }
 
  private:
-  bool is_on(const Matrix& u, Index i) const { return on_.empty() ? u(i) >= on_point_ : static_cast<bool>(on_[static_cast<size_t>(i)]); }
+  bool is_on(ConstView u, Index i) const { return on_.empty() ? u(i) >= on_point_ : static_cast<bool>(on_[static_cast<size_t>(i)]); }
   double on_point_, off_point_, on_value_, off_value_;
   std::vector<char> on_, next_;  // each element's state, and the next one's while it is chosen
   LocatedSwitches<bool> located_;  // on or off, as a located crossing decided

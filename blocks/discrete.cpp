@@ -195,7 +195,7 @@ class DiscreteIntegrator final : public Block {
   }
   void output(const Context& c) override {
     if (resetting(c)) x_ = filled(initial_, shape_);
-    Matrix& y = c.out(y_);
+    auto y = c.out(y_);
     if (method_ == "forward_euler") y = x_;
     else y = (x_ + step_ * c.in(u_)).cwiseMax(lower_).cwiseMin(upper_);
   }

@@ -84,8 +84,8 @@ class Elementwise final : public Block {
     memo_first_.resizeLike(memo_input_);
   }
   void output(const Context& c) override {
-    const Matrix& u = c.in(u_);
-    Matrix& y = c.out(y_);
+    const auto u = c.in(u_);
+    auto y = c.out(y_);
     if (!f_.with_first) {
       for (Index i = 0; i < u.size(); ++i) y(i) = f_.value(u(i));
       return;
@@ -100,8 +100,8 @@ class Elementwise final : public Block {
   //   d1 = f' u1;  d2 = f'' u1^2 + f' u2;  d3 = f''' u1^3 + 3 f'' u1 u2 + f' u3;
   //   d4 = f'''' u1^4 + 6 f''' u1^2 u2 + f'' (3 u2^2 + 4 u1 u3) + f' u4
   void output_derivative(const Context& c, int order) override {
-    const Matrix& u = c.in(u_);
-    Matrix& y = c.dout(y_, order);
+    const auto u = c.in(u_);
+    auto y = c.dout(y_, order);
     auto d = [&](int k, Index i) { return k <= order && !c.din_is_zero(u_, k) ? c.din(u_, k)(i) : 0.0; };
     // f'(u) from output() when u is the same (compared exactly; a NaN never matches)
     const bool memo = memo_valid_ && (u.array() == memo_input_.array()).all();

@@ -33,7 +33,7 @@ class RightSolve final : public Block {
     x_t_.resize(n, p);
   }
   void output(const Context& c) override {
-    const Matrix& m = c.in(m_);
+    const auto m = c.in(m_);
     if (m.size() == 1) {
       if (m(0, 0) == 0.0 || !std::isfinite(m(0, 0))) throw BlockFault("division by zero");
       c.out(x_).noalias() = c.in(b_) / m(0, 0);
@@ -48,12 +48,12 @@ class RightSolve final : public Block {
     if (c.din_is_zero(b_, order)) rhs_.setZero(); else rhs_ = c.din(b_, order);
     for (int j = 1; j <= order; ++j) {
       if (c.din_is_zero(m_, j)) continue;
-      const Matrix& xj = order - j == 0 ? c.out(x_) : c.dout(x_, order - j);
-      const Matrix& mj = c.din(m_, j);
+      const auto xj = order - j == 0 ? c.out(x_) : c.dout(x_, order - j);
+      const auto mj = c.din(m_, j);
       if (mj.size() == 1) rhs_.noalias() -= (binomial(order, j) * mj(0, 0)) * xj;
       else rhs_.noalias() -= binomial(order, j) * (xj * mj);
     }
-    const Matrix& m = c.in(m_);
+    const auto m = c.in(m_);
     if (m.size() == 1) c.dout(x_, order).noalias() = rhs_ / m(0, 0);
     else solve_transposed(rhs_, c.dout(x_, order));
   }
@@ -61,7 +61,7 @@ class RightSolve final : public Block {
 
  private:
   // x = b / M, as x' = M' \ b'
-  void solve_transposed(const Matrix& b, Matrix& x) {
+  void solve_transposed(ConstView b, View x) {
     rhs_t_ = b.transpose();
     lu_->solve(rhs_t_, x_t_);
     x = x_t_.transpose();
@@ -105,7 +105,7 @@ class Norm final : public Block {
       c.out(y_)(0, 0) = Eigen::Map<const Vector>(u.valuePtr(), u.nonZeros()).norm();
       return;
     }
-    const Matrix& u = c.in(u_);
+    const auto u = c.in(u_);
     if (matrix_two_norm_) {
       svd_.compute(u, Eigen::ComputeThinU | Eigen::ComputeThinV);
       c.out(y_)(0, 0) = svd_.singularValues()(0);
@@ -124,8 +124,8 @@ class Norm final : public Block {
       c.dout(y_, 1)(0, 0) = n > 0 ? values.dot(dvalues) / n : 0.0;
       return;
     }
-    const Matrix& u = c.in(u_);
-    const Matrix& du = c.din(u_, 1);
+    const auto u = c.in(u_);
+    const auto du = c.din(u_, 1);
     double d = 0;
     if (matrix_two_norm_) {
       d = svd_.matrixU().col(0).dot(du * svd_.matrixV().col(0));
@@ -186,7 +186,7 @@ class Inverse final : public Block {
     work_.setZero();
     for (int j = 1; j <= order; ++j) {
       if (c.din_is_zero(u_, j)) continue;
-      const Matrix& xj = order - j == 0 ? c.out(x_) : c.dout(x_, order - j);
+      const auto xj = order - j == 0 ? c.out(x_) : c.dout(x_, order - j);
       work_.noalias() += binomial(order, j) * (xj * c.din(u_, j));
     }
     c.dout(x_, order).noalias() = -work_ * c.out(x_);
@@ -255,7 +255,7 @@ class Kronecker final : public Block {
   }
   // Leibniz: d^k kron(a, b) = sum_j C(k, j) kron(d^j a, d^(k-j) b)
   void output_derivative(const Context& c, int order) override {
-    Matrix& y = c.dout(y_, order);
+    auto y = c.dout(y_, order);
     y.setZero();
     for (int j = 0; j <= order; ++j) {
       if ((j > 0 && c.din_is_zero(a_, j)) || (order - j > 0 && c.din_is_zero(b_, order - j))) continue;
@@ -265,7 +265,7 @@ class Kronecker final : public Block {
   int derivative_order() const override { return any_order; }
 
  private:
-  static void accumulate(const Matrix& a, const Matrix& b, double w, Matrix& y) {
+  static void accumulate(ConstView a, ConstView b, double w, View y) {
     for (Index j = 0; j < a.cols(); ++j)
       for (Index i = 0; i < a.rows(); ++i) y.block(i * b.rows(), j * b.cols(), b.rows(), b.cols()) += (w * a(i, j)) * b;
   }

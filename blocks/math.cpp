@@ -91,12 +91,12 @@ class Sum final : public Block {
   void combine(const Context& c, int order) {
     if (c.output_shape(y_).sparse) return combine_sparse(c, order);
     if (!has_sparse_input_) return combine_dense(c, order);
-    Matrix& y = order == 0 ? c.out(y_) : c.dout(y_, order);
+    auto y = order == 0 ? c.out(y_) : c.dout(y_, order);
     bool written = false;  // the first dense, full-size input is assigned, not added to zeros
     for (size_t i = 0; i < inputs_.size(); ++i) {
       if (order > 0 && c.din_is_zero(inputs_[i], order)) continue;
       if (c.input_shape(inputs_[i]).sparse) continue;
-      const Matrix& u = c.din(inputs_[i], order);
+      const auto u = c.din(inputs_[i], order);
       if (u.size() != y.size()) continue;
       if (written) y.noalias() += signs_[i] * u;
       else if (signs_[i] > 0) y = u;
@@ -110,7 +110,7 @@ class Sum final : public Block {
         y += signs_[i] * c.din_sparse(inputs_[i], order);
         continue;
       }
-      const Matrix& u = c.din(inputs_[i], order);
+      const auto u = c.din(inputs_[i], order);
       if (u.size() == 1 && y.size() != 1) y.array() += signs_[i] * u(0, 0);
     }
   }
@@ -121,7 +121,7 @@ class Sum final : public Block {
       if (order > 0 && c.din_is_zero(inputs_[i], order)) continue;
       terms_[m++] = {c.din(inputs_[i], order).data(), signs_[i], broadcast_[i] ? 0 : 1};
     }
-    Matrix& out = order == 0 ? c.out(y_) : c.dout(y_, order);
+    auto out = order == 0 ? c.out(y_) : c.dout(y_, order);
     double* y = out.data();
     const Index n = out.size();
     const Term* t = terms_.data();
@@ -266,13 +266,13 @@ class MatrixProduct final : public Block {
     for (Index k = 0; k < y.nonZeros(); ++k) out[k] += s * in[k];
   }
   // y (+)= weight * d^ja a * d^jb b, with dense or sparse operands
-  void product(const Context& c, int ja, int jb, Matrix& y, bool accumulate, double weight) const {
+  void product(const Context& c, int ja, int jb, View y, bool accumulate, double weight) const {
     if (kernel_ != Kernel::none) return dense_product(c.din(a_, ja), c.din(b_, jb), y, weight, accumulate);
     if (!accumulate) y.setZero();
     if (c.input_shape(a_).sparse) y.noalias() += weight * (c.din_sparse(a_, ja) * c.din(b_, jb));
     else y.noalias() += weight * (c.din(a_, ja) * c.din_sparse(b_, jb));
   }
-  void dense_product(const Matrix& a, const Matrix& b, Matrix& y, double weight, bool accumulate) const {
+  void dense_product(ConstView a, ConstView b, View y, double weight, bool accumulate) const {
     switch (kernel_) {
       case Kernel::scale_b: return scale(weight * a(0, 0), b, y, accumulate);
       case Kernel::scale_a: return scale(weight * b(0, 0), a, y, accumulate);
@@ -283,7 +283,7 @@ class MatrixProduct final : public Block {
     }
   }
   // y (+)= s x, in one pass
-  static void scale(double s, const Matrix& x, Matrix& y, bool accumulate) {
+  static void scale(double s, ConstView x, View y, bool accumulate) {
     const double* in = x.data();
     double* out = y.data();
     const Index n = y.size();
@@ -359,7 +359,7 @@ class Gain final : public Block {
   int derivative_order() const override { return any_order; }
 
  private:
-  void apply(const Matrix& u, Matrix& y) const {
+  void apply(ConstView u, View y) const {
     if (k_.size() == 1) y.noalias() = k_(0, 0) * u; else y.noalias() = k_ * u;
   }
   Matrix k_;
@@ -395,7 +395,7 @@ class Hadamard final : public Block {
     accumulate(c.in(a_), c.in(b_), c.out(y_), 1.0);
   }
   void output_derivative(const Context& c, int order) override {
-    Matrix& y = c.dout(y_, order);
+    auto y = c.dout(y_, order);
     y.setZero();
     for (int j = 0; j <= order; ++j) {
       if ((j > 0 && c.din_is_zero(a_, j)) || (order - j > 0 && c.din_is_zero(b_, order - j))) continue;
@@ -405,7 +405,7 @@ class Hadamard final : public Block {
   int derivative_order() const override { return any_order; }
 
  private:
-  static void accumulate(const Matrix& a, const Matrix& b, Matrix& y, double w) {
+  static void accumulate(ConstView a, ConstView b, View y, double w) {
     if (a.size() == 1 && y.size() != 1) y.noalias() += (w * a(0, 0)) * b;
     else if (b.size() == 1 && y.size() != 1) y.noalias() += (w * b(0, 0)) * a;
     else y.array() += w * a.array() * b.array();
@@ -658,7 +658,7 @@ class Selection final : public Block {
     }
     return out;
   }
-  void select(const Matrix& u, Matrix& y) const {
+  void select(ConstView u, View y) const {
     if (linear_) {
       if (all_elements_) y = u.reshaped(u.size(), 1);
       else for (size_t k = 0; k < elements_.size(); ++k) y(static_cast<Index>(k)) = u(elements_[k]);
@@ -722,7 +722,7 @@ class Reshape final : public Block {
   int derivative_order() const override { return any_order; }
 
  private:
-  static void copy(const Matrix& u, Matrix& y) { std::copy(u.data(), u.data() + u.size(), y.data()); }
+  static void copy(ConstView u, View y) { std::copy(u.data(), u.data() + u.size(), y.data()); }
   long rows_ = 0, cols_ = 0;
   InputPort u_, like_;
   OutputPort y_;
@@ -775,12 +775,12 @@ class ElementwiseDivide final : public Block {
   void output(const Context& c) override { divide(c.in(a_), c, c.out(y_)); }
   // y .* b = a, so d^k y = (d^k a - sum_{j>=1} C(k, j) d^j b .* d^(k-j) y) ./ b
   void output_derivative(const Context& c, int order) override {
-    Matrix& y = c.dout(y_, order);
+    auto y = c.dout(y_, order);
     if (c.din_is_zero(a_, order)) y.setZero(); else broadcast_assign(c.din(a_, order), y);
     for (int j = 1; j <= order; ++j) {
       if (c.din_is_zero(b_, j)) continue;
-      const Matrix& yj = order - j == 0 ? c.out(y_) : c.dout(y_, order - j);
-      const Matrix& bj = c.din(b_, j);
+      const auto yj = order - j == 0 ? c.out(y_) : c.dout(y_, order - j);
+      const auto bj = c.din(b_, j);
       if (bj.size() == 1) y.noalias() -= (binomial(order, j) * bj(0, 0)) * yj;
       else y.array() -= binomial(order, j) * bj.array() * yj.array();
     }
@@ -789,12 +789,12 @@ class ElementwiseDivide final : public Block {
   int derivative_order() const override { return any_order; }
 
  private:
-  static void broadcast_assign(const Matrix& a, Matrix& y) {
+  static void broadcast_assign(ConstView a, View y) {
     if (a.size() == 1) y.setConstant(a(0, 0)); else y = a;
   }
-  void divide(const Matrix& a, const Context& c, Matrix& y) const {
-    const Matrix& b = c.in(b_);
-    if (&a != &y) broadcast_assign(a, y);
+  void divide(ConstView a, const Context& c, View y) const {
+    const auto b = c.in(b_);
+    if (a.data() != y.data()) broadcast_assign(a, y);
     if (b.size() == 1) y /= b(0, 0); else y.array() /= b.array();
   }
   InputPort a_, b_;
@@ -826,7 +826,7 @@ class Power final : public Block {
   void output_derivative(const Context& c, int order) override {
     const auto u = c.in(u_).array();
     const auto du = c.din(u_, 1).array();
-    Matrix& y = c.dout(y_, order);
+    auto y = c.dout(y_, order);
     if (order == 1) {
       y = (p_ * u.pow(p_ - 1) * du).matrix();
     } else {

@@ -45,8 +45,8 @@ class ErrorMonitor final : public Block {
   void output(const Context& c) override { c.out(y_)(0, 0) = norm(c.in(e_)); }
   // d|E|_F/dt = <E, dE> / |E|_F; d max|e|/dt = sgn(e_k) de_k at the largest |e_k|.
   void output_derivative(const Context& c, int) override {
-    const Matrix& e = c.in(e_);
-    const Matrix& de = c.din(e_, 1);
+    const auto e = c.in(e_);
+    const auto de = c.din(e_, 1);
     double& y = c.dout(y_, 1)(0, 0);
     if (largest_element_) {
       Index k = 0;
@@ -104,8 +104,8 @@ class ErrorMonitor final : public Block {
   }
 
  private:
-  static double largest(const Matrix& e) { return e.size() ? e.cwiseAbs().maxCoeff() : 0.0; }
-  double norm(const Matrix& e) const { return largest_element_ ? largest(e) : e.norm(); }
+  static double largest(ConstView e) { return e.size() ? e.cwiseAbs().maxCoeff() : 0.0; }
+  double norm(ConstView e) const { return largest_element_ ? largest(e) : e.norm(); }
   // Each element obeys de/dt = -gain S(e) alone, and the slowest starts largest: in the largest
   // element's norm that one decides, exactly. In the Frobenius norm, a homogeneous S (S(e) = e)
   // scales to |E| itself; for any other S, |E|_F < tol once every element is below tol/sqrt(m)
@@ -162,8 +162,8 @@ class ElementSettling final : public Block {
   void prepare(const Context& c) override { clocks_.assign(static_cast<size_t>(c.input_shape(e_).size()), SettlingClock{}); }
   // As of the last accepted step and the point being evaluated.
   void output(const Context& c) override {
-    const Matrix& e = c.in(e_);
-    Matrix& y = c.out(y_);
+    const auto e = c.in(e_);
+    auto y = c.out(y_);
     for (Index i = 0; i < e.size(); ++i) y(i) = clocks_[static_cast<size_t>(i)].peek(c.time(), std::abs(e(i)), tolerance_);
   }
   bool observes_major_steps() const override { return true; }
@@ -182,7 +182,7 @@ class ElementSettling final : public Block {
     for (size_t i = 0; i < clocks_.size(); ++i) clocks_[i].restore({saved[4 * i], saved[4 * i + 1], saved[4 * i + 2], saved[4 * i + 3]});
   }
   void major_step(const Context& c) override {
-    const Matrix& e = c.in(e_);
+    const auto e = c.in(e_);
     for (Index i = 0; i < e.size(); ++i) clocks_[static_cast<size_t>(i)].update(c.time(), std::abs(e(i)), tolerance_);
   }
 

@@ -60,7 +60,7 @@ class SerialChain : public Block {
   }
   // der(f) = J dq; der(J) = Jdot(q, dq)
   void output_derivative(const Context& c, int) override {
-    const Matrix& dq = c.din(q_, 1);
+    const auto dq = c.din(q_, 1);
     c.dout(f_, 1).noalias() = c.out(j_) * dq;
     set_angles(c.in(q_), velocities_.q);
     for (unsigned i = 0; i < joints_; ++i) velocities_.qdot(i) = dq(i);
@@ -70,7 +70,7 @@ class SerialChain : public Block {
   int derivative_order() const override { return 1; }
 
  private:
-  void set_angles(const Matrix& q, KDL::JntArray& out) const {
+  void set_angles(ConstView q, KDL::JntArray& out) const {
     for (unsigned i = 0; i < joints_; ++i) out(i) = q(i) + offset_(i);
   }
   KDL::Chain chain_;
@@ -137,7 +137,7 @@ class PolygonPath final : public Block {
   bool depends_on_time() const override { return true; }
 
  private:
-  void evaluate(double t, int order, Matrix& r) const {
+  void evaluate(double t, int order, View r) const {
     double phase = std::fmod(t, period_);
     if (phase < 0) phase += period_;
     Index side = std::min<Index>(static_cast<Index>(phase / side_time_), vertices_.cols() - 1);

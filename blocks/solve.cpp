@@ -52,7 +52,7 @@ class Solve final : public Block {
     const bool sparse = c.input_shape(m_).sparse;
     for (int j = 1; j <= order; ++j) {
       if (c.din_is_zero(m_, j)) continue;
-      const Matrix& xj = order - j == 0 ? c.out(x_) : c.dout(x_, order - j);
+      const auto xj = order - j == 0 ? c.out(x_) : c.dout(x_, order - j);
       if (sparse) rhs_.noalias() -= binomial(order, j) * (c.din_sparse(m_, j) * xj);
       else rhs_.noalias() -= binomial(order, j) * (c.din(m_, j) * xj);
     }

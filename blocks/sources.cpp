@@ -164,7 +164,7 @@ class Noise final : public Block {
   bool depends_on_time() const override { return true; }
 
  private:
-  void evaluate(double t, int order, Matrix& y) const {
+  void evaluate(double t, int order, View y) const {
     const double shift = order * M_PI / 2;
     size_t k = 0;
     for (Index i = 0; i < y.size(); ++i) {

@@ -36,7 +36,7 @@ class SparseDiagonal final : public Block {
 
  private:
   // The identity's pattern stores entry i of column i at position i.
-  static void scatter(const Matrix& v, SparseMatrix& y) { std::copy(v.data(), v.data() + v.size(), y.valuePtr()); }
+  static void scatter(ConstView v, SparseMatrix& y) { std::copy(v.data(), v.data() + v.size(), y.valuePtr()); }
   InputPort v_;
   OutputPort y_;
 };

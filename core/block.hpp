@@ -87,19 +87,21 @@ class Context {
     return options_ ? *options_ : defaults;
   }
 
-  const Matrix& in(InputPort u) const { return input(u, 0)->dense; }
+  // A dense signal's value, as a view of its storage (core/value.hpp): bind it with `auto`,
+  // pass it as a ConstView or View; a `const Matrix&` would copy it.
+  ConstView in(InputPort u) const { return view(input(u, 0)); }
   const SparseMatrix& in_sparse(InputPort u) const { return input(u, 0)->sparse; }
   const Shape& input_shape(InputPort u) const { return input(u, 0)->shape; }
   const Signal* input_signal(InputPort u, int order = 0) const { return input(u, order); }
-  const Matrix& din(InputPort u, int order = 1) const { return input(u, order)->dense; }
+  ConstView din(InputPort u, int order = 1) const { return view(input(u, order)); }
   const SparseMatrix& din_sparse(InputPort u, int order = 1) const { return input(u, order)->sparse; }
   // True when the compiler proved this derivative identically zero (a constant input).
   bool din_is_zero(InputPort u, int order = 1) const { return input_zero_[u.index * input_stride_ + order]; }
 
-  Matrix& out(OutputPort y) const { return output(y, 0)->dense; }
+  View out(OutputPort y) const { return view(output(y, 0)); }
   SparseMatrix& out_sparse(OutputPort y) const { return output(y, 0)->sparse; }
   const Shape& output_shape(OutputPort y) const { return output(y, 0)->shape; }
-  Matrix& dout(OutputPort y, int order = 1) const { return output(y, order)->dense; }
+  View dout(OutputPort y, int order = 1) const { return view(output(y, order)); }
   SparseMatrix& dout_sparse(OutputPort y, int order = 1) const { return output(y, order)->sparse; }
   // How many orders of an output are wired (1 + the highest derivative computed):
   // a block with a sparse output fixes the pattern of each in prepare().
@@ -130,6 +132,8 @@ class Context {
     Index offset = 0, rows = 0, cols = 0;
   };
   const Signal* input(InputPort u, int order) const { return inputs_[u.index * input_stride_ + order]; }
+  static ConstView view(const Signal* s) { return {s->dense}; }
+  static View view(Signal* s) { return {s->dense}; }
   Signal* output(OutputPort y, int order) const { return outputs_[y.index * output_stride_ + order]; }
 
   // Flat tables, [port * stride + order]: one indirection fewer than a table per port, on

@@ -153,7 +153,7 @@ void SignalJacobian::output(const Context& c) {
     }
     return;
   }
-  Matrix& j = c.out(j_);
+  auto j = c.out(j_);
   if (identity_ || !result_) {
     j.setZero();
     if (identity_) j.diagonal().setOnes();

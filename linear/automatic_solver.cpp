@@ -27,7 +27,7 @@ class AutomaticSolver final : public LinearSolver {
     }
     rcond_ = chosen_->rcond();
   }
-  void solve(const Matrix& rhs, Matrix& x) override { chosen_->solve(rhs, x); }
+  void solve(ConstView rhs, View x) override { chosen_->solve(rhs, x); }
   // The method chosen (and any fallback), then the chosen solver's own.
   void operating_point(StateArchive& a, const Signal& m) override {
     LinearSolver::operating_point(a, m);

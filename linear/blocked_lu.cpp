@@ -43,7 +43,7 @@ void BlockedLu<Scalar>::factor_panel(Index first, Index width) {
 // For each panel: factor it, then U12 = L11^-1 A12 and A22 -= L21 U12 (Golub & Van Loan
 // 3.2.11), the update in column slices of about work_between_pauses operations each.
 template <class Scalar>
-void BlockedLu<Scalar>::compute(const Square& a, const std::function<void()>& pause) {
+void BlockedLu<Scalar>::compute(const Eigen::Ref<const Square>& a, const std::function<void()>& pause) {
   lu_ = a;
   const Index n = lu_.rows();
   transpositions_.assign(static_cast<size_t>(n), 0);

@@ -27,7 +27,7 @@ class BlockedLu {
 
   // P A = L U of a square a. A zero pivot is kept (the solve then gives Inf or NaN, as
   // Eigen's does), so that a singular matrix is the caller's to report.
-  void compute(const Square& a, const std::function<void()>& pause = {});
+  void compute(const Eigen::Ref<const Square>& a, const std::function<void()>& pause = {});
   // B = A^-1 B, for a column or an n x p matrix B; and B = A^-T B.
   template <class Rhs>
   void solve_in_place(Eigen::MatrixBase<Rhs>& b) const {

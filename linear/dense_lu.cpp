@@ -23,14 +23,14 @@ class PivotedLu final : public DenseLu {
 
  public:
   PivotedLu(Index n, double rcond_min) : lu_(n), n_(n), rcond_min_(rcond_min) {}
-  void factor(const Matrix& m, const std::function<void()>& = {}) override {
+  void factor(ConstView m, const std::function<void()>& = {}) override {
     if constexpr (N == Eigen::Dynamic) lu_.compute(m);
     else lu_.compute(Eigen::Map<const Square>(m.data()));
     if (n_ == 0) return;
     rcond_ = reciprocal_condition(lu_);
     if (!(rcond_ >= rcond_min_)) throw BlockFault(singular_message(rcond_));
   }
-  void solve(const Matrix& rhs, Matrix& x) const override {
+  void solve(ConstView rhs, View x) const override {
     if constexpr (N == Eigen::Dynamic) {
       x.noalias() = lu_.solve(rhs);
     } else {
@@ -39,7 +39,7 @@ class PivotedLu final : public DenseLu {
         Eigen::Map<Column>(x.col(j).data()) = lu_.solve(Eigen::Map<const Column>(rhs.col(j).data()));
     }
   }
-  void inverse(Matrix& x) const override { x = lu_.inverse(); }
+  void inverse(View x) const override { x = lu_.inverse(); }
   double rcond() const override { return rcond_; }
   int determinant_sign() const override {
     if (n_ == 0) return 1;
@@ -64,17 +64,17 @@ constexpr Index interruptible_from = 256;
 class InterruptibleLu final : public DenseLu {
  public:
   explicit InterruptibleLu(double rcond_min) : rcond_min_(rcond_min) {}
-  void factor(const Matrix& m, const std::function<void()>& pause = {}) override {
+  void factor(ConstView m, const std::function<void()>& pause = {}) override {
     lu_.compute(m, pause);
     rcond_ = pivot_ratio(lu_.packed().diagonal());
     if (rcond_ > 0 && rcond_ < estimate_condition_below) rcond_ = lu_.reciprocal_condition(m.cwiseAbs().colwise().sum().maxCoeff());
     if (!(rcond_ >= rcond_min_)) throw BlockFault(singular_message(rcond_));
   }
-  void solve(const Matrix& rhs, Matrix& x) const override {
+  void solve(ConstView rhs, View x) const override {
     x = rhs;
     lu_.solve_in_place(x);
   }
-  void inverse(Matrix& x) const override {
+  void inverse(View x) const override {
     x.setIdentity(lu_.size(), lu_.size());
     lu_.solve_in_place(x);
   }

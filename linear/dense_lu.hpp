@@ -52,11 +52,11 @@ class DenseLu {
   // Factors m (n x n); throws BlockFault with singular_message() when the reciprocal
   // condition is below rcond_min. A large factorisation calls pause now and then (an
   // interrupt check that may throw); a small one does not.
-  virtual void factor(const Matrix& m, const std::function<void()>& pause = {}) = 0;
+  virtual void factor(ConstView m, const std::function<void()>& pause = {}) = 0;
   // x = M \ rhs, rhs and x n x p and distinct.
-  virtual void solve(const Matrix& rhs, Matrix& x) const = 0;
+  virtual void solve(ConstView rhs, View x) const = 0;
   // x = M^-1
-  virtual void inverse(Matrix& x) const = 0;
+  virtual void inverse(View x) const = 0;
   // The reciprocal condition of the last factorisation (reciprocal_condition()).
   virtual double rcond() const = 0;
   // The sign of det M (-1, 0 or 1), from the pivots and the permutation.

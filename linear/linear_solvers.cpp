@@ -35,7 +35,7 @@ class DenseLuSolver final : public LinearSolver {
     rcond_ = lu_->rcond();
     ++factorisations_;
   }
-  void solve(const Matrix& rhs, Matrix& x) override { lu_->solve(rhs, x); }
+  void solve(ConstView rhs, View x) override { lu_->solve(rhs, x); }
   int determinant_sign() const override { return lu_ ? lu_->determinant_sign() : 0; }
   std::vector<BlockStatistic> statistics() const override { return {{"factorisations", static_cast<double>(factorisations_)}}; }
 
@@ -98,7 +98,7 @@ class Klu final : public LinearSolver {
     rcond_ = common_.rcond;
     if (!(common_.rcond >= rcond_min_)) throw BlockFault(singular_message(common_.rcond));
   }
-  void solve(const Matrix& rhs, Matrix& x) override {
+  void solve(ConstView rhs, View x) override {
     x = rhs;
     klu_solve(symbolic_, numeric_, n_, static_cast<int>(x.cols()), x.data(), &common_);
   }
@@ -174,7 +174,7 @@ class Cholmod final : public LinearSolver {
     rcond_ = rcond;
     if (!(rcond >= rcond_min_)) throw BlockFault(singular_message(rcond));
   }
-  void solve(const Matrix& rhs, Matrix& x) override {
+  void solve(ConstView rhs, View x) override {
     cholmod_dense b{};
     b.nrow = static_cast<size_t>(rhs.rows());
     b.ncol = static_cast<size_t>(rhs.cols());
@@ -248,7 +248,7 @@ class Umfpack final : public LinearSolver {
     rcond_ = lu_.rcond();
     if (!(rcond_ >= rcond_min_)) throw BlockFault(singular_message(rcond_));
   }
-  void solve(const Matrix& rhs, Matrix& x) override {
+  void solve(ConstView rhs, View x) override {
     x.resize(rhs.rows(), rhs.cols());
     for (Index j = 0; j < rhs.cols(); ++j) {
       column_ = rhs.col(j);

@@ -26,7 +26,7 @@ class LinearSolver {
   // KLU's and CHOLMOD's run to their end.
   virtual void factor(const Signal& m, const std::function<void()>& pause = {}) = 0;
   // x = M \ rhs with the last factorisation; rhs and x are n x p and distinct.
-  virtual void solve(const Matrix& rhs, Matrix& x) = 0;
+  virtual void solve(ConstView rhs, View x) = 0;
   virtual std::vector<BlockStatistic> statistics() const = 0;
   // The reciprocal condition estimate of the last factorisation (1 before the first).
   double rcond() const { return rcond_; }

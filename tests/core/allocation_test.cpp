@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstdlib>
+#include <filesystem>
 #include <new>
 
 namespace {
@@ -111,6 +112,27 @@ TEST(Allocation, DiagramEvaluationAllocatesNothing) {
   });
   EXPECT_EQ(n, 0);
   EXPECT_TRUE(xdot.allFinite());
+}
+
+// Every network of diagrams/ (the paper's inverses, left and right pseudo-inverses, the
+// robot), and a large state's x' = -x, whose gain reads the integrator's output as a view.
+TEST(Allocation, EveryNetworkEvaluatesWithoutAllocating) {
+  std::vector<std::pair<std::string, std::unique_ptr<CompiledDiagram>>> networks;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(TERMINUS_SOURCE_DIR) + "/diagrams"))
+    if (entry.path().extension() == ".tdl")
+      networks.emplace_back(entry.path().filename().string(), compile(language::load_diagram_file(entry.path().string()).diagram));
+  networks.emplace_back("x' = -x", compile(language::load_diagram_text("large.tdl", "x = integrator(-x, initial = ones(1000, 1))\nlog x\n").diagram));
+  ASSERT_GE(networks.size(), 9u);
+  for (auto& [name, c] : networks) {
+    Vector x, xdot(c->state_size());
+    c->initial_state(x);
+    c->evaluate(0.0, x.data(), xdot.data());
+    const long n = allocations_during([&] {
+      for (int i = 1; i <= 100; ++i) c->evaluate(1e-3 * i, x.data(), xdot.data());
+    });
+    EXPECT_EQ(n, 0) << name;
+    EXPECT_TRUE(xdot.allFinite()) << name;
+  }
 }
 
 class DiagramSystem : public OdeSystem {

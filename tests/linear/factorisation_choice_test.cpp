@@ -49,7 +49,7 @@ Matrix solve_automatically(const SparseMatrix& m, const Matrix& b, std::vector<s
   auto solver = make_linear_solver("auto", true, 1e-14);
   solver->analyse(signal);
   solver->factor(signal);
-  Matrix x;
+  Matrix x(b.rows(), b.cols());
   solver->solve(b, x);
   remarks = solver->remarks();
   return x;
