@@ -1,7 +1,7 @@
 // A parameter sweep: every combination of the values given for some parameters, each run on
-// its own compiled copy of the diagram, and the table of their results. The command line
-// (`terminus sweep`) runs the cases on its threads; anything that runs cases elsewhere (other
-// processes, other machines) runs them one by one with run_sweep_case and tabulates them here.
+// its own compiled copy of the diagram, and the table of their results. Whatever runs the
+// cases (`terminus sweep`: each in a process of its own, core/cli/sweep_processes) runs each
+// with run_sweep_case and tabulates them here.
 #pragma once
 
 #include "core/language/front_end.hpp"
