@@ -144,6 +144,10 @@ class Integrator final : public Block {
     auto x0 = c.initial_state(x_);
     if (initial_.size() == 1) x0.setConstant(initial_(0, 0)); else x0 = initial_;
   }
+  bool integrates(Integration& ports) const override {
+    ports = {u_, x_, y_};
+    return !limited_;
+  }
   void output(const Context& c) override {
     if (limited_) c.out(y_) = c.state(x_).cwiseMax(lower_).cwiseMin(upper_);
     else c.out(y_) = c.state(x_);

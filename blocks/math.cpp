@@ -114,7 +114,7 @@ class Sum final : public Block {
       if (u.size() == 1 && y.size() != 1) y.array() += signs_[i] * u(0, 0);
     }
   }
-  // Every input dense: one pass over y for two or three full-size terms, which is most sums.
+  // Every input dense: one pass over y for one, two or three full-size terms, which is most sums.
   void combine_dense(const Context& c, int order) {
     size_t m = 0;
     for (size_t i = 0; i < inputs_.size(); ++i) {
@@ -125,6 +125,11 @@ class Sum final : public Block {
     double* y = out.data();
     const Index n = out.size();
     const Term* t = terms_.data();
+    if (!any_broadcast_ && m == 1) {  // a negation or a scaling (x' = -x)
+      const double *a = t[0].values, sa = t[0].sign;
+      for (Index k = 0; k < n; ++k) y[k] = sa * a[k];
+      return;
+    }
     if (!any_broadcast_ && m == 2) {  // the common case, in a loop the compiler vectorises
       const double *a = t[0].values, *b = t[1].values, sa = t[0].sign, sb = t[1].sign;
       for (Index k = 0; k < n; ++k) y[k] = sa * a[k] + sb * b[k];

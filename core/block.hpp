@@ -132,8 +132,8 @@ class Context {
     Index offset = 0, rows = 0, cols = 0;
   };
   const Signal* input(InputPort u, int order) const { return inputs_[u.index * input_stride_ + order]; }
-  static ConstView view(const Signal* s) { return {s->dense}; }
-  static View view(Signal* s) { return {s->dense}; }
+  static ConstView view(const Signal* s) { return s->value(); }
+  static View view(Signal* s) { return s->value(); }
   Signal* output(OutputPort y, int order) const { return outputs_[y.index * output_stride_ + order]; }
 
   // Flat tables, [port * stride + order]: one indirection fewer than a table per port, on
@@ -228,7 +228,8 @@ class Block {
 
   virtual ~Block() = default;
 
-  // y = g(t, x, u): write every output.
+  // y = g(t, x, u): write every output, every element of it (an output's storage may hold
+  // anything before: the engine lends a signal storage of others', core/shared_buffers.cpp).
   virtual void output(const Context& c) = 0;
   // The k-th time derivative of every output, from the inputs' derivatives up to k
   // (up to k-1 for inputs without feedthrough), the state, and the outputs' lower orders.
@@ -310,6 +311,19 @@ class Block {
   // An activation that is not Lipschitz at 0 returns its square-root coordinates (its one
   // input and one output have the same size); nullptr for every other block.
   virtual const SquareRootCoordinates* square_root_coordinates() const { return nullptr; }
+
+  // ---- shared buffers (core/shared_buffers.cpp) --------------------------------------
+  // A block that integrates one input and does nothing else, y = x and dx/dt = u at every point
+  // (an integrator without limits), names its ports, its only output and its only state. The
+  // engine then lends y's signal the state itself and calls output() no more, and where the
+  // block is the only reader of u's signal, lends that signal dx/dt and calls state_derivative()
+  // no more. Both still do the work wherever the engine shares nothing (a block tested alone).
+  struct Integration {
+    InputPort rate;
+    StatePort state;
+    OutputPort output;
+  };
+  virtual bool integrates(Integration& /*ports*/) const { return false; }
 
   // ---- sample times (core/sample_time.hpp, core/sample_times.hpp) ---------------------
   // A block whose state changes only at its sample hits (a unit delay, a discrete integrator)

@@ -17,6 +17,10 @@ struct CompileOptions {
   // The factorisation of every sparse linear solve whose own method is "auto" (`simulate
   // factorisation = umfpack`); "auto" leaves each to the automatic choice.
   std::string factorisation = "auto";
+  // Signals share the storage of the state and of dx/dt where they can (an integrator's output
+  // is its state, its only input is dx/dt: core/shared_buffers.cpp); false gives every signal
+  // storage of its own. The results are the same bit for bit; sharing saves copies.
+  bool share_buffers = true;
 };
 
 }  // namespace terminus

@@ -58,6 +58,7 @@ void CompiledDiagram::begin_derivatives(double t, const double* x, double* xdot)
   point_.time = t;
   point_.state = x;
   point_.state_derivative = xdot;
+  lend_buffers(x, xdot);
   if (t == time_only_time_) return;  // the nodes on t alone were computed at this t
   time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // until all of them are
   run_derivative_nodes(0, time_only_steps_);
@@ -77,7 +78,7 @@ void CompiledDiagram::run_derivative_nodes(int from, int to) {
 void CompiledDiagram::end_derivatives() {
   int current = -1;
   try {
-    for (int b : stateful_blocks_) {
+    for (int b : derivative_blocks_) {
       current = b;
       diagram_.block(b).block->state_derivative(contexts_[b]);
     }
@@ -186,6 +187,7 @@ std::string CompiledDiagram::stop_requested() const {
 }
 
 void CompiledDiagram::reset() {
+  for (const auto& signal : storage_) signal->own(false);  // whatever they were lent may be gone
   time_only_time_ = std::numeric_limits<double>::quiet_NaN();
   for (int b = 0; b < diagram_.size(); ++b) diagram_.block(b).block->reset();
   if (algebraic_) algebraic_->reset();
@@ -201,15 +203,17 @@ void CompiledDiagram::operating_point(StateArchive& a) {
   Matrix dense;
   SparseMatrix sparse;
   for (const auto& signal : storage_) {
+    signal->own(!a.restoring());  // a resumed run lends them again where it evaluates
     if (!a.restoring()) {
-      a("value", signal->dense);
+      dense = signal->value();
+      a("value", dense);
       if (signal->shape.sparse) a("sparse_value", signal->sparse);
       continue;
     }
     a("value", dense);
-    if (dense.rows() != signal->dense.rows() || dense.cols() != signal->dense.cols())
+    if (dense.rows() != signal->value().rows() || dense.cols() != signal->value().cols())
       throw OperatingPointError("the state file does not belong to this run: a signal of another size");
-    signal->dense = dense;
+    signal->value() = dense;
     if (!signal->shape.sparse) continue;
     a("sparse_value", sparse);
     const SparseMatrix& held = signal->sparse;

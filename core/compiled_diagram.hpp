@@ -55,6 +55,9 @@ class CompiledDiagram {
   void major_step();
   // Clears what blocks recorded in earlier runs.
   void reset();
+  // Gives every signal lent a slice of the state or of dx/dt (core/shared_buffers.cpp) its own
+  // storage back, with the value it holds: before the buffers evaluated at go (a run's end).
+  void own_buffers();
   // Every signal's value and every block's state beyond the continuous state, saved or
   // restored (core/operating_point.hpp).
   void operating_point(StateArchive& archive);
@@ -117,6 +120,7 @@ class CompiledDiagram {
     int block_id;
     bool time_only;  // depends on t alone: no state upstream, no block observing major steps
     int rate;        // its discrete rate's index (computed only at that rate's hits), or -1
+    bool lent = false;  // an integrator's output, lent the state: nothing to compute
   };
   // The nodes dx/dt needs: the time_only_node_count() on t alone first, then the others.
   const std::vector<Step>& derivative_schedule() const { return derivative_steps_; }
@@ -153,7 +157,12 @@ class CompiledDiagram {
   CompiledDiagram();
 
   static void run(const Step& s);
-  bool skipped(const Step& s) const { return s.rate >= 0 && !hit_[s.rate]; }
+  bool skipped(const Step& s) const { return s.lent || (s.rate >= 0 && !hit_[s.rate]); }
+  void share_buffers();  // core/shared_buffers.cpp
+  void lend_buffers(const double* x, double* xdot) {
+    for (const Lent& l : lent_state_) l.signal->borrow(const_cast<double*>(x) + l.offset);  // read only: its writer, output(), is no longer called
+    for (const Lent& l : lent_derivative_) l.signal->borrow(xdot + l.offset);
+  }
   void list_zero_crossings();  // output() or output_derivative() of one node
   [[noreturn]] void fault(int block, const BlockFault& e);
 
@@ -171,6 +180,12 @@ class CompiledDiagram {
   std::vector<Step> output_steps_;      // the others
   double time_only_time_ = std::numeric_limits<double>::quiet_NaN();  // t of the time-only nodes' values
   std::vector<int> stateful_blocks_;
+  std::vector<int> derivative_blocks_;  // those whose state_derivative() writes dx/dt
+  struct Lent {
+    Signal* signal;
+    Index offset;  // in the state and in dx/dt
+  };
+  std::vector<Lent> lent_state_, lent_derivative_;  // signals lent a slice of x, of dx/dt
   std::vector<int> algebraic_blocks_;
   std::vector<Diagnostic> notes_;
   std::unique_ptr<AlgebraicSolve> algebraic_;  // their Newton iteration, where there are any

@@ -52,6 +52,7 @@ class Compiler {
     attach_jacobians();
     prepare_blocks();
     evaluate_constants();
+    result_->share_buffers();
     return std::move(result_);
   }
 

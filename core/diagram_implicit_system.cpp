@@ -271,10 +271,12 @@ void DiagramImplicitSystem::consistent_point(double t, const Vector& x, Vector& 
   const Index n = state_size();
   y.resize(size());
   f.resize(size());
-  diagram_.evaluate_derivatives(t, x.data(), f.data());
+  y.head(n) = x;
+  // At the solver's own vector y, not at x: the signals are read until the next evaluation (an
+  // integrator's output is a view of the state evaluated at), and the caller's x may go first.
+  diagram_.evaluate_derivatives(t, y.data(), f.data());
   consistent_evaluation_ = diagram_.evaluation_count();
   if (!f.head(n).allFinite()) diagram_.non_finite_fault(t);
-  y.head(n) = x;
   Eigen::Ref<Vector> w = y.tail(coordinate_size());
   read_coordinates(w);
   f.tail(coordinate_size()).setZero();
@@ -283,7 +285,7 @@ void DiagramImplicitSystem::consistent_point(double t, const Vector& x, Vector& 
 void DiagramImplicitSystem::read_coordinates(Eigen::Ref<Vector> w) const {
   for (const Parts::Coordinates& r : parts_->coordinates)
     for (Index k = 0; k < r.size; ++k)
-      w[r.offset + k] = r.kind == Parts::Kind::square_root ? r.map->inverse(r.input->dense(k)) : r.output->dense(k);
+      w[r.offset + k] = r.kind == Parts::Kind::square_root ? r.map->inverse(r.input->value()(k)) : r.output->value()(k);
 }
 
 // dx/dt with the activations in coordinates taking S(phi(w)), and the constraints: e(x) - phi(w),
@@ -295,24 +297,24 @@ void DiagramImplicitSystem::residual(double t, const Vector& y, Vector& f) {
   int from = diagram_.time_only_node_count();
   for (const Parts::Coordinates& r : parts_->coordinates) {
     diagram_.run_derivative_nodes(from, r.node);
-    for (Index k = 0; k < r.size; ++k) r.output->dense(k) = r.map ? r.map->smooth(w[r.offset + k]) : w[r.offset + k];
+    for (Index k = 0; k < r.size; ++k) r.output->value()(k) = r.map ? r.map->smooth(w[r.offset + k]) : w[r.offset + k];
     from = r.node + 1;
   }
   diagram_.run_derivative_nodes(from, diagram_.derivative_node_count());
   diagram_.end_derivatives();
   for (const Parts::Coordinates& r : parts_->coordinates) {
     if (r.map) {
-      for (Index k = 0; k < r.size; ++k) f[n + r.offset + k] = r.input->dense(k) - r.map->phi(w[r.offset + k]);
+      for (Index k = 0; k < r.size; ++k) f[n + r.offset + k] = r.input->value()(k) - r.map->phi(w[r.offset + k]);
       continue;
     }
-    Eigen::Map<Matrix> g(f.data() + n + r.offset, r.output->dense.rows(), r.output->dense.cols());
-    g = r.input->dense;
+    Eigen::Map<Matrix> g(f.data() + n + r.offset, r.output->value().rows(), r.output->value().cols());
+    g = r.input->value();
     if (r.kind == Parts::Kind::algebraic) {
-      if (r.subtracts_output) g -= r.output->dense;
+      if (r.subtracts_output) g -= r.output->value();
       continue;
     }
-    if (r.matrix->shape.sparse) g.noalias() -= r.matrix->sparse * r.output->dense;
-    else g.noalias() -= r.matrix->dense * r.output->dense;
+    if (r.matrix->shape.sparse) g.noalias() -= r.matrix->sparse * r.output->value();
+    else g.noalias() -= r.matrix->value() * r.output->value();
   }
   if (!f.allFinite()) diagram_.non_finite_fault(t);
 }
@@ -363,7 +365,7 @@ void DiagramImplicitSystem::sweep(const double* w, const std::vector<Index>& unk
       if (s.coordinates >= 0) {
         const Parts::Coordinates& r = im.coordinates[static_cast<size_t>(s.coordinates)];
         for (Index k = 0; k < r.size; ++k)
-          r.output_tangent->dense(k) = !im.w_marked[static_cast<size_t>(r.offset + k)] ? 0.0 : r.map ? r.map->dsmooth(w[r.offset + k]) : 1.0;
+          r.output_tangent->value()(k) = !im.w_marked[static_cast<size_t>(r.offset + k)] ? 0.0 : r.map ? r.map->dsmooth(w[r.offset + k]) : 1.0;
       } else if (s.stateful) {
         b.output_tangent(diagram_.context(s.block), *s.tangent);
       } else {
@@ -380,18 +382,18 @@ void DiagramImplicitSystem::sweep(const double* w, const std::vector<Index>& unk
   for (Parts::Coordinates& r : im.coordinates) {
     if (r.map) {
       for (Index k = 0; k < r.size; ++k)
-        out[n + r.offset + k] = r.input_tangent->dense(k) - (im.w_marked[static_cast<size_t>(r.offset + k)] ? r.map->dphi(w[r.offset + k]) : 0.0);
+        out[n + r.offset + k] = r.input_tangent->value()(k) - (im.w_marked[static_cast<size_t>(r.offset + k)] ? r.map->dphi(w[r.offset + k]) : 0.0);
       continue;
     }
     if (r.kind == Parts::Kind::algebraic) {  // du, or du - dz
       for (Index k = 0; k < r.size; ++k)
-        out[n + r.offset + k] = r.input_tangent->dense(k) - (r.subtracts_output ? r.output_tangent->dense(k) : 0.0);
+        out[n + r.offset + k] = r.input_tangent->value()(k) - (r.subtracts_output ? r.output_tangent->value()(k) : 0.0);
       continue;
     }
     // d(r - M z) = dr - M dz, M not depending on the state
-    if (r.matrix->shape.sparse) r.scratch.noalias() = r.matrix->sparse * r.output_tangent->dense;
-    else r.scratch.noalias() = r.matrix->dense * r.output_tangent->dense;
-    for (Index k = 0; k < r.size; ++k) out[n + r.offset + k] = r.input_tangent->dense(k) - r.scratch(k);
+    if (r.matrix->shape.sparse) r.scratch.noalias() = r.matrix->sparse * r.output_tangent->value();
+    else r.scratch.noalias() = r.matrix->value() * r.output_tangent->value();
+    for (Index k = 0; k < r.size; ++k) out[n + r.offset + k] = r.input_tangent->value()(k) - r.scratch(k);
   }
   for (Index u : unknowns)
     if (u < n) im.direction[u] = 0;

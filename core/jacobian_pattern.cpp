@@ -108,7 +108,7 @@ void DiagramImplicitSystem::build_pattern() {
     auto source = of.find({in.block, in.port});
     // A linear solve's row (i, c) of r - M z: z's (j, c) wherever M(i, j) may be nonzero.
     std::vector<std::vector<Index>> m_rows;
-    const Index z_rows = r.output->dense.rows();
+    const Index z_rows = r.output->shape.rows;
     const bool solve = r.kind == Parts::Kind::linear_solve;
     if (solve) {
       m_rows.resize(static_cast<size_t>(z_rows));

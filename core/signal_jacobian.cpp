@@ -144,11 +144,11 @@ void SignalJacobian::output(const Context& c) {
   if (c.output_shape(j_).sparse) {
     if (!result_) return;  // 0, or the identity: fixed in prepare()
     double* values = c.out_sparse(j_).valuePtr();
-    Matrix& seed = seed_->dense;
+    auto seed = seed_->value();
     for (int k = 0; k < coloured_.colours(); ++k) {
       for (Index column : coloured_.columns[static_cast<size_t>(k)]) seed(column) = 1;
       for (const Step& s : steps_) s.block->output_derivative(*s.tangent, 1);
-      for (const auto& [row, value] : coloured_.entries[static_cast<size_t>(k)]) values[value] = result_->dense(row);
+      for (const auto& [row, value] : coloured_.entries[static_cast<size_t>(k)]) values[value] = result_->value()(row);
       for (Index column : coloured_.columns[static_cast<size_t>(k)]) seed(column) = 0;
     }
     return;
@@ -159,12 +159,12 @@ void SignalJacobian::output(const Context& c) {
     if (identity_) j.diagonal().setOnes();
     return;
   }
-  Matrix& seed = seed_->dense;
+  auto seed = seed_->value();
   seed.setZero();
   for (Index k = 0; k < seed.size(); ++k) {
     seed(k) = 1;
     for (const Step& s : steps_) s.block->output_derivative(*s.tangent, 1);
-    j.col(k) = result_->dense.reshaped();
+    j.col(k) = result_->value().reshaped();
     seed(k) = 0;
   }
 }

@@ -12,11 +12,39 @@
 #include <new>
 #include <cmath>
 #include <limits>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 
 namespace terminus {
 
 namespace {
+
+// Every element finite, that is its exponent's bits not all ones (IEEE 754): e + 2^52 reaches the
+// sign bit exactly where they are. Integer operations that the compiler vectorises, with no
+// branch and no chain of floating-point additions (Eigen's allFinite() took a third of the time
+// of an evaluation of x' = -x, and a sum of v * 0 a fifth).
+bool all_finite(const Vector& v) {
+  constexpr std::uint64_t exponent = 0x7ff0000000000000u, exponent_unit = 0x0010000000000000u;
+  constexpr Index lanes = 8;  // independent accumulators, so that the loop is not one chain of ORs
+  std::uint64_t reached[lanes] = {};
+  const double* x = v.data();
+  const Index n = v.size(), whole = n - n % lanes;
+  for (Index i = 0; i < whole; i += lanes)
+    for (Index j = 0; j < lanes; ++j) {
+      std::uint64_t bits;
+      std::memcpy(&bits, x + i + j, sizeof bits);
+      reached[j] |= (bits & exponent) + exponent_unit;
+    }
+  for (Index i = whole; i < n; ++i) {
+    std::uint64_t bits;
+    std::memcpy(&bits, x + i, sizeof bits);
+    reached[0] |= (bits & exponent) + exponent_unit;
+  }
+  std::uint64_t any = 0;
+  for (std::uint64_t r : reached) any |= r;
+  return (any >> 63) == 0;
+}
 
 // The diagram as an ODE right-hand side; a non-finite derivative is a fault that
 // names the first block whose output went bad.
@@ -25,7 +53,7 @@ class DiagramSystem : public OdeSystem {
   explicit DiagramSystem(CompiledDiagram& d) : d_(d) {}
   void derivatives(double t, const Vector& x, Vector& xdot) override {
     d_.evaluate_derivatives(t, x.data(), xdot.data());
-    if (!xdot.allFinite()) d_.non_finite_fault(t);
+    if (!all_finite(xdot)) d_.non_finite_fault(t);
   }
 
  private:
@@ -76,7 +104,7 @@ void Simulation::record(double t) {
   for (size_t i = 0; i < sources_.size(); ++i) {
     const Signal& s = *sources_[i];
     if (s.shape.sparse) dense_copies_[i] = s.sparse;
-    sample_[i] = s.shape.sparse ? dense_copies_[i].data() : s.dense.data();
+    sample_[i] = s.shape.sparse ? dense_copies_[i].data() : s.value().data();
   }
   if (kept_ == KeptSamples::last) {
     log_.times.assign(1, t);
@@ -221,6 +249,12 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   diagram_.initial_state(x0);
   x_grid_.resize(x0.size());
   xdot_scratch_.resize(x0.size());
+  // The signals lent the state or dx/dt (core/shared_buffers.cpp) take their values back before
+  // the solver's vectors go: the log and the caller read them after the run.
+  struct OwnBuffersAtExit {
+    CompiledDiagram& diagram;
+    ~OwnBuffersAtExit() { diagram.own_buffers(); }
+  } own_buffers_at_exit{diagram_};
 
   reserve_log(*solver);
 

@@ -11,10 +11,11 @@ void Signal::allocate(const Shape& s) {
   shape = s;
   if (s.sparse) {
     sparse.resize(s.rows, s.cols);
-    dense.resize(0, 0);
+    own_.resize(0, 0);
   } else {
-    dense.setZero(s.rows, s.cols);
+    own_.setZero(s.rows, s.cols);
   }
+  data_ = own_.data();
 }
 
 bool Signal::all_finite() const {
@@ -24,9 +25,9 @@ bool Signal::all_finite() const {
       if (!std::isfinite(v[i])) return false;
     return true;
   }
-  return dense.allFinite();
+  return value().allFinite();
 }
 
-Matrix Signal::to_dense() const { return shape.sparse ? Matrix(sparse) : dense; }
+Matrix Signal::to_dense() const { return shape.sparse ? Matrix(sparse) : Matrix(value()); }
 
 }  // namespace terminus

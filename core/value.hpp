@@ -56,16 +56,53 @@ struct Shape {
   std::string str() const;
 };
 
-// The storage of one signal: the dense or the sparse member is used, per shape.
-struct Signal {
+// The storage of one signal: the dense value or the sparse one is used, per shape.
+//
+// The dense value is read and written through value(), a view of where it is: the signal's own
+// storage, or a slice of the state or of dx/dt that the engine lends it while it evaluates (an
+// integrator's output is its state; the one input of an integrator, where the integrator is its
+// only reader, is the state's derivative: core/shared_buffers.cpp).
+class Signal {
+ public:
   Shape shape;
-  Matrix dense;
   SparseMatrix sparse;
 
+  Signal() = default;
+  Signal(const Signal& o) : shape(o.shape), sparse(o.sparse), own_(o.value()) { data_ = own_.data(); }
+  Signal& operator=(const Signal& o) {
+    if (this != &o) *this = Signal(o);
+    return *this;
+  }
+  Signal& operator=(Signal&& o) noexcept {
+    shape = o.shape;
+    sparse = std::move(o.sparse);
+    const bool owned = o.owns_value();
+    own_.swap(o.own_);
+    data_ = owned ? own_.data() : o.data_;
+    o.data_ = o.own_.data();
+    return *this;
+  }
+
   void allocate(const Shape& s);
+  ConstView value() const { return {data_, own_.rows(), own_.cols()}; }
+  View value() { return {data_, own_.rows(), own_.cols()}; }
   bool all_finite() const;
   // The value as a dense matrix (a copy for sparse signals; used off the hot path).
   Matrix to_dense() const;
+
+  // The engine's: lends the signal storage of someone else's, of the value's size, or gives
+  // it back its own, with the value it holds now (keep) or the one its own storage held.
+  void borrow(double* data) { data_ = data; }
+  void own(bool keep = true) {
+    if (owns_value()) return;
+    if (keep) own_ = Eigen::Map<const Matrix>(data_, own_.rows(), own_.cols());
+    data_ = own_.data();
+  }
+  bool owns_value() const { return data_ == own_.data(); }
+
+ private:
+  Matrix own_;
+  double* data_ = nullptr;
 };
 
 }  // namespace terminus

@@ -30,8 +30,12 @@ class DenseLuSolver final : public LinearSolver {
     if (m.shape.sparse) dense_.resize(m.shape.rows, m.shape.cols);
   }
   void factor(const Signal& m, const std::function<void()>& pause) override {
-    if (m.shape.sparse) dense_ = m.sparse;
-    lu_->factor(m.shape.sparse ? dense_ : m.dense, pause);
+    if (m.shape.sparse) {
+      dense_ = m.sparse;
+      lu_->factor(dense_, pause);
+    } else {
+      lu_->factor(m.value(), pause);
+    }
     rcond_ = lu_->rcond();
     ++factorisations_;
   }

@@ -32,7 +32,7 @@ ImplicitSystem::Cost OdeAsImplicitSystem::start(double t, const Vector& x, Vecto
 void OdeAsImplicitSystem::consistent_point(double t, const Vector& x, Vector& y, Vector& f) {
   y = x;
   f.resize(x.size());
-  ode_.derivatives(t, x, f);
+  ode_.derivatives(t, y, f);  // at the solver's own vector, which outlives the caller's x
 }
 
 ImplicitSystem::Cost OdeAsImplicitSystem::jacobian(double t, const Vector& y, const Vector& f, Jacobian& j) {

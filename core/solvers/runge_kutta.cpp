@@ -11,6 +11,50 @@
 
 namespace terminus {
 
+namespace {
+
+// The nonzero terms h w_j k_j of a stage sum.
+struct Terms {
+  static constexpr int most = 16;
+  const Vector* k[most];
+  double c[most];
+  int count = 0;
+  // The stages k_j; the first one, f at the step's start, is `first`.
+  Terms(double h, const std::vector<double>& weights, int stages, const std::vector<Vector>& k_, const Vector& first) {
+    if (stages > most) throw std::logic_error("a Runge-Kutta tableau of more than 16 stages");
+    for (int j = 0; j < stages; ++j)
+      if (weights[j] != 0.0) {
+        k[count] = j == 0 ? &first : &k_[static_cast<size_t>(j)];
+        c[count++] = h * weights[j];
+      }
+  }
+};
+
+// first + c_0 k_0 + ... + c_(M-1) k_(M-1), left to right, as one Eigen expression.
+template <int M, class First>
+auto fold(const First& first, const Terms& t, int from = 0) {
+  if constexpr (M == 0)
+    return first;
+  else
+    return fold<M - 1>(first + t.c[from] * t.k[from]->array(), t, from + 1);
+}
+
+// Calls f with start() + c_0 k_0 + ... + c_(n-1) k_(n-1) as one Eigen expression, which f
+// evaluates in one pass over memory, reading each vector once: for n up to fused_terms (ode45's
+// stages and its error estimate have at most 6); the callers sum more in cache-sized blocks.
+constexpr int fused_terms = 7;
+template <int M, class Start, class F>
+void with_sum(const Terms& t, const Start& start, F&& f) {
+  if constexpr (M > fused_terms) {
+    return;
+  } else {
+    if (t.count == M) return f(fold<M>(start(), t));
+    with_sum<M + 1>(t, start, f);
+  }
+}
+
+}  // namespace
+
 RungeKuttaSolver::RungeKuttaSolver(const SolverInfo& info, const ButcherTableau& tableau, const SolverOptions& options)
     : Solver(info, options), tableau_(tableau) {
   for (size_t j = 0; j < tableau.b_embedded.size(); ++j) error_weights_.push_back(tableau.b[j] - tableau.b_embedded[j]);
@@ -20,12 +64,20 @@ RungeKuttaSolver::RungeKuttaSolver(const SolverInfo& info, const ButcherTableau&
 void RungeKuttaSolver::start(OdeSystem& system, double t0, const Vector& x0, double t_end) {
   Solver::start(system, t0, x0, t_end);
   const Index n = x0.size();
-  k_.assign(tableau_.stages(), Vector::Zero(n));
+  // A fixed step reads its first stage from f_ and writes the new state over x_previous_
+  // (no one reads it inside a step): two vectors fewer to stream through the cache.
+  k_.resize(static_cast<size_t>(tableau_.stages()));
+  for (size_t j = 0; j < k_.size(); ++j) {
+    if (j == 0 && !adaptive()) k_[j].resize(0);
+    else k_[j].setZero(n);
+  }
   x_stage_.resize(n);
-  x_new_.resize(n);
+  x_new_.resize(adaptive() ? n : 0);
   if (adaptive()) {  // the error estimate, and the accepted step's stages for dense output
     k_accepted_ = k_;
-    error_.resize(n);
+    // Only for a method with more terms in its estimate than are fused (error_norm()).
+    const Terms estimate(1, error_weights_, static_cast<int>(error_weights_.size()), k_, k_[0]);
+    error_.resize(estimate.count > fused_terms ? n : 0);
   }
   h_ = 0;
   rejected_last_ = false;
@@ -47,10 +99,21 @@ void RungeKuttaSolver::operating_point(StateArchive& a) {
   a("last_fault", last_fault_);
 }
 
-void RungeKuttaSolver::combine(double h, const std::vector<double>& weights, int stages, Vector& out) const {
-  out = x_;
-  for (int j = 0; j < stages; ++j)
-    if (weights[j] != 0.0) out.noalias() += (h * weights[j]) * k_[j];
+// out = x + h sum_j w_j k_j (Hairer, Nørsett & Wanner I, II.1, (1.8)), one pass over memory;
+// the sums in the order j = 0, 1, ..., element by element, as a loop of axpys would make them.
+void RungeKuttaSolver::combine(double h, const std::vector<double>& weights, int stages, const Vector& first, Vector& out) const {
+  const Terms t(h, weights, stages, k_, first);
+  if (t.count <= fused_terms) {
+    with_sum<0>(t, [&] { return x_.array(); }, [&](const auto& sum) { out.array() = sum; });
+    return;
+  }
+  const Index n = x_.size();
+  for (Index from = 0; from < n; from += cache_block) {
+    const Index m = std::min(cache_block, n - from);
+    auto o = out.segment(from, m);
+    o = x_.segment(from, m);
+    for (int j = 0; j < t.count; ++j) o.noalias() += t.c[j] * t.k[j]->segment(from, m);
+  }
 }
 
 void RungeKuttaSolver::step() {
@@ -62,14 +125,12 @@ void RungeKuttaSolver::step() {
 void RungeKuttaSolver::fixed_step() {
   const double t_next = next_grid_time();
   const double h = t_next - t_;
-  k_[0] = f_;
   for (int i = 1; i < real_stages_; ++i) {
-    combine(h, tableau_.a[i], i, x_stage_);
+    combine(h, tableau_.a[i], i, f_, x_stage_);
     evaluate(t_ + tableau_.c[i] * h, x_stage_, k_[i]);
   }
-  combine(h, tableau_.b, real_stages_, x_new_);
+  combine(h, tableau_.b, real_stages_, f_, x_previous_);
   x_previous_.swap(x_);
-  x_.swap(x_new_);
   f_previous_.swap(f_);
   t_previous_ = t_;
   t_ = t_next;
@@ -101,14 +162,31 @@ double RungeKuttaSolver::initial_step() {
   return std::min(100 * h0, h1);
 }
 
+// The error estimate h sum_j (b_j - b^_j) k_j in the max norm, scaled per element by atol +
+// rtol max(|x|, |x_new|) (Hairer, Nørsett & Wanner I, II.4, (4.11) with the max norm): one pass.
 double RungeKuttaSolver::error_norm(double h) {
-  error_.setZero();
-  for (size_t j = 0; j < error_weights_.size(); ++j)
-    if (error_weights_[j] != 0.0) error_.noalias() += (h * error_weights_[j]) * k_[j];
+  if (x_.size() == 0) return 0;  // no continuous state (an algebraic loop alone): no error, and no maximum to take
+  const Terms t(h, error_weights_, static_cast<int>(error_weights_.size()), k_, k_[0]);
+  const auto larger = x_.array().abs().max(x_new_.array().abs());
   double worst = 0;
-  for (Index i = 0; i < x_.size(); ++i) {
-    double scale = absolute_tolerance(i) + options_.rtol * std::max(std::abs(x_[i]), std::abs(x_new_[i]));
-    worst = std::max(worst, std::abs(error_[i]) / scale);
+  auto norm = [&](const auto& error) {
+    // NaN (0/0, where atol is 0 at x = 0) is passed over, as std::max(worst, NaN) would.
+    worst = std::max(0.0, options_.state_atol.size() > 0
+                              ? (error.abs() / (options_.state_atol.array() + options_.rtol * larger)).template maxCoeff<Eigen::PropagateNumbers>()
+                              : (error.abs() / (options_.atol + options_.rtol * larger)).template maxCoeff<Eigen::PropagateNumbers>());
+  };
+  if (t.count > 0 && t.count <= fused_terms) {
+    Terms rest = t;  // the first term starts the sum: 0 + c_0 k_0 is c_0 k_0
+    for (int j = 1; j < t.count; ++j) {
+      rest.k[j - 1] = t.k[j];
+      rest.c[j - 1] = t.c[j];
+    }
+    rest.count = t.count - 1;
+    with_sum<0>(rest, [&] { return t.c[0] * t.k[0]->array(); }, norm);
+  } else {
+    error_.setZero();
+    for (int j = 0; j < t.count; ++j) error_.noalias() += t.c[j] * *t.k[j];
+    norm(error_.array());
   }
   return std::isfinite(worst) ? worst : std::numeric_limits<double>::infinity();
 }
@@ -122,10 +200,10 @@ void RungeKuttaSolver::adaptive_step() {
     k_[0] = f_;
     try {
       for (int i = 1; i < real_stages_; ++i) {
-        combine(h, tableau_.a[i], i, x_stage_);
+        combine(h, tableau_.a[i], i, k_[0], x_stage_);
         evaluate(t_ + tableau_.c[i] * h, x_stage_, k_[i]);
       }
-      combine(h, tableau_.b, real_stages_, x_new_);
+      combine(h, tableau_.b, real_stages_, k_[0], x_new_);
       evaluate(t_new, x_new_, k_[real_stages_]);  // FSAL: f at the new point
     } catch (const SimulationError& e) {
       // A NaN or a fault in a trial stage (sqrt of a negative overshoot, a singular matrix

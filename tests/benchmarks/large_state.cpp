@@ -43,7 +43,8 @@ void Engine(benchmark::State& state, const char* solver) {
     sim.keep(KeptSamples::last);
     RunSummary r = sim.run();
     evaluations += r.stats.derivative_evaluations;
-    end_value = sim.log().channels[0].sample(sim.log().channels[0].samples() - 1)(0, 0);
+    const std::vector<double>& logged = sim.log().channels[0].values;  // x at the start and at the stop
+    end_value = logged[logged.size() - static_cast<size_t>(n)];
   }
   per_element_evaluation(state, evaluations, n);
   state.counters["error"] = std::abs(end_value - std::exp(-s.stop));
@@ -51,11 +52,12 @@ void Engine(benchmark::State& state, const char* solver) {
 
 void HandRk4(benchmark::State& state) {
   const long n = state.range(0);
-  Vector x(n), k1(n), k2(n), k3(n), k4(n), stage(n);
   long evaluations = 0;
   const long steps = std::lround(rk4_stop / rk4_step);
+  double end_value = 0;
   for (auto _ : state) {
-    x.setOnes();
+    // A run's vectors are the run's, as the engine's are (first touched, and faulted in, by it).
+    Vector x = Vector::Ones(n), k1(n), k2(n), k3(n), k4(n), stage(n);
     for (long i = 0; i < steps; ++i) {
       const double h = rk4_step;
       k1 = -x;
@@ -69,9 +71,10 @@ void HandRk4(benchmark::State& state) {
       evaluations += 4;
     }
     benchmark::DoNotOptimize(x.data());
+    end_value = x[0];
   }
   per_element_evaluation(state, evaluations, n);
-  state.counters["error"] = std::abs(x[0] - std::exp(-rk4_stop));
+  state.counters["error"] = std::abs(end_value - std::exp(-rk4_stop));
 }
 
 // Dormand & Prince's 5(4) pair (Hairer, Nørsett & Wanner I, II.5, table 5.2), FSAL, the error
@@ -86,11 +89,11 @@ void HandDp45(benchmark::State& state) {
                                  {9017.0 / 3168, -355.0 / 33, 46732.0 / 5247, 49.0 / 176, -5103.0 / 18656},
                                  {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84}};
   static const double e[7] = {71.0 / 57600, 0, -71.0 / 16695, 71.0 / 1920, -17253.0 / 339200, 22.0 / 525, -1.0 / 40};
-  Vector x(n), stage(n), x_new(n), error(n);
-  std::vector<Vector> k(7, Vector(n));
   long evaluations = 0;
+  double end_value = 0;
   for (auto _ : state) {
-    x.setOnes();
+    Vector x = Vector::Ones(n), stage(n), x_new(n), error(n);  // the run's own, as in HandRk4
+    std::vector<Vector> k(7, Vector(n));
     double t = 0, h = 1e-3;
     k[0] = -x;
     ++evaluations;
@@ -115,9 +118,10 @@ void HandDp45(benchmark::State& state) {
       h *= std::min(5.0, std::max(0.2, 0.9 * std::pow(std::max(err, 1e-10), -0.2)));
     }
     benchmark::DoNotOptimize(x.data());
+    end_value = x[0];
   }
   per_element_evaluation(state, evaluations, n);
-  state.counters["error"] = std::abs(x[0] - std::exp(-dp_stop));
+  state.counters["error"] = std::abs(end_value - std::exp(-dp_stop));
 }
 
 }  // namespace

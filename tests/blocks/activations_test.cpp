@@ -126,7 +126,7 @@ TEST(Terminal, SlopeIsCappedAtEpsilonAndCounted) {
   Vector x, xdot;
   c->initial_state(x);
   c->evaluate(0.0, x.data(), xdot.data());
-  Matrix slope = c->signal(c->diagram().logs()[0].signal).dense;
+  Matrix slope = c->signal(c->diagram().logs()[0].signal).value();
   const double a = 1e-8, b = a + 2;
   EXPECT_DOUBLE_EQ(slope(0), 2 / (2 * std::sqrt(a) * b * std::sqrt(b)));
   EXPECT_TRUE(std::isfinite(slope(1)));

@@ -122,7 +122,7 @@ TEST(Solve, SparseNonsymmetricUsesKluAndMatchesEigenSparseLu) {
     c->evaluate(t, x0.data(), xdot.data());
     reference.compute(reference_convection(t));
     Vector expected = reference.solve(reference_rhs());
-    EXPECT_LT((c->signal(c->diagram().logs()[0].signal).dense - expected).norm(), 1e-12 * expected.norm()) << "t = " << t;
+    EXPECT_LT((c->signal(c->diagram().logs()[0].signal).value() - expected).norm(), 1e-12 * expected.norm()) << "t = " << t;
   }
   auto stats = block_statistics(*c, "x");
   EXPECT_GE(stats["factor_nonzeros"], 108 + 4 * 108 - 2 * (12 + 9));  // at least the matrix's own entries
@@ -143,7 +143,7 @@ TEST(Solve, SparseSpdUsesCholmodAndMatchesEigenLlt) {
     c->evaluate(t, x0.data(), xdot.data());
     reference.compute(reference_laplacian2d(12, 9) + (2 + std::sin(t)) * id);
     Vector expected = reference.solve(reference_rhs());
-    EXPECT_LT((c->signal(c->diagram().logs()[0].signal).dense - expected).norm(), 1e-12 * expected.norm()) << "t = " << t;
+    EXPECT_LT((c->signal(c->diagram().logs()[0].signal).value() - expected).norm(), 1e-12 * expected.norm()) << "t = " << t;
   }
   auto stats = block_statistics(*c, "x");
   EXPECT_GE(stats["factor_nonzeros"], 108 + 2 * 108 - 12 - 9);  // at least the lower triangle of M
@@ -174,7 +174,7 @@ TEST(Solve, TheAutomaticFactorisationIsSaidAndTheSettingForcesAnother) {
     c->initial_state(x0);
     c->evaluate(0.7, x0.data(), xdot.data());
     const auto& logs = c->diagram().logs();
-    const Matrix x = c->signal(logs[0].signal).dense, y = c->signal(logs[1].signal).dense;
+    const Matrix x = c->signal(logs[0].signal).value(), y = c->signal(logs[1].signal).value();
     EXPECT_LT((x - y).norm(), 1e-12 * y.norm()) << setting;
     const std::vector<std::string> remarks = block_remarks(*c, "x");
     ASSERT_EQ(remarks.size(), 1u) << setting;
@@ -198,7 +198,7 @@ TEST(Solve, SparseNonsymmetricUsesUmfpackAndMatchesEigenSparseLu) {
     const SparseMatrix m = reference_laplacian2d(12, 9) + (2 + std::sin(t)) * id + 0.3 * upper;
     reference.compute(m);
     Vector expected = reference.solve(reference_rhs());
-    EXPECT_LT((c->signal(c->diagram().logs()[0].signal).dense - expected).norm(), 1e-12 * expected.norm()) << "t = " << t;
+    EXPECT_LT((c->signal(c->diagram().logs()[0].signal).value() - expected).norm(), 1e-12 * expected.norm()) << "t = " << t;
   }
   auto stats = block_statistics(*c, "x");
   EXPECT_GE(stats["factor_nonzeros"], 108 + 4 * 108 - 2 * (12 + 9));

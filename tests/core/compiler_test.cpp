@@ -112,13 +112,13 @@ TEST(Constants, ConstantSubexpressionsAreComputedOnceAtCompileTime) {
   for (const auto& n : c->evaluation_order()) EXPECT_FALSE(c->is_constant(n.block));
   // the folded value is already there before any evaluation
   Matrix expected = 2 * Matrix::Identity(2, 2) + Matrix::Ones(2, 2);
-  EXPECT_EQ(c->signal({c->diagram().find("K"), 0, 0}).dense, expected);
+  EXPECT_EQ(c->signal({c->diagram().find("K"), 0, 0}).value(), expected);
 }
 
 TEST(Derivatives, DerOfAConstantIsZeroAndNeedsNoNode) {
   auto c = compile_text("K = [1, 2; 3, 4]\nD = der(K)\nlog D\n");
   EXPECT_TRUE(c->evaluation_order().empty());
-  EXPECT_EQ(c->signal(c->diagram().logs()[0].signal).dense, Matrix::Zero(2, 2));
+  EXPECT_EQ(c->signal(c->diagram().logs()[0].signal).value(), Matrix::Zero(2, 2));
 }
 
 // A block without a derivative rule, built in C++ as a user of the API would.
@@ -157,7 +157,7 @@ TEST(Derivatives, DerOfAnIntegratorOutputIsItsInputExactly) {
   c->initial_state(x0);
   c->evaluate(0.7, x0.data(), xdot.data());
   const Diagram& d = c->diagram();
-  EXPECT_EQ(c->signal(d.logs()[0].signal).dense, c->signal(d.logs()[1].signal).dense);
+  EXPECT_EQ(c->signal(d.logs()[0].signal).value(), c->signal(d.logs()[1].signal).value());
   EXPECT_DOUBLE_EQ(xdot[0], std::sin(0.7));
   EXPECT_DOUBLE_EQ(xdot[1], 2.0);
 }
@@ -220,13 +220,13 @@ TEST(MinorSteps, SkipOutputOnlyNodesAndReuseTimeOnlyNodes) {
   const Diagram& d = c->diagram();
   const Signal& x_true = c->signal(d.logs()[0].signal);
   c->evaluate_derivatives(1.1, x1.data(), xdot.data());
-  EXPECT_DOUBLE_EQ(x_true.dense(0, 0), std::sin(3 * 0.4));
+  EXPECT_DOUBLE_EQ(x_true.value()(0, 0), std::sin(3 * 0.4));
   c->complete_outputs();
-  EXPECT_DOUBLE_EQ(x_true.dense(0, 0), std::sin(3 * 1.1));
-  EXPECT_DOUBLE_EQ(x_true.dense(1, 0), std::cos(3 * 1.1));
+  EXPECT_DOUBLE_EQ(x_true.value()(0, 0), std::sin(3 * 1.1));
+  EXPECT_DOUBLE_EQ(x_true.value()(1, 0), std::cos(3 * 1.1));
   reference->evaluate(1.1, x1.data(), expected.data());
   EXPECT_EQ(xdot, expected);
-  EXPECT_DOUBLE_EQ(c->signal(d.logs()[1].signal).dense(0, 0), reference->signal(reference->diagram().logs()[1].signal).dense(0, 0));
+  EXPECT_DOUBLE_EQ(c->signal(d.logs()[1].signal).value()(0, 0), reference->signal(reference->diagram().logs()[1].signal).value()(0, 0));
 }
 
 }  // namespace

@@ -232,7 +232,7 @@ TEST(Files, UseBringsInSubsystemsRelativeToTheFile) {
   Vector x, xdot;
   c->initial_state(x);
   c->evaluate(t0, x.data(), xdot.data());
-  EXPECT_DOUBLE_EQ(c->signal(c->diagram().logs()[0].signal).dense(0), 4 * t0);
+  EXPECT_DOUBLE_EQ(c->signal(c->diagram().logs()[0].signal).value()(0), 4 * t0);
 }
 
 // After the using file's folder, `use` looks in the library path's folders in order
@@ -252,12 +252,12 @@ TEST(Files, UseSearchesTheFilesFolderThenTheLibraryPath) {
   Vector x, xdot;
   c->initial_state(x);
   c->evaluate(t0, x.data(), xdot.data());
-  EXPECT_DOUBLE_EQ(c->signal(c->diagram().logs()[0].signal).dense(0), 8 * t0 + 3 * t0);  // first's scaler, second's other
+  EXPECT_DOUBLE_EQ(c->signal(c->diagram().logs()[0].signal).value()(0), 8 * t0 + 3 * t0);  // first's scaler, second's other
   // beside the using file comes first
   write_file(dir / "work" / "scaler.tdl", scaler);
   c = compile(language::load_diagram_file(main, o).diagram);
   c->evaluate(t0, x.data(), xdot.data());
-  EXPECT_DOUBLE_EQ(c->signal(c->diagram().logs()[0].signal).dense(0), 4 * t0 + 3 * t0);
+  EXPECT_DOUBLE_EQ(c->signal(c->diagram().logs()[0].signal).value()(0), 4 * t0 + 3 * t0);
   // where nothing has it, the error lists where it looked
   o.library_path = {(dir / "first").string()};
   try {

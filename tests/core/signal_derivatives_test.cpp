@@ -28,7 +28,7 @@ Matrix at(CompiledDiagram& c, const std::string& name, double t, const Vector& x
   Vector xdot(x.size());
   c.evaluate(t, x.data(), xdot.data());
   for (const auto& l : c.diagram().logs())
-    if (l.name == name) return c.signal(l.signal).dense;
+    if (l.name == name) return c.signal(l.signal).value();
   throw std::logic_error("not logged: " + name);
 }
 

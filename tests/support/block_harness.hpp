@@ -157,7 +157,7 @@ class BlockHarness {
         } else {
           const Matrix& v = f.values[given ? k : 0];
           s = signal(Shape::dense(v.rows(), v.cols()));
-          if (given) s->dense = v;
+          if (given) s->value() = v;
         }
         input_signals_[u].push_back(s);
         w.input(u, k, s, !given);
