@@ -66,15 +66,14 @@ void RungeKuttaSolver::start(OdeSystem& system, double t0, const Vector& x0, dou
   const Index n = x0.size();
   // A fixed step reads its first stage from f_ and writes the new state over x_previous_
   // (no one reads it inside a step): two vectors fewer to stream through the cache.
+  // The stages are scratch, each written before it is read: not filled here (a pass over memory).
   k_.resize(static_cast<size_t>(tableau_.stages()));
-  for (size_t j = 0; j < k_.size(); ++j) {
-    if (j == 0 && !adaptive()) k_[j].resize(0);
-    else k_[j].setZero(n);
-  }
+  for (size_t j = 0; j < k_.size(); ++j) k_[j].resize(j == 0 && !adaptive() ? 0 : n);
   x_stage_.resize(n);
   x_new_.resize(adaptive() ? n : 0);
   if (adaptive()) {  // the error estimate, and the accepted step's stages for dense output
-    k_accepted_ = k_;
+    k_accepted_.assign(k_.size(), Vector());  // saved with an operating point: zeros until a step is accepted
+    for (Vector& k : k_accepted_) k.setZero(n);
     // Only for a method with more terms in its estimate than are fused (error_norm()).
     const Terms estimate(1, error_weights_, static_cast<int>(error_weights_.size()), k_, k_[0]);
     error_.resize(estimate.count > fused_terms ? n : 0);

@@ -15,7 +15,9 @@ using namespace terminus;
 
 namespace {
 
-constexpr double rk4_step = 1e-3, rk4_stop = 0.1;  // 100 steps, 400 evaluations
+// RK4: 100 steps of 1e-3 (400 evaluations), as the issue measured, and 1000, where what a run
+// sets up (its vectors faulted in, x0, the log) weighs a tenth as much per evaluation.
+constexpr double rk4_step = 1e-3;
 constexpr double dp_rtol = 1e-6, dp_atol = 1e-8, dp_stop = 1;
 
 void per_element_evaluation(benchmark::State& state, long evaluations, long n) {
@@ -31,7 +33,7 @@ void Engine(benchmark::State& state, const char* solver) {
   SimulationSettings s = loaded.settings;
   s.solver = solver;
   const bool fixed = s.solver == "ode4";
-  s.stop = fixed ? rk4_stop : dp_stop;
+  s.stop = fixed ? static_cast<double>(state.range(1)) * rk4_step : dp_stop;
   s.solver_options.step = rk4_step;
   s.solver_options.rtol = dp_rtol;
   s.solver_options.atol = dp_atol;
@@ -53,7 +55,7 @@ void Engine(benchmark::State& state, const char* solver) {
 void HandRk4(benchmark::State& state) {
   const long n = state.range(0);
   long evaluations = 0;
-  const long steps = std::lround(rk4_stop / rk4_step);
+  const long steps = state.range(1);
   double end_value = 0;
   for (auto _ : state) {
     // A run's vectors are the run's, as the engine's are (first touched, and faulted in, by it).
@@ -74,7 +76,7 @@ void HandRk4(benchmark::State& state) {
     end_value = x[0];
   }
   per_element_evaluation(state, evaluations, n);
-  state.counters["error"] = std::abs(end_value - std::exp(-rk4_stop));
+  state.counters["error"] = std::abs(end_value - std::exp(-static_cast<double>(steps) * rk4_step));
 }
 
 // Dormand & Prince's 5(4) pair (Hairer, Nørsett & Wanner I, II.5, table 5.2), FSAL, the error
@@ -126,7 +128,7 @@ void HandDp45(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(Engine, ode4, "ode4")->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK(HandRk4)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK_CAPTURE(Engine, ode45, "ode45")->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(Engine, ode4, "ode4")->Args({10000, 100})->Args({100000, 100})->Args({1000000, 100})->Args({1000000, 1000})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(HandRk4)->Args({10000, 100})->Args({100000, 100})->Args({1000000, 100})->Args({1000000, 1000})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(Engine, ode45, "ode45")->Args({10000, 0})->Args({100000, 0})->Args({1000000, 0})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK(HandDp45)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
