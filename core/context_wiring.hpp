@@ -39,8 +39,8 @@ class ContextWiring {
     c_.outputs_[port * c_.output_stride_ + order] = s;
     c_.output_orders_[port] = std::max(c_.output_orders_[port], order + 1);
   }
-  // How many of the context's input slots read s.
-  long reads(const Signal* s) const { return std::count(c_.inputs_.begin(), c_.inputs_.end(), s); }
+  // The signals the context's input slots read (nullptr for a slot not wired).
+  const std::vector<const Signal*>& input_signals() const { return c_.inputs_; }
   void state(Index offset, Shape s) { c_.states_.push_back({offset, s.rows, s.cols}); }
   void states_like(const Context& other) { c_.states_ = other.states_; }
 

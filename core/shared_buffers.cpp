@@ -18,7 +18,9 @@
 #include "core/compiled_diagram.hpp"
 #include "core/context_wiring.hpp"
 
-#include <algorithm>
+#include <map>
+#include <unordered_map>
+#include <utility>
 
 namespace terminus {
 
@@ -56,17 +58,21 @@ void CompiledDiagram::share_buffers() {
     integrators.push_back(b);
     ports.push_back(p);
   }
+  // Every signal's readers, and the node computing each signal dx/dt needs: in one pass each.
+  std::unordered_map<const Signal*, long> readers;
+  for (Context& c : contexts_)
+    for (const Signal* s : ContextWiring(c).input_signals())
+      if (s) ++readers[s];
+  std::map<std::pair<int, int>, const Step*> producers;  // (block, order)
+  for (const Step& s : derivative_steps_) producers[{s.block_id, s.order}] = &s;
   std::vector<char> writes_derivative(static_cast<size_t>(diagram_.size()), 1);
   for (size_t i = 0; i < integrators.size(); ++i) {
     const int b = integrators[i];
     const SignalRef u = *diagram_.block(b).inputs[static_cast<size_t>(ports[i].rate.index)];
     Signal& rate = *signals_[u.block][u.port][u.order];
-    long readers = 0;
-    for (Context& c : contexts_) readers += ContextWiring(c).reads(&rate);
-    const auto producer = std::find_if(derivative_steps_.begin(), derivative_steps_.end(),
-                                       [&](const Step& s) { return s.block_id == u.block && s.order == u.order; });
-    if (rate.shape.sparse || rate.shape.size() != state_size_of(b) || readers != 1 || producer == derivative_steps_.end() ||
-        !computed_at_every_evaluation(*producer))
+    const auto producer = producers.find({u.block, u.order});
+    if (rate.shape.sparse || rate.shape.size() != state_size_of(b) || readers[&rate] != 1 || producer == producers.end() ||
+        !computed_at_every_evaluation(*producer->second))
       continue;
     lent_derivative_.push_back({&rate, state_offset_[b]});
     writes_derivative[static_cast<size_t>(b)] = 0;

@@ -12,39 +12,11 @@
 #include <new>
 #include <cmath>
 #include <limits>
-#include <cstdint>
-#include <cstring>
 #include <stdexcept>
 
 namespace terminus {
 
 namespace {
-
-// Every element finite, that is its exponent's bits not all ones (IEEE 754): e + 2^52 reaches the
-// sign bit exactly where they are. Integer operations that the compiler vectorises, with no
-// branch and no chain of floating-point additions (Eigen's allFinite() took a third of the time
-// of an evaluation of x' = -x, and a sum of v * 0 a fifth).
-bool all_finite(const Vector& v) {
-  constexpr std::uint64_t exponent = 0x7ff0000000000000u, exponent_unit = 0x0010000000000000u;
-  constexpr Index lanes = 8;  // independent accumulators, so that the loop is not one chain of ORs
-  std::uint64_t reached[lanes] = {};
-  const double* x = v.data();
-  const Index n = v.size(), whole = n - n % lanes;
-  for (Index i = 0; i < whole; i += lanes)
-    for (Index j = 0; j < lanes; ++j) {
-      std::uint64_t bits;
-      std::memcpy(&bits, x + i + j, sizeof bits);
-      reached[j] |= (bits & exponent) + exponent_unit;
-    }
-  for (Index i = whole; i < n; ++i) {
-    std::uint64_t bits;
-    std::memcpy(&bits, x + i, sizeof bits);
-    reached[0] |= (bits & exponent) + exponent_unit;
-  }
-  std::uint64_t any = 0;
-  for (std::uint64_t r : reached) any |= r;
-  return (any >> 63) == 0;
-}
 
 // The diagram as an ODE right-hand side; a non-finite derivative is a fault that
 // names the first block whose output went bad.

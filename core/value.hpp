@@ -23,6 +23,7 @@ struct ConstView : Eigen::Map<const Matrix> {
   ConstView(const Base& m) : Base(m) {}
   ConstView(const Eigen::Map<Matrix>& m) : Base(m.data(), m.rows(), m.cols()) {}
   ConstView(const Matrix& m) : Base(m.data(), m.rows(), m.cols()) {}
+  ConstView(const Vector& v) : Base(v.data(), v.size(), 1) {}
 };
 struct View : Eigen::Map<Matrix> {
   using Base = Eigen::Map<Matrix>;
@@ -36,6 +37,10 @@ struct View : Eigen::Map<Matrix> {
     return *this;
   }
 };
+
+// Whether every element is finite: the hot path's test (the run's check of dx/dt), a few vectorised
+// integer operations an element where Eigen's allFinite() tests element by element (core/value.cpp).
+bool all_finite(ConstView v);
 
 // The shape of a signal. A scalar is 1x1, a vector n x 1.
 struct Shape {
@@ -68,20 +73,9 @@ class Signal {
   SparseMatrix sparse;
 
   Signal() = default;
-  Signal(const Signal& o) : shape(o.shape), sparse(o.sparse), own_(o.value()) { data_ = own_.data(); }
-  Signal& operator=(const Signal& o) {
-    if (this != &o) *this = Signal(o);
-    return *this;
-  }
-  Signal& operator=(Signal&& o) noexcept {
-    shape = o.shape;
-    sparse = std::move(o.sparse);
-    const bool owned = o.owns_value();
-    own_.swap(o.own_);
-    data_ = owned ? own_.data() : o.data_;
-    o.data_ = o.own_.data();
-    return *this;
-  }
+  // A signal stays where it was made: the contexts that read it hold its address.
+  Signal(const Signal&) = delete;
+  Signal& operator=(const Signal&) = delete;
 
   void allocate(const Shape& s);
   ConstView value() const { return {data_, own_.rows(), own_.cols()}; }

@@ -30,26 +30,28 @@ struct Terms {
   }
 };
 
-// first + c_0 k_0 + ... + c_(M-1) k_(M-1), left to right, as one Eigen expression.
+// first + c_from k_from + ... (M terms), left to right, as one Eigen expression.
 template <int M, class First>
-auto fold(const First& first, const Terms& t, int from = 0) {
+auto fold(const First& first, const Terms& t, int from) {
   if constexpr (M == 0)
     return first;
   else
     return fold<M - 1>(first + t.c[from] * t.k[from]->array(), t, from + 1);
 }
 
-// Calls f with start() + c_0 k_0 + ... + c_(n-1) k_(n-1) as one Eigen expression, which f
-// evaluates in one pass over memory, reading each vector once: for n up to fused_terms (ode45's
-// stages and its error estimate have at most 6); the callers sum more in cache-sized blocks.
+// Calls f with first + c_from k_from + ... + c_(count-1) k_(count-1) as one Eigen expression,
+// which f evaluates in one pass over memory, reading each vector once: for up to fused_terms
+// terms after `from` (ode45's stages and its error estimate have at most 6). Returns false,
+// calling nothing, for more (ode8's).
 constexpr int fused_terms = 7;
-template <int M, class Start, class F>
-void with_sum(const Terms& t, const Start& start, F&& f) {
+template <int M = 0, class First, class F>
+bool with_sum(const Terms& t, int from, const First& first, F&& f) {
   if constexpr (M > fused_terms) {
-    return;
+    return false;
   } else {
-    if (t.count == M) return f(fold<M>(start(), t));
-    with_sum<M + 1>(t, start, f);
+    if (t.count - from != M) return with_sum<M + 1>(t, from, first, f);
+    f(fold<M>(first, t, from));
+    return true;
   }
 }
 
@@ -64,9 +66,9 @@ RungeKuttaSolver::RungeKuttaSolver(const SolverInfo& info, const ButcherTableau&
 void RungeKuttaSolver::start(OdeSystem& system, double t0, const Vector& x0, double t_end) {
   Solver::start(system, t0, x0, t_end);
   const Index n = x0.size();
-  // A fixed step reads its first stage from f_ and writes the new state over x_previous_
-  // (no one reads it inside a step): two vectors fewer to stream through the cache.
   // The stages are scratch, each written before it is read: not filled here (a pass over memory).
+  // A fixed step reads its first stage from f_ and writes the new state over x_previous_ (no one
+  // reads it inside a step): two vectors fewer to stream through the cache.
   k_.resize(static_cast<size_t>(tableau_.stages()));
   for (size_t j = 0; j < k_.size(); ++j) k_[j].resize(j == 0 && !adaptive() ? 0 : n);
   x_stage_.resize(n);
@@ -76,7 +78,7 @@ void RungeKuttaSolver::start(OdeSystem& system, double t0, const Vector& x0, dou
     for (Vector& k : k_accepted_) k.setZero(n);
     // Only for a method with more terms in its estimate than are fused (error_norm()).
     const Terms estimate(1, error_weights_, static_cast<int>(error_weights_.size()), k_, k_[0]);
-    error_.resize(estimate.count > fused_terms ? n : 0);
+    error_.resize(estimate.count - 1 > fused_terms ? n : 0);
   }
   h_ = 0;
   rejected_last_ = false;
@@ -102,10 +104,7 @@ void RungeKuttaSolver::operating_point(StateArchive& a) {
 // the sums in the order j = 0, 1, ..., element by element, as a loop of axpys would make them.
 void RungeKuttaSolver::combine(double h, const std::vector<double>& weights, int stages, const Vector& first, Vector& out) const {
   const Terms t(h, weights, stages, k_, first);
-  if (t.count <= fused_terms) {
-    with_sum<0>(t, [&] { return x_.array(); }, [&](const auto& sum) { out.array() = sum; });
-    return;
-  }
+  if (with_sum(t, 0, x_.array(), [&](const auto& sum) { out.array() = sum; })) return;
   const Index n = x_.size();
   for (Index from = 0; from < n; from += cache_block) {
     const Index m = std::min(cache_block, n - from);
@@ -174,15 +173,9 @@ double RungeKuttaSolver::error_norm(double h) {
                               ? (error.abs() / (options_.state_atol.array() + options_.rtol * larger)).template maxCoeff<Eigen::PropagateNumbers>()
                               : (error.abs() / (options_.atol + options_.rtol * larger)).template maxCoeff<Eigen::PropagateNumbers>());
   };
-  if (t.count > 0 && t.count <= fused_terms) {
-    Terms rest = t;  // the first term starts the sum: 0 + c_0 k_0 is c_0 k_0
-    for (int j = 1; j < t.count; ++j) {
-      rest.k[j - 1] = t.k[j];
-      rest.c[j - 1] = t.c[j];
-    }
-    rest.count = t.count - 1;
-    with_sum<0>(rest, [&] { return t.c[0] * t.k[0]->array(); }, norm);
-  } else {
+  // The first term starts the sum (0 + c_0 k_0 is c_0 k_0); an estimate of more terms is summed in error_.
+  if (t.count == 0) return 0;
+  if (!with_sum(t, 1, t.c[0] * t.k[0]->array(), norm)) {
     error_.setZero();
     for (int j = 0; j < t.count; ++j) error_.noalias() += t.c[j] * *t.k[j];
     norm(error_.array());
