@@ -20,13 +20,27 @@ void CompiledDiagram::initial_state(Vector& x0) {
 }
 
 bool CompiledDiagram::absolute_tolerances(double fallback, Vector& atol) {
-  bool own = atol.size() == state_size_ && state_size_ > 0;
-  if (!own) atol.setConstant(state_size_, fallback);
+  const bool given = atol.size() == state_size_ && state_size_ > 0;  // the run's, per state
+  bool own = given;
+  if (!given) atol.resize(state_size_);
   point_.state_tolerance = atol.data();
-  for (int b : stateful_blocks_) own = diagram_.block(b).block->absolute_tolerance(contexts_[b]) || own;
+  std::vector<size_t> run_atol;  // the stateful blocks, by index, without tolerances of their own
+  for (size_t i = 0; i < stateful_blocks_.size(); ++i) {
+    const int b = stateful_blocks_[i];
+    if (diagram_.block(b).block->absolute_tolerance(contexts_[b])) own = true;
+    else if (!given) run_atol.push_back(i);
+  }
   point_.state_tolerance = nullptr;
-  if (!own) atol.resize(0);
-  return own;
+  // Where no block has any, the vector is not written (at 10^6 states, 8 MB faulted in for nothing).
+  if (!own) {
+    atol.resize(0);
+    return false;
+  }
+  for (size_t i : run_atol) {
+    const Index end = i + 1 < stateful_blocks_.size() ? state_offset_[stateful_blocks_[i + 1]] : state_size_;
+    std::fill(atol.data() + state_offset_[stateful_blocks_[i]], atol.data() + end, fallback);
+  }
+  return true;
 }
 
 void CompiledDiagram::run(const Step& s) {

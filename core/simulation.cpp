@@ -24,9 +24,11 @@ class DiagramSystem : public OdeSystem {
  public:
   explicit DiagramSystem(CompiledDiagram& d) : d_(d) {}
   void derivatives(double t, const Vector& x, Vector& xdot) override {
-    d_.evaluate_derivatives(t, x.data(), xdot.data());
-    if (!all_finite(xdot)) d_.non_finite_fault(t);
+    derivatives_unchecked(t, x, xdot);
+    if (!all_finite(xdot)) not_finite(t);
   }
+  void derivatives_unchecked(double t, const Vector& x, Vector& xdot) override { d_.evaluate_derivatives(t, x.data(), xdot.data()); }
+  void not_finite(double t) override { d_.non_finite_fault(t); }
 
  private:
   CompiledDiagram& d_;
@@ -236,6 +238,13 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
 
   // ---- operating points: the run's own part of one, then the solver's and the diagram's --------
   const bool saving = !points_.save.empty();
+  // A fixed-step run reads no dense output where every log point is a step's end (the steps
+  // stopped at no sample hit, no zero crossing located) and no operating point is saved or
+  // restored: its solver then keeps no previous point and steps in place.
+  const double steps_per_log = settings_.log_step / settings_.solver_options.step;
+  const bool logs_at_steps = settings_.log_step <= 0 || settings_.log_step >= settings_.stop - settings_.start ||
+                             (steps_per_log >= 1 && std::abs(steps_per_log - std::round(steps_per_log)) <= 1e-9 * steps_per_log);
+  solver->keep_previous_point(!logs_at_steps || !rates.empty() || locating || saving || !points_.resume.empty());
   double saved_stop = settings_.stop;  // restoring: the saved run's
   auto run_state = [&](StateArchive& a) {
     a.part("run");

@@ -6,16 +6,16 @@
 
 namespace terminus {
 
+namespace {
+
 // Every element finite, that is its exponent's bits not all ones (IEEE 754): e + 2^52 reaches the
 // sign bit exactly where they are. Integer operations that the compiler vectorises, with no
-// branch and no chain of floating-point additions (Eigen's allFinite() took a third of the time
-// of an evaluation of x' = -x, and a sum of v * 0 a fifth).
-bool all_finite(ConstView v) {
+// branch and no chain of floating-point additions.
+bool exponents_finite(const double* x, Index n) {
   constexpr std::uint64_t exponent = 0x7ff0000000000000u, exponent_unit = 0x0010000000000000u;
   constexpr Index lanes = 8;  // independent accumulators, so that the loop is not one chain of ORs
   std::uint64_t reached[lanes] = {};
-  const double* x = v.data();
-  const Index n = v.size(), whole = n - n % lanes;
+  const Index whole = n - n % lanes;
   for (Index i = 0; i < whole; i += lanes)
     for (Index j = 0; j < lanes; ++j) {
       std::uint64_t bits;
@@ -30,6 +30,25 @@ bool all_finite(ConstView v) {
   std::uint64_t any = 0;
   for (std::uint64_t r : reached) any |= r;
   return (any >> 63) == 0;
+}
+
+}  // namespace
+
+// A NaN or an Inf makes any sum it is in NaN or Inf, so a finite sum (one addition an element,
+// in independent lanes the compiler vectorises) shows every element finite; a sum that is not,
+// which finite elements can also give by overflowing, is decided element by element. Eigen's
+// allFinite() tests element by element and took a third of an evaluation of x' = -x.
+bool all_finite(ConstView v) {
+  constexpr Index lanes = 16;
+  double sum[lanes] = {};
+  const double* x = v.data();
+  const Index n = v.size(), whole = n - n % lanes;
+  for (Index i = 0; i < whole; i += lanes)
+    for (Index j = 0; j < lanes; ++j) sum[j] += x[i + j];
+  for (Index i = whole; i < n; ++i) sum[0] += x[i];
+  double total = 0;
+  for (double s : sum) total += s * 0.0;  // 0 where every lane is finite, NaN where one is not
+  return total == 0.0 || exponents_finite(x, n);
 }
 
 std::string Shape::str() const {

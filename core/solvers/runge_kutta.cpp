@@ -30,27 +30,34 @@ struct Terms {
   }
 };
 
-// first + c_from k_from + ... (M terms), left to right, as one Eigen expression.
+// Elements [start, start + size) of a vector, as an array expression.
+struct Block {
+  Index start, size;
+  auto of(const Vector& v) const { return v.segment(start, size).array(); }
+  auto of(Vector& v) const { return v.segment(start, size).array(); }
+};
+
+// first + c_from k_from + ... (M terms) on block b, left to right, as one Eigen expression.
 template <int M, class First>
-auto fold(const First& first, const Terms& t, int from) {
+auto fold(const First& first, const Terms& t, int from, Block b) {
   if constexpr (M == 0)
     return first;
   else
-    return fold<M - 1>(first + t.c[from] * t.k[from]->array(), t, from + 1);
+    return fold<M - 1>(first + t.c[from] * b.of(*t.k[from]), t, from + 1, b);
 }
 
-// Calls f with first + c_from k_from + ... + c_(count-1) k_(count-1) as one Eigen expression,
-// which f evaluates in one pass over memory, reading each vector once: for up to fused_terms
-// terms after `from` (ode45's stages and its error estimate have at most 6). Returns false,
-// calling nothing, for more (ode8's).
+// Calls f with first + c_from k_from + ... + c_(count-1) k_(count-1) on block b as one Eigen
+// expression, which f evaluates in one pass over memory, reading each vector once: for up to
+// fused_terms terms after `from` (ode45's stages and its error estimate have at most 6).
+// Returns false, calling nothing, for more (ode8's).
 constexpr int fused_terms = 7;
 template <int M = 0, class First, class F>
-bool with_sum(const Terms& t, int from, const First& first, F&& f) {
+bool with_sum(const Terms& t, int from, Block b, const First& first, F&& f) {
   if constexpr (M > fused_terms) {
     return false;
   } else {
-    if (t.count - from != M) return with_sum<M + 1>(t, from, first, f);
-    f(fold<M>(first, t, from));
+    if (t.count - from != M) return with_sum<M + 1>(t, from, b, first, f);
+    f(fold<M>(first, t, from, b));
     return true;
   }
 }
@@ -68,7 +75,8 @@ void RungeKuttaSolver::start(OdeSystem& system, double t0, const Vector& x0, dou
   const Index n = x0.size();
   // The stages are scratch, each written before it is read: not filled here (a pass over memory).
   // A fixed step reads its first stage from f_ and writes the new state over x_previous_ (no one
-  // reads it inside a step): two vectors fewer to stream through the cache.
+  // reads it inside a step), or over x_ where no previous point is kept: vectors fewer to stream
+  // through the cache.
   k_.resize(static_cast<size_t>(tableau_.stages()));
   for (size_t j = 0; j < k_.size(); ++j) k_[j].resize(j == 0 && !adaptive() ? 0 : n);
   x_stage_.resize(n);
@@ -102,15 +110,35 @@ void RungeKuttaSolver::operating_point(StateArchive& a) {
 
 // out = x + h sum_j w_j k_j (Hairer, Nørsett & Wanner I, II.1, (1.8)), one pass over memory;
 // the sums in the order j = 0, 1, ..., element by element, as a loop of axpys would make them.
-void RungeKuttaSolver::combine(double h, const std::vector<double>& weights, int stages, const Vector& first, Vector& out) const {
+// With `unchecked`, the last stage evaluated, each block of it is checked finite while it is in
+// the first-level cache, before the sum reads it: false, with out partly written, if it is not.
+bool RungeKuttaSolver::combine(double h, const std::vector<double>& weights, int stages, const Vector& first, Vector& out,
+                               const Vector* unchecked) const {
   const Terms t(h, weights, stages, k_, first);
-  if (with_sum(t, 0, x_.array(), [&](const auto& sum) { out.array() = sum; })) return;
   const Index n = x_.size();
   for (Index from = 0; from < n; from += cache_block) {
-    const Index m = std::min(cache_block, n - from);
-    auto o = out.segment(from, m);
-    o = x_.segment(from, m);
-    for (int j = 0; j < t.count; ++j) o.noalias() += t.c[j] * t.k[j]->segment(from, m);
+    const Block b{from, std::min(cache_block, n - from)};
+    if (unchecked && !all_finite(ConstView(unchecked->data() + b.start, b.size, 1))) return false;
+    if (with_sum(t, 0, b, b.of(x_), [&](const auto& sum) { b.of(out) = sum; })) continue;
+    auto o = out.segment(b.start, b.size);
+    o = x_.segment(b.start, b.size);
+    for (int j = 0; j < t.count; ++j) o.noalias() += t.c[j] * t.k[j]->segment(b.start, b.size);
+  }
+  return true;
+}
+
+// The stages 1 .. real_stages_ - 1 at x_stage_, each checked finite in the next one's sum, and
+// out = the step's end, where the last is checked (the end itself is evaluated by the caller).
+void RungeKuttaSolver::stages(double h, const Vector& first, Vector& out) {
+  for (int i = 1; i <= real_stages_; ++i) {
+    const bool end = i == real_stages_;
+    const Vector* unchecked = i > 1 ? &k_[static_cast<size_t>(i - 1)] : nullptr;  // f at the start is checked
+    if (!combine(h, end ? tableau_.b : tableau_.a[i], i, first, end ? out : x_stage_, unchecked)) {
+      // The system names what went bad from its signals, those of stage i - 1 at x_stage_ as it was.
+      if (!end) combine(h, tableau_.a[i - 1], i - 1, first, x_stage_);
+      system_->not_finite(t_ + tableau_.c[i - 1] * h);
+    }
+    if (!end) evaluate_unchecked(t_ + tableau_.c[i] * h, x_stage_, k_[static_cast<size_t>(i)]);
   }
 }
 
@@ -123,13 +151,13 @@ void RungeKuttaSolver::step() {
 void RungeKuttaSolver::fixed_step() {
   const double t_next = next_grid_time();
   const double h = t_next - t_;
-  for (int i = 1; i < real_stages_; ++i) {
-    combine(h, tableau_.a[i], i, f_, x_stage_);
-    evaluate(t_ + tableau_.c[i] * h, x_stage_, k_[i]);
+  if (keeps_previous_point()) {
+    stages(h, f_, x_previous_);
+    x_previous_.swap(x_);
+    f_previous_.swap(f_);
+  } else {
+    stages(h, f_, x_);  // in place: each element of x is read before it is written
   }
-  combine(h, tableau_.b, real_stages_, f_, x_previous_);
-  x_previous_.swap(x_);
-  f_previous_.swap(f_);
   t_previous_ = t_;
   t_ = t_next;
   evaluate(t_, x_, f_);
@@ -175,7 +203,8 @@ double RungeKuttaSolver::error_norm(double h) {
   };
   // The first term starts the sum (0 + c_0 k_0 is c_0 k_0); an estimate of more terms is summed in error_.
   if (t.count == 0) return 0;
-  if (!with_sum(t, 1, t.c[0] * t.k[0]->array(), norm)) {
+  const Block all{0, x_.size()};
+  if (!with_sum(t, 1, all, t.c[0] * t.k[0]->array(), norm)) {
     error_.setZero();
     for (int j = 0; j < t.count; ++j) error_.noalias() += t.c[j] * *t.k[j];
     norm(error_.array());
@@ -191,11 +220,7 @@ void RungeKuttaSolver::adaptive_step() {
     const double t_new = last ? t_end_ : t_ + h;
     k_[0] = f_;
     try {
-      for (int i = 1; i < real_stages_; ++i) {
-        combine(h, tableau_.a[i], i, k_[0], x_stage_);
-        evaluate(t_ + tableau_.c[i] * h, x_stage_, k_[i]);
-      }
-      combine(h, tableau_.b, real_stages_, k_[0], x_new_);
+      stages(h, k_[0], x_new_);
       evaluate(t_new, x_new_, k_[real_stages_]);  // FSAL: f at the new point
     } catch (const SimulationError& e) {
       // A NaN or a fault in a trial stage (sqrt of a negative overshoot, a singular matrix

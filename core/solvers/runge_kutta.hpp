@@ -21,10 +21,13 @@ class RungeKuttaSolver : public Solver {
   void fixed_step();
   void adaptive_step();
   double initial_step();
-  // out = x + h * sum_j weights[j] k_j over the first `stages` stages, k_0 being `first`
-  void combine(double h, const std::vector<double>& weights, int stages, const Vector& first, Vector& out) const;
+  // out = x + h * sum_j weights[j] k_j over the first `stages` stages, k_0 being `first`;
+  // false if `unchecked` is not finite
+  bool combine(double h, const std::vector<double>& weights, int stages, const Vector& first, Vector& out,
+               const Vector* unchecked = nullptr) const;
+  void stages(double h, const Vector& first, Vector& out);
   double error_norm(double h);
-  static constexpr Index cache_block = 512;  // elements: 4 KB a vector, within a first-level cache
+  static constexpr Index cache_block = 256;  // elements: 2 KB a vector, within a first-level cache
 
   const ButcherTableau& tableau_;
   std::vector<double> error_weights_;  // b - b_embedded: the local error estimate

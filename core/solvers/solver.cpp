@@ -32,7 +32,7 @@ void Solver::start(OdeSystem& system, double t0, const Vector& x0, double t_end)
   begin(t0, x0, t_end);
   f_.resize(x0.size());
   evaluate(t0, x_, f_);
-  f_previous_ = f_;
+  if (keeps_previous_point()) f_previous_ = f_;
 }
 
 void Solver::begin(double t0, const Vector& x0, double t_end) {
@@ -41,12 +41,17 @@ void Solver::begin(double t0, const Vector& x0, double t_end) {
   t_ = t_previous_ = t_start_ = t0;
   t_end_ = t_end;
   x_ = x0;
-  x_previous_ = x0;
+  if (keeps_previous_point()) x_previous_ = x0;
 }
 
 void Solver::evaluate(double t, const Vector& x, Vector& xdot) {
   ++stats_.derivative_evaluations;
   system_->derivatives(t, x, xdot);
+}
+
+void Solver::evaluate_unchecked(double t, const Vector& x, Vector& xdot) {
+  ++stats_.derivative_evaluations;
+  system_->derivatives_unchecked(t, x, xdot);
 }
 
 void Solver::check_step_budget() const {
@@ -66,11 +71,11 @@ double Solver::next_grid_time() const {
 
 void Solver::resume(const Vector& x, double t_end) {
   x_ = x;
-  x_previous_ = x;
+  if (keeps_previous_point()) x_previous_ = x;
   t_previous_ = t_;
   t_end_ = t_end;
   evaluate(t_, x_, f_);
-  f_previous_ = f_;
+  if (keeps_previous_point()) f_previous_ = f_;
 }
 
 void operating_point(StateArchive& a, SolverStats& s) {
@@ -116,6 +121,7 @@ Solver::Trial Solver::trial_step(double h, const std::string& why) const {
 
 // Cubic Hermite interpolation between the last two points, from x and f at both.
 void Solver::interpolate(double t, Vector& x) const {
+  if (!keeps_previous_point()) throw std::logic_error("solver " + name() + ": interpolate() without the previous point (keep_previous_point)");
   const double h = t_ - t_previous_;
   if (h <= 0) {
     x = x_;

@@ -16,6 +16,13 @@ class OdeSystem {
  public:
   virtual ~OdeSystem() = default;
   virtual void derivatives(double t, const Vector& x, Vector& xdot) = 0;
+  // derivatives() without its check that xdot is finite, where the system makes one: the caller
+  // checks xdot in a pass over it that it makes anyway, before it evaluates again, and calls
+  // not_finite(t) where it is not.
+  virtual void derivatives_unchecked(double t, const Vector& x, Vector& xdot) { derivatives(t, x, xdot); }
+  // xdot of the last evaluation, at t, is not finite: the system's fault, thrown (a system that
+  // checks nothing returns).
+  virtual void not_finite(double /*t*/) {}
 
   // df/dx at x, the point of the last derivatives() call, for the implicit solvers;
   // false when the system has no exact Jacobian (the solver then differences f).
@@ -87,6 +94,11 @@ class Solver {
   virtual void resume(const Vector& x, double t_end);
   // The step to try first after the next start() (0: chosen from the problem).
   void set_initial_step(double h) { options_.initial_step = h; }
+  // Whether interpolate() and previous_state() will be read (a log point between steps, a zero
+  // crossing located, an operating point saved or restored). Without, a fixed-step method keeps
+  // no previous point and steps on the state in place (an adaptive one always keeps it, to reject
+  // a step). Set before start(); by default the point is kept.
+  void keep_previous_point(bool keep) { keep_previous_ = keep; }
   // Its whole state after an accepted step, saved or restored (core/operating_point.hpp):
   // restored after a start() on the same system, it steps on exactly as the saved run did.
   // Each method adds what it keeps from step to step to the base's.
@@ -106,6 +118,8 @@ class Solver {
   // The run's interval and initial point, counts cleared; start() then evaluates f there.
   void begin(double t0, const Vector& x0, double t_end);
   void evaluate(double t, const Vector& x, Vector& xdot);
+  // The same, xdot checked by the caller (OdeSystem::derivatives_unchecked).
+  void evaluate_unchecked(double t, const Vector& x, Vector& xdot);
 
   // ---- step control shared by every method ------------------------------------------
   // Throws SimulationError when the steps taken and rejected reach options_.max_steps (> 0).
@@ -137,6 +151,8 @@ class Solver {
   SolverStats stats_;
   double t_ = 0, t_previous_ = 0, t_end_ = 0, t_start_ = 0;
   long step_index_ = 0;  // steps accepted since start()
+  bool keep_previous_ = true;  // keep_previous_point(); read through keeps_previous_point()
+  bool keeps_previous_point() const { return keep_previous_ || adaptive(); }
   Vector x_, x_previous_;
   Vector f_, f_previous_;  // f at the current and the previous point, for Hermite interpolation
 };

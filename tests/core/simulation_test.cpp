@@ -77,6 +77,38 @@ TEST(Faults, NaNInAMatrixNamesTheElement) {
   EXPECT_EQ(r.summary.message, "at t = 0.75: sqrt 'sqrt([1, 0.5 - t])' (test.tdl:1): sqrt([1, 0.5 - t]) holds NaN at (1,2)");
 }
 
+// A Runge-Kutta stage's dx/dt is checked in the pass that forms the next stage from it: the fault
+// names the stage's time and its block, as a check right after the evaluation would. RK4's stages
+// of the step from t = 0.4 (h = 0.1) are at 0.4, 0.45, 0.45 and 0.5.
+TEST(Faults, ANaNInAnRk4StageNamesTheStageTimeAndTheBlock) {
+  auto middle = run_text("x = integrator(sqrt(0.42 - t), initial = 0)\nlog x\nsimulate stop = 1, solver = ode4, step = 0.1\n");
+  EXPECT_EQ(middle.summary.status, RunStatus::failed);
+  EXPECT_EQ(middle.summary.message, "at t = 0.45: sqrt 'sqrt(0.42 - t)' (test.tdl:1): sqrt(0.42 - t) holds NaN");
+  EXPECT_EQ(middle.log.times.size(), 5u);  // t = 0 .. 0.4
+  auto last = run_text("x = integrator(sqrt(0.47 - t) .* x, initial = 1)\nlog x\nsimulate stop = 1, solver = ode4, step = 0.1\n");
+  EXPECT_EQ(last.summary.status, RunStatus::failed);
+  EXPECT_EQ(last.summary.message, "at t = 0.5: sqrt 'sqrt(0.47 - t)' (test.tdl:1): sqrt(0.47 - t) holds NaN");
+}
+
+// Where every log point is a step's end, a fixed step works on the state in place (no previous
+// point kept); where one falls between steps, the previous point is kept for the dense output.
+// Both take the same steps: on x' = -x, x_n = R(h)^n with RK4's R(h) = 1 - h + h^2/2 - h^3/6 + h^4/24.
+TEST(Logging, AFixedStepInPlaceAndWithItsPreviousPointTakeTheSameSteps) {
+  const std::string base = "x = integrator(-x, initial = 1)\nlog x\nsimulate stop = 1, solver = ode4, step = 0.05";
+  auto in_place = run_text(base + "\n");
+  auto between = run_text(base + ", log_step = 0.025\n");
+  ASSERT_EQ(in_place.summary.status, RunStatus::completed);
+  ASSERT_EQ(between.summary.status, RunStatus::completed);
+  ASSERT_EQ(in_place.log.times.size(), 21u);
+  ASSERT_EQ(between.log.times.size(), 41u);
+  EXPECT_GT(between.summary.output_evaluations, 0);  // the points between steps were interpolated
+  const double h = 0.05, R = 1 - h + h * h / 2 - h * h * h / 6 + h * h * h * h / 24;
+  for (size_t n = 0; n < 21; ++n) {
+    EXPECT_EQ(in_place.log.find("x")->values[n], between.log.find("x")->values[2 * n]) << "step " << n;
+    EXPECT_NEAR(in_place.log.find("x")->values[n], std::pow(R, static_cast<double>(n)), 1e-15) << "step " << n;
+  }
+}
+
 TEST(Faults, SingularSolveStopsTheRun) {
   auto r = run_text("M = [1, 0; 0, 1 - t]\nx = integrator(M \\ ones(2, 1), initial = zeros(2, 1))\nlog x\n"
                     "simulate stop = 2, solver = ode4, step = 0.25\n");
