@@ -26,6 +26,20 @@ if(TERMINUS_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
+# The Python module (python/): the engine's static libraries go into a shared object, so they
+# are position-independent, without semantic interposition, so that the compiler inlines and
+# calls directly as it does in an executable. The sanitizer and fuzzing builds leave it out.
+if(TERMINUS_SANITIZE OR TERMINUS_FUZZ)
+  set(TERMINUS_PYTHON_DEFAULT OFF)
+else()
+  set(TERMINUS_PYTHON_DEFAULT ON)
+endif()
+option(TERMINUS_PYTHON "Build the Python module (pybind11)" ${TERMINUS_PYTHON_DEFAULT})
+if(TERMINUS_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -127,6 +141,10 @@ foreach(part reproduce_part1 reproduce_part2 work_precision)
   target_link_libraries(${part} PRIVATE terminus)
   target_include_directories(${part} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
+
+if(TERMINUS_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(TERMINUS_BUILD_TESTS)
   enable_testing()

@@ -7,13 +7,14 @@ SUDO := $(shell [ "$$(id -u)" -eq 0 ] || echo sudo)
 PACKAGES = cmake make g++ pkg-config clang libclang-rt-14-dev \
   libeigen3-dev libsuitesparse-dev libopenblas0-pthread \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox \
-  liborocos-kdl-dev libboost-dev libopenmpi-dev openmpi-bin libmatio-dev libjemalloc-dev graphviz octave python3-scipy python3-numpy
+  liborocos-kdl-dev libboost-dev libopenmpi-dev openmpi-bin libmatio-dev libjemalloc-dev graphviz octave python3-scipy python3-numpy \
+  python3-dev pybind11-dev python3-pytest python3-matplotlib
 
 FUZZ_SECONDS ?= 600
 PROPERTY_SECONDS ?= 600
 PROPERTY_SEED ?= 1
 
-.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build test-sanitize sanitize-build property-cli benchmark bench-interrupt bench-stiff bench-sparse-implicit
+.PHONY: deps build test demo clean fuzz fuzz-smoke fuzz-build test-sanitize sanitize-build property-cli benchmark bench-interrupt bench-stiff bench-sparse-implicit bench-python
 
 # Installs only what is missing; does nothing when everything is present.
 deps:
@@ -23,8 +24,12 @@ deps:
 	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
 	fi
 
+# The Python module is built for, and its tests run by, Debian's python3 (its numpy, pytest and
+# matplotlib come from Debian), not whichever python3 is first on PATH.
+PYTHON ?= /usr/bin/python3
+
 build: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=$(PYTHON) >/dev/null
 	cmake --build $(BUILD) -j$(JOBS)
 
 test: build
@@ -56,6 +61,10 @@ bench-stiff: build
 # radau5's sparse Newton matrices: reaction-diffusion to 10^5 states, sparse ZNNs (about 4 minutes).
 bench-sparse-implicit: build
 	/usr/bin/python3 tests/benchmarks/sparse_implicit.py $(BUILD)/terminus .
+
+# What model.run costs in Python beyond the integration, against `terminus run` (about 30 s).
+bench-python: build
+	PYTHONPATH=$(BUILD)/python $(PYTHON) tests/benchmarks/python_overhead.py $(BUILD)/terminus .
 
 # Seconds from SIGTERM to exit inside long steps and factorisations (about 4 minutes).
 bench-interrupt: build

@@ -21,6 +21,8 @@ struct CompileOptions {
   // is its state, its only input is dx/dt: core/shared_buffers.cpp); false gives every signal
   // storage of its own. The results are the same bit for bit; sharing saves copies.
   bool share_buffers = true;
+
+  bool operator==(const CompileOptions&) const = default;
 };
 
 }  // namespace terminus

@@ -102,7 +102,7 @@ void CompiledDiagram::end_derivatives() {
 }
 
 void CompiledDiagram::fault(int block, const BlockFault& e) {
-  throw SimulationError(point_.time, describe_block(block) + ": " + e.what());
+  throw SimulationError(point_.time, describe_block(block) + ": " + e.what(), block < 0 ? "" : diagram_.block(block).name);
 }
 
 void CompiledDiagram::complete_outputs() {
@@ -284,7 +284,7 @@ static std::string first_bad_element(const Signal& s) {
   return "a non-finite value";
 }
 
-std::string CompiledDiagram::find_non_finite() const {
+std::string CompiledDiagram::find_non_finite(int* culprit) const {
   auto check = [&](const Node& n) -> std::string {
     const DiagramBlock& e = diagram_.block(n.block);
     for (int p = 0; p < e.block->output_count(); ++p) {
@@ -295,16 +295,21 @@ std::string CompiledDiagram::find_non_finite() const {
     }
     return "";
   };
+  auto found = [&](int block, std::string s) {
+    if (culprit) *culprit = block;
+    return s;
+  };
   for (const Node& n : constants_)
-    if (auto s = check(n); !s.empty()) return s;
+    if (auto s = check(n); !s.empty()) return found(n.block, s);
   for (const Step& step : derivative_steps_)
-    if (auto s = check({step.block_id, step.order}); !s.empty()) return s;
+    if (auto s = check({step.block_id, step.order}); !s.empty()) return found(step.block_id, s);
   return "";
 }
 
 void CompiledDiagram::non_finite_fault(double t) const {
-  const std::string culprit = find_non_finite();
-  throw SimulationError(t, culprit.empty() ? "the state derivative holds NaN or Inf" : culprit);
+  int block = -1;
+  const std::string culprit = find_non_finite(&block);
+  throw SimulationError(t, culprit.empty() ? "the state derivative holds NaN or Inf" : culprit, block < 0 ? "" : diagram_.block(block).name);
 }
 
 }  // namespace terminus

@@ -107,7 +107,7 @@ class CompiledDiagram {
   // "integrator 'X' (file:line)": how runtime errors name a block.
   std::string describe_block(int block) const;
   // The first signal dx/dt needs, in evaluation order, holding NaN or Inf: "E = ... holds NaN"; "" if none.
-  std::string find_non_finite() const;
+  std::string find_non_finite(int* culprit = nullptr) const;
   // Throws SimulationError at t naming that signal, for a state derivative found non-finite.
   [[noreturn]] void non_finite_fault(double t) const;
 

@@ -377,7 +377,8 @@ void DiagramImplicitSystem::sweep(const double* w, const std::vector<Index>& unk
       diagram.block(block).block->state_derivative_tangent(diagram_.context(block), *tangent);
     }
   } catch (const BlockFault& e) {
-    throw SimulationError(diagram_.point()->time, diagram_.describe_block(current) + ": " + e.what());
+    throw SimulationError(diagram_.point()->time, diagram_.describe_block(current) + ": " + e.what(),
+                          current < 0 ? "" : diagram_.diagram().block(current).name);
   }
   for (Parts::Coordinates& r : im.coordinates) {
     if (r.map) {

@@ -79,8 +79,8 @@ static std::string format_time(double t) {
 
 RunInterrupted::RunInterrupted(double time) : std::runtime_error("interrupted at t = " + std::to_string(time)), time_(time) {}
 
-SimulationError::SimulationError(double time, std::string message)
-    : std::runtime_error("at t = " + format_time(time) + ": " + message), time_(time) {}
+SimulationError::SimulationError(double time, std::string message, std::string block)
+    : std::runtime_error("at t = " + format_time(time) + ": " + message), time_(time), block_(std::move(block)) {}
 
 int describe_exception(std::exception_ptr e, std::string& message) {
   try {

@@ -43,11 +43,14 @@ class DiagramError : public std::runtime_error {
 // A fault while simulating: names the block, the time, the value. Exit code 1.
 class SimulationError : public std::runtime_error {
  public:
-  SimulationError(double time, std::string message);
+  // block: the name of the block the fault names (its name in the diagram, "X/dX"), where one does.
+  SimulationError(double time, std::string message, std::string block = "");
   double time() const { return time_; }
+  const std::string& block() const { return block_; }
 
  private:
   double time_;
+  std::string block_;
 };
 
 // An interrupt (SIGINT, SIGTERM) seen inside a step: the run stops there, as it does between

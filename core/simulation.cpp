@@ -435,6 +435,7 @@ RunSummary Simulation::run(const std::atomic<bool>* interrupt, const std::functi
   } catch (const SimulationError& e) {
     summary.status = RunStatus::failed;
     summary.message = e.what();
+    summary.failed_block = e.block();
     t_reached = e.time();
   } catch (const RunInterrupted&) {  // inside a step: the last accepted point is where it stopped
     summary.status = RunStatus::interrupted;

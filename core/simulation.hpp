@@ -40,6 +40,7 @@ struct RunSummary {
   long zero_crossings_located = 0;
   long zero_crossings_stepped_over = 0;
   std::string stopped_by;  // the block that ended the run early (stop_when), and why
+  std::string failed_block;  // a failed run: the name of the block its fault names, where one does
   double wall_seconds = 0;
   std::string jacobian;  // implicit solvers: "exact", or "finite differences: why"
   // Operating points: the time the run resumed from (NaN: it started at the start), and the

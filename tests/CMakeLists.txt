@@ -33,9 +33,21 @@ set(TERMINUS_PACKAGE_TEST_FLAGS "")
 if(TERMINUS_SANITIZE)
   set(TERMINUS_PACKAGE_TEST_FLAGS "-fsanitize=address,undefined")
 endif()
+set(TERMINUS_PACKAGE_TEST_PYTHON "")
+if(TERMINUS_PYTHON)
+  set(TERMINUS_PACKAGE_TEST_PYTHON ${Python3_EXECUTABLE})
+endif()
 add_test(NAME package.find_package
-         COMMAND ${PROJECT_SOURCE_DIR}/tests/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${TERMINUS_PACKAGE_TEST_FLAGS}")
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${TERMINUS_PACKAGE_TEST_FLAGS}"
+                 "${TERMINUS_PACKAGE_TEST_PYTHON}")
 set_tests_properties(package.find_package PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT})
+
+# The Python module's tests (pytest, Debian's python3-pytest): the module from the build tree.
+if(TERMINUS_PYTHON)
+  add_test(NAME python.pytest COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(python.pytest PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT}
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TERMINUS_CLI=$<TARGET_FILE:terminus_cli>;TERMINUS_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+endif()
 
 # The benchmarks (`make benchmark`); the sanitizer build leaves them out.
 option(TERMINUS_BENCHMARKS "Build the Google Benchmark suite" ON)

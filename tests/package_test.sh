@@ -27,4 +27,15 @@ simulate stop = 1, solver = ode4, step = 1e-3
 TDL
 (cd "$work/elsewhere" && env -u TERMINUS_PATH "$work/prefix/bin/terminus" run inverse.tdl --quiet)
 test -f "$work/prefix/share/terminus/lib/znn.tdl"
+# The Python package, where the build made one: imported from the prefix's site-packages,
+# outside the build tree, its library of subsystems found as the installed program finds it.
+python=${4:-}
+if [ -n "$python" ]; then
+  site=$(ls -d "$work"/prefix/lib/python3*/dist-packages)
+  (cd "$work/elsewhere" && env -u TERMINUS_PATH PYTHONPATH="$site" "$python" -c '
+import terminus
+r = terminus.load("inverse.tdl").run(stop=0.1)
+assert r["J"].shape == (len(r.t), 1, 1) and r.summary["status"] == "completed"
+print("python: imported from the install, ran inverse.tdl")')
+fi
 echo "package: installed, found by find_package, linked and run; its library found by use"
