@@ -317,6 +317,67 @@ py::dict sweep(Model& model, const std::vector<std::pair<std::string, std::vecto
   return out;
 }
 
+// A block's parameter from a Python value: a string stays one (a file name, a word); a number,
+// a sequence or an array is a matrix (a 1-D one a column, as the language's vectors are).
+ParamValue param_from(const py::handle& value) {
+  if (py::isinstance<py::str>(value)) return std::string(py::str(value));
+  const auto a = py::array_t<double, py::array::forcecast | py::array::c_style>::ensure(value);
+  if (!a) throw py::type_error("a parameter is a number, a sequence of numbers, an array or a string");
+  if (a.ndim() > 2) throw py::value_error("a parameter has at most two dimensions");
+  const Index rows = a.ndim() == 0 ? 1 : static_cast<Index>(a.shape(0)), cols = a.ndim() == 2 ? static_cast<Index>(a.shape(1)) : 1;
+  Matrix m(rows, cols);
+  for (Index i = 0; i < rows; ++i)
+    for (Index j = 0; j < cols; ++j) m(i, j) = a.data()[i * cols + j];
+  return m;
+}
+
+// A diagram built from Python, block by block, from the registry (as the C++ API builds one).
+// Each call is checked at once on a diagram being built, and kept, so that compile() can
+// build it again for each model (a model compiles anew for other compile settings).
+struct PythonDiagram {
+  Diagram live;
+  std::vector<std::function<void(Diagram&)>> steps;
+
+  template <class Step>
+  auto apply(Step step) {
+    try {
+      auto made = step(live);
+      steps.push_back([step](Diagram& d) { step(d); });
+      return made;
+    } catch (const DiagramError& e) {
+      raise_diagram_error(e);
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
+  }
+  Diagram build() const {
+    Diagram d;
+    for (const auto& step : steps) step(d);
+    return d;
+  }
+};
+
+// A port by its index or its name; a ValueError naming the block for one it does not have.
+int port_index(const Diagram& d, int block, const py::object& port, bool input) {
+  if (block < 0 || block >= d.size()) throw py::value_error("no block has the id " + std::to_string(block));
+  const DiagramBlock& b = d.block(block);
+  if (py::isinstance<py::int_>(port)) {
+    const int index = port.cast<int>();
+    const int count = input ? b.block->input_count() : b.block->output_count();
+    if (index < 0 || index >= count)
+      throw py::value_error("block '" + b.name + "' (" + b.type + ") has " + std::to_string(count) + (input ? " inputs" : " outputs"));
+    return index;
+  }
+  try {
+    const std::string name = py::str(port);
+    return input ? d.input(block, name).port : d.output(block, name).port;
+  } catch (const std::runtime_error& e) {
+    throw py::value_error(e.what());
+  } catch (const std::logic_error& e) {
+    throw py::value_error(e.what());
+  }
+}
+
 py::dict block_doc(const BlockDoc& d) {
   auto ports = [](const std::vector<PortDoc>& list) {
     py::list out;
@@ -380,6 +441,38 @@ PYBIND11_MODULE(_terminus, m) {
             return out; }, "the run settings the file gives (its simulate statement over the defaults)")
       .def("_run", &run, py::arg("settings"))
       .def("_sweep", &sweep, py::arg("axes"), py::arg("jobs"), py::arg("settings"));
+
+  py::class_<PythonDiagram, std::shared_ptr<PythonDiagram>>(m, "Diagram")
+      .def(py::init<>())
+      .def("add", [](PythonDiagram& d, const std::string& type, const std::string& name, const py::kwargs& params) {
+            Params p;
+            for (auto [key, value] : params) p.set(py::str(key), param_from(value));
+            return d.apply([type, name, p](Diagram& diagram) { return diagram.add(type, name, p); });
+          }, py::arg("type"), py::arg("name") = "", "adds a block of the registry's `type` with its parameters; returns its id")
+      .def("connect", [](PythonDiagram& d, int from, int to, const py::object& to_port, const py::object& from_port) {
+            const int in = port_index(d.live, to, to_port, true), out = port_index(d.live, from, from_port, false);
+            d.apply([=](Diagram& diagram) {
+              diagram.connect({from, out, 0}, diagram.input(to, in));
+              return 0;
+            });
+          }, py::arg("source"), py::arg("target"), py::arg("input") = 0, py::arg("output") = 0,
+          "connects output `output` of block `source` to input `input` (an index or a port's name) of block `target`")
+      .def("log", [](PythonDiagram& d, const std::string& name, int block, const py::object& port) {
+            const int out = port_index(d.live, block, port, false);
+            d.apply([=](Diagram& diagram) {
+              diagram.log(name, {block, out, 0});
+              return 0;
+            });
+          }, py::arg("name"), py::arg("block"), py::arg("output") = 0, "logs output `output` of `block` under `name`")
+      .def("compile", [](const PythonDiagram& d, const py::dict& choices) {
+            auto built = std::make_shared<PythonDiagram>(PythonDiagram{Diagram(), d.steps});
+            return load("<python diagram>", choices, [built](const Overrides& more) {
+              if (!more.empty()) throw py::value_error("a diagram built in Python has no parameters to set; write it as a file to sweep it");
+              language::LoadedDiagram loaded;
+              loaded.diagram = built->build();
+              return loaded;
+            });
+          }, py::arg("choices"));
 
   m.def("_load_file", [](const std::string& path, const Overrides& overrides, const py::dict& choices) {
     return load(path, choices, [path, overrides](const Overrides& more) {

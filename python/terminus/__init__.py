@@ -20,7 +20,7 @@ import os as _os
 from . import _terminus
 from ._terminus import blocks, settings, solvers
 
-__all__ = ["load", "loads", "sweep", "Model", "Result", "SweepTable", "DiagramError", "SimulationError", "Interrupted", "blocks",
+__all__ = ["load", "loads", "sweep", "Diagram", "Model", "Result", "SweepTable", "DiagramError", "SimulationError", "Interrupted", "blocks",
            "settings", "solvers"]
 
 Result = _terminus.Result
@@ -202,3 +202,34 @@ def sweep(model, values, jobs=None, **settings):
         error.result = table
         raise error
     return table
+
+
+class Diagram:
+    """A diagram built block by block from the registry, as the C++ API builds one:
+
+        d = terminus.Diagram()
+        x = d.add("integrator", "x", initial=1.0)
+        g = d.add("gain", "g", k=-2.0)
+        d.connect(x, g)           # x's output to g's input 0
+        d.connect(g, x, "u")      # g's output to x's input u
+        d.log("x", x)
+        model = d.compile()       # a Model: model.run(solver="ode45", stop=1)
+
+    add() takes the block's parameters as keywords (numbers, arrays, strings) and returns the
+    block's id; terminus.blocks() documents every type, its ports and parameters."""
+
+    def __init__(self):
+        self._diagram = _terminus.Diagram()
+
+    def add(self, type, name="", **params):
+        return self._diagram.add(type, name, **params)
+
+    def connect(self, source, target, input=0, output=0):
+        self._diagram.connect(source, target, input, output)
+
+    def log(self, name, block, output=0):
+        self._diagram.log(name, block, output)
+
+    def compile(self, **choices):
+        """The compiled Model; choices as for load() (algebraic_loops="error")."""
+        return Model(self._diagram.compile(choices))

@@ -301,3 +301,27 @@ def test_the_table1_example_gives_the_papers_table_without_dW():
     for label, value in paper.items():
         assert value / 1.5 < table["without the dW/dt·Y term", label] < value * 1.5
     assert table["without the dW/dt·Y term", "terminal, κ = 5"] < 3.4e-5
+
+
+def test_a_diagram_built_in_python_is_the_oscillator_of_the_cpp_api():
+    # x'' = -w^2 x from x(0) = 1, v(0) = 0: x = cos(w t), as examples/harmonic_oscillator.cpp builds it.
+    w = 2.0
+    d = terminus.Diagram()
+    x = d.add("integrator", "x", initial=1.0)
+    v = d.add("integrator", "v", initial=0.0)
+    a = d.add("gain", "a", k=-w * w)
+    d.connect(v, x, "u")
+    d.connect(a, v, "u")
+    d.connect(x, a)
+    d.log("x", x)
+    model = d.compile()
+    r = model.run(solver="ode45", rtol=1e-10, atol=1e-12, stop=3)
+    assert np.max(np.abs(r["x"][:, 0, 0] - np.cos(w * r.t))) < 1e-8
+    assert model.check().startswith("3 blocks, 2 states")
+    with pytest.raises(terminus.DiagramError, match="no_such_block"):
+        d.add("no_such_block", "y")
+    with pytest.raises(ValueError):
+        d.connect(x, a, "no_such_port")
+    text = terminus.loads("x = integrator(v, initial = 1)\nv = integrator(-4*x, initial = 0)\nlog x\n")
+    same = text.run(solver="ode45", rtol=1e-10, atol=1e-12, stop=3)
+    assert np.allclose(same["x"][-1], r["x"][-1], atol=1e-9)
