@@ -61,6 +61,24 @@ def _plot(self, signals=None, path=None, log_y=False, title=None):
 Result.plot = _plot
 
 
+def _to_pandas(self):
+    """The log as a pandas DataFrame indexed by t, one column per element as the CSV names them
+    ("X(1,2)", "x(3)", or the name of a 1x1 signal)."""
+    import pandas
+    columns = {}
+    for name in self.names:
+        values = self[name]
+        rows, cols = values.shape[1:]
+        for j in range(cols):
+            for i in range(rows):
+                label = name if rows * cols == 1 else f"{name}({i + 1})" if cols == 1 else f"{name}({i + 1},{j + 1})"
+                columns[label] = values[:, i, j]
+    return pandas.DataFrame(columns, index=pandas.Index(self.t, name="t"))
+
+
+Result.to_pandas = _to_pandas
+
+
 class DiagramError(Exception):
     """A diagram that cannot be compiled (exit code 2 of `terminus`). str() is the GCC-style
     message with the source line; .file, .line and .column locate the first problem, and
@@ -175,6 +193,11 @@ class SweepTable(list):
         super().__init__(rows)
         self.csv = csv
         self.markdown = markdown
+
+    def to_pandas(self):
+        """The table as a pandas DataFrame, one row per case."""
+        import pandas
+        return pandas.DataFrame(list(self))
 
 
 def _cell(text):

@@ -68,6 +68,11 @@ def test_a_paper_network_gives_the_cli_csv_bitwise(name, tmp_path):
     expected = read_csv(out)
     result = terminus.load(diagram(name)).run(stop=0.5)
     assert np.array_equal(result.t, expected["t"])
+    frame = result.to_pandas()  # the CSV's columns, by the CSV's names
+    assert list(frame.columns) == list(expected)[1:]
+    assert np.array_equal(frame.index.to_numpy(), expected["t"])
+    for column in frame.columns:
+        assert np.array_equal(frame[column].to_numpy(), expected[column]), column
     got = {}
     for signal_name in result.names:
         got.update(columns(result, signal_name))
@@ -257,6 +262,7 @@ def test_a_sweep_is_terminus_sweeps_table(tmp_path):
     assert without_wall(table.csv) == without_wall(expected)
     assert [row["rho"] for row in table] == [5.0, 8.0, 10.0]
     assert all(row["status"] == "completed" for row in table)
+    assert list(table.to_pandas()["rho"]) == [5.0, 8.0, 10.0]
     # Each case is its own run: the same as model.run with that rho.
     alone = terminus.load(diagram("inverse_asymptotic"), set={"rho": 8}).run()
     assert table[1]["steps"] == alone.summary["statistics"]["steps"]
