@@ -286,8 +286,12 @@ py::dict sweep(Model& model, const std::vector<std::pair<std::string, std::vecto
   {
     py::gil_scoped_release integrating;
     auto worker = [&] {
-      for (size_t k; (k = next++) < cases.size() && !interrupted;)
-        run_sweep_case(cases[k], [&](const Overrides&) { return std::move(loaded[k]); }, &interrupted);
+      for (size_t k; (k = next++) < cases.size() && !interrupted;) try {
+          run_sweep_case(cases[k], [&](const Overrides&) { return std::move(loaded[k]); }, &interrupted);
+        } catch (const std::exception& e) {  // out of memory, a fault outside the run: this case's row says so
+          cases[k].status = "failed";
+          cases[k].message = e.what();
+        }
       --running;
     };
     const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(cases.size())));
