@@ -74,6 +74,13 @@ Simulation::Simulation(CompiledDiagram& diagram, SimulationSettings settings)
 
 Simulation::~Simulation() = default;
 
+SimulationLog Simulation::take_log() {
+  SimulationLog taken = std::move(log_);
+  log_ = {};
+  for (const LogChannel& c : taken.channels) log_.channels.push_back({c.name, c.shape, c.signal, {}});
+  return taken;
+}
+
 void Simulation::record(double t) {
   for (size_t i = 0; i < sources_.size(); ++i) {
     const Signal& s = *sources_[i];

@@ -82,6 +82,8 @@ class Simulation {
   // What log() keeps: every sample (the default), or the last only.
   void keep(KeptSamples kept) { kept_ = kept; }
   const SimulationLog& log() const { return log_; }
+  // The log moved out, after a run, instead of copied; the simulation keeps its channels, empty.
+  SimulationLog take_log();
   const SimulationSettings& settings() const { return settings_; }
 
  private:

@@ -40,9 +40,10 @@ bool exponents_finite(const double* x, Index n) {
 // allFinite() tests element by element and took a third of an evaluation of x' = -x.
 bool all_finite(ConstView v) {
   constexpr Index lanes = 16;
-  double sum[lanes] = {};
   const double* x = v.data();
   const Index n = v.size(), whole = n - n % lanes;
+  if (n < 4 * lanes) return exponents_finite(x, n);  // a few elements: the lanes' set-up would cost more
+  double sum[lanes] = {};
   for (Index i = 0; i < whole; i += lanes)
     for (Index j = 0; j < lanes; ++j) sum[j] += x[i + j];
   for (Index i = whole; i < n; ++i) sum[0] += x[i];

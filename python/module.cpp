@@ -237,7 +237,7 @@ std::shared_ptr<Result> run(Model& model, const py::dict& given) {
         }
       });
     }
-    result->log = sim->log();
+    result->log = sim->take_log();  // not copied: at h = 1e-4 the figure-2 log is 10 MB
   }
   const Provenance provenance{model.loaded.content_hash, model.loaded.params};
   result->summary = run_summary_json(model.name, s, r, result->log, &compiled, &provenance);

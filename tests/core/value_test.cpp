@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace terminus {
 namespace {
@@ -20,7 +21,11 @@ bool each_finite(const Vector& v) {
 TEST(AllFinite, AgreesWithIsfiniteAtEveryLengthAndPosition) {
   const double bad[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
                         -std::numeric_limits<double>::infinity()};
-  for (Index n = 0; n <= 40; ++n) {
+  // Short vectors are tested element by element, long ones by their sum first: both paths.
+  std::vector<Index> lengths;
+  for (Index n = 0; n <= 40; ++n) lengths.push_back(n);
+  for (Index n : {63, 64, 65, 79, 100, 129, 1000}) lengths.push_back(n);
+  for (Index n : lengths) {
     Vector v = Vector::LinSpaced(n, -3.0, 5.0);
     ASSERT_TRUE(all_finite(v)) << "n = " << n;
     for (Index at = 0; at < n; ++at)
@@ -35,7 +40,7 @@ TEST(AllFinite, AgreesWithIsfiniteAtEveryLengthAndPosition) {
 
 TEST(AllFinite, FiniteValuesWhoseSumOverflowsAreFinite) {
   const double big = std::numeric_limits<double>::max();
-  for (Index n : {2, 17, 33, 1000}) {
+  for (Index n : {2, 17, 33, 64, 100, 1000}) {
     Vector v = Vector::Constant(n, big);  // every lane's sum is Inf
     EXPECT_TRUE(all_finite(v)) << "n = " << n;
     v[n / 2] = -std::numeric_limits<double>::infinity();
