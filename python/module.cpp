@@ -26,6 +26,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 
@@ -92,6 +93,9 @@ struct Model {
   std::function<language::LoadedDiagram(const Overrides& more)> load;
   language::LoadedDiagram loaded;  // its diagram moved into `compiled`
   std::unique_ptr<CompiledDiagram> compiled;
+  // Held while a run integrates: runs of one model from several Python threads take turns
+  // (its compiled diagram holds the signals of one run), runs of different models do not wait.
+  std::mutex running;
 };
 
 // The model's parameter values with `more` over them (a name in both takes more's value).
@@ -224,6 +228,7 @@ std::shared_ptr<Result> run(Model& model, const py::dict& given) {
     auto last_check = std::chrono::steady_clock::now();
     {
       py::gil_scoped_release integrating;
+      const std::lock_guard<std::mutex> turn(model.running);  // taken without the GIL: no deadlock
       r = sim->run(&interrupted, [&](double) {
         const auto now = std::chrono::steady_clock::now();
         if (now - last_check < std::chrono::milliseconds(20)) return;

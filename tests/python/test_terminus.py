@@ -331,3 +331,22 @@ def test_a_diagram_built_in_python_is_the_oscillator_of_the_cpp_api():
     text = terminus.loads("x = integrator(v, initial = 1)\nv = integrator(-4*x, initial = 0)\nlog x\n")
     same = text.run(solver="ode45", rtol=1e-10, atol=1e-12, stop=3)
     assert np.allclose(same["x"][-1], r["x"][-1], atol=1e-9)
+
+
+def test_runs_of_one_model_from_threads_take_turns_and_agree():
+    # Runs of about 50 ms each, so that the threads' runs overlap where nothing makes them take turns.
+    model = terminus.loads("x = integrator(-2*x + sin(t), initial = [1; 2; 3])\nlog x\n"
+                           "simulate stop = 2, solver = ode4, step = 1e-5, log_step = 0.01\n")
+    alone = model.run()["x"].copy()
+    results = [None] * 4
+
+    def run(k):
+        results[k] = model.run()["x"]
+
+    threads = [threading.Thread(target=run, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for r in results:
+        assert np.array_equal(r, alone)
