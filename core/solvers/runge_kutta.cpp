@@ -137,6 +137,7 @@ void RungeKuttaSolver::stages(double h, const Vector& first, Vector& out) {
       // The system names what went bad from its signals, those of stage i - 1 at x_stage_ as it was.
       if (!end) combine(h, tableau_.a[i - 1], i - 1, first, x_stage_);
       system_->not_finite(t_ + tableau_.c[i - 1] * h);
+      combine(h, end ? tableau_.b : tableau_.a[i], i, first, end ? out : x_stage_);  // a system that checks nothing goes on
     }
     if (!end) evaluate_unchecked(t_ + tableau_.c[i] * h, x_stage_, k_[static_cast<size_t>(i)]);
   }
