@@ -14,6 +14,7 @@
 #include "core/simulation.hpp"
 #include "core/sweep.hpp"
 #include "core/cli/sweep_processes.hpp"
+#include "core/cli/format_files.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -679,6 +680,11 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->group("");  // hidden: the sweep's own
   sweep_options.command.assign(argv, argv + argc);
+  std::vector<std::string> format_paths;
+  bool format_check = false;
+  CLI::App* fmt_cmd = app.add_subcommand("fmt", "lay out diagram files (and the ```tdl blocks of Markdown files) in the canonical layout, in place");
+  fmt_cmd->add_option("paths", format_paths, "files, or folders whose .tdl and .md files are formatted")->required();
+  fmt_cmd->add_flag("--check", format_check, "change nothing; list the files not formatted and exit with 1 if there are any");
 
   try {
     app.parse(argc, argv);
@@ -698,6 +704,7 @@ int main(int argc, char** argv) {
     if (*blocks_cmd) return blocks(block_name);
     if (*plot_cmd) return plot(plot_runs, plot_signal, plot_out, plot_logy);
     if (*sweep_cmd) return sweep(diagram, sweep_options);
+    if (*fmt_cmd) return format_files(format_paths, format_check);
   } catch (...) {
     std::string message;
     const int code = describe_exception(std::current_exception(), message);

@@ -1,4 +1,5 @@
 // Errors and labels shared by every part of the lowering.
+#include "core/language/format.hpp"
 #include "core/language/lowerer.hpp"
 
 namespace terminus::language::detail {
@@ -24,18 +25,9 @@ std::string Lowerer::text_of(const Expr& e) {
   if (!e.location.file) return e.text;
   const std::string& t = e.location.file->text;
   if (e.begin >= e.end || e.end > t.size()) return e.text;
-  std::string s = t.substr(e.begin, e.end - e.begin);
-  std::string out;
-  bool space = false;
-  for (char c : s) {  // one line, single spaces: labels for messages and graphs
-    if (c == '\n' || c == '\r' || c == '\t' || c == ' ') {
-      space = true;
-      continue;
-    }
-    if (space && !out.empty()) out += ' ';
-    space = false;
-    out += c;
-  }
+  // One line, spaced as `terminus fmt` spaces it, whatever the layout: labels for messages and
+  // graphs, and the names of logged expressions.
+  const std::string out = canonical_expression(t.substr(e.begin, e.end - e.begin));
   return out.size() > 80 ? out.substr(0, 77) + "..." : out;
 }
 
