@@ -106,11 +106,19 @@ add_library(terminus::terminus ALIAS terminus)
 target_link_libraries(terminus INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,terminus_blocks>"
                       "$<LINK_LIBRARY:WHOLE_ARCHIVE,terminus_solvers>" terminus_linear terminus_core)
 
+# ---- the language server ------------------------------------------------------
+# `terminus lsp` (docs/EDITORS.md): the compiler's facts, over the Language Server Protocol.
+file(GLOB TERMINUS_LSP_SOURCES CONFIGURE_DEPENDS lsp/*.cpp)
+add_library(terminus_lsp STATIC ${TERMINUS_LSP_SOURCES})
+target_link_libraries(terminus_lsp PUBLIC terminus)
+target_compile_options(terminus_lsp PRIVATE ${TERMINUS_WARNINGS})
+target_compile_definitions(terminus_lsp PRIVATE TERMINUS_VERSION="${PROJECT_VERSION}")
+
 # ---- the command -------------------------------------------------------------
 file(GLOB TERMINUS_CLI_SOURCES CONFIGURE_DEPENDS core/cli/*.cpp)
 add_executable(terminus_cli ${TERMINUS_CLI_SOURCES})
 set_target_properties(terminus_cli PROPERTIES OUTPUT_NAME terminus)
-target_link_libraries(terminus_cli PRIVATE terminus CLI11::CLI11)
+target_link_libraries(terminus_cli PRIVATE terminus terminus_lsp CLI11::CLI11)
 target_compile_options(terminus_cli PRIVATE ${TERMINUS_WARNINGS})
 # Sweeps over MPI's ranks (mpirun -n N terminus sweep ...): OpenMPI where it is installed; without
 # it terminus builds, and says so to a sweep that mpirun starts.

@@ -6,10 +6,10 @@ include(GoogleTest)
 set(TERMINUS_TEST_TIMEOUT 600)
 
 # Unit tests of the engine's parts and of the block families, and whole-diagram tests.
-file(GLOB TERMINUS_TEST_SOURCES CONFIGURE_DEPENDS core/*_test.cpp blocks/*_test.cpp diagrams/*_test.cpp linear/*_test.cpp)
+file(GLOB TERMINUS_TEST_SOURCES CONFIGURE_DEPENDS core/*_test.cpp blocks/*_test.cpp diagrams/*_test.cpp linear/*_test.cpp lsp/*_test.cpp)
 list(FILTER TERMINUS_TEST_SOURCES EXCLUDE REGEX "allocation_test.cpp$")
 add_executable(terminus_tests ${TERMINUS_TEST_SOURCES})
-target_link_libraries(terminus_tests PRIVATE terminus GTest::gtest_main)
+target_link_libraries(terminus_tests PRIVATE terminus terminus_lsp GTest::gtest_main)
 target_include_directories(terminus_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(terminus_tests PRIVATE GTest::gmock)
 target_compile_definitions(terminus_tests PRIVATE
@@ -41,6 +41,12 @@ add_test(NAME package.find_package
          COMMAND ${PROJECT_SOURCE_DIR}/tests/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${TERMINUS_PACKAGE_TEST_FLAGS}"
                  "${TERMINUS_PACKAGE_TEST_PYTHON}")
 set_tests_properties(package.find_package PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT})
+
+# Authoring: every shipped diagram (and the reference's examples) is in the canonical layout,
+# and neovim's LSP client (Debian's neovim, headless) reads a diagnostic and a shape from the server.
+add_test(NAME fmt.check COMMAND terminus_cli fmt --check diagrams docs examples WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME lsp.neovim COMMAND sh ${PROJECT_SOURCE_DIR}/tests/lsp/neovim_test.sh $<TARGET_FILE:terminus_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(fmt.check lsp.neovim PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT})
 
 # The Python module's tests (pytest, Debian's python3-pytest): the module from the build tree.
 if(TERMINUS_PYTHON)

@@ -15,6 +15,7 @@
 #include "core/sweep.hpp"
 #include "core/cli/sweep_processes.hpp"
 #include "core/cli/format_files.hpp"
+#include "lsp/server.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -685,6 +686,7 @@ int main(int argc, char** argv) {
   CLI::App* fmt_cmd = app.add_subcommand("fmt", "lay out diagram files (and the ```tdl blocks of Markdown files) in the canonical layout, in place");
   fmt_cmd->add_option("paths", format_paths, "files, or folders whose .tdl and .md files are formatted")->required();
   fmt_cmd->add_flag("--check", format_check, "change nothing; list the files not formatted and exit with 1 if there are any");
+  CLI::App* lsp_cmd = app.add_subcommand("lsp", "a Language Server Protocol server for .tdl files, over stdin and stdout (docs/EDITORS.md)");
 
   try {
     app.parse(argc, argv);
@@ -705,6 +707,7 @@ int main(int argc, char** argv) {
     if (*plot_cmd) return plot(plot_runs, plot_signal, plot_out, plot_logy);
     if (*sweep_cmd) return sweep(diagram, sweep_options);
     if (*fmt_cmd) return format_files(format_paths, format_check);
+    if (*lsp_cmd) return lsp::serve(std::cin, std::cout);
   } catch (...) {
     std::string message;
     const int code = describe_exception(std::current_exception(), message);

@@ -2,6 +2,7 @@
 // in documented order), a built-in (der, jacobian, eye, zeros, ones, norm, rows, cols, numel,
 // size), indexing, and a
 // subsystem instance with its own scope.
+#include "core/language/builtins.hpp"
 #include "core/language/lowerer.hpp"
 #include "core/language/operators.hpp"
 #include "core/registry.hpp"
@@ -140,7 +141,7 @@ Value Lowerer::call(const Expr& e, Scope& s, const std::string& hint) {
   }
   std::vector<std::string> candidates = BlockRegistry::instance().names();
   for (const auto& [n, sub] : subsystems_) candidates.push_back(n);
-  for (const char* builtin : {"der", "jacobian", "eye", "zeros", "ones", "rows", "cols", "numel", "size"}) candidates.push_back(builtin);
+  for (const auto& builtin : builtins) candidates.emplace_back(builtin.name);
   std::string suggestion = closest_match(f, candidates);
   fail(callee.location, "unknown block or function '" + f + "'" + (suggestion.empty() ? "" : "; did you mean '" + suggestion + "'?"));
 }

@@ -9,6 +9,8 @@
 #include <map>
 #include "core/limits.hpp"
 
+#include <deque>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -31,6 +33,17 @@ struct LoadOptions {
   // Where `use "FILE"` looks after the using file's folder, in order: by default the folders
   // of TERMINUS_PATH (separated by ':'), then the installed library (share/terminus/lib).
   std::vector<std::string> library_path = default_library_path();
+  // Keep LoadedDiagram::names (the language server's hover; off for runs of 10^5 definitions).
+  bool record_names = false;
+};
+
+// A name a definition or a subsystem's input gives a signal, in one scope: the file's top level
+// (instance "") or one subsystem instance ("X/", "X/inner/").
+struct DefinedName {
+  std::string name;
+  SourceLocation where;  // of the name in the definition (or in the subsystem's header)
+  std::string instance;
+  SignalRef signal;
 };
 
 
@@ -40,7 +53,20 @@ struct LoadedDiagram {
   std::set<std::string> settings_given;  // names the file's simulate statement set
   std::map<std::string, ParamValue> params;  // the file's top-level params, after overrides
   std::string content_hash;  // of the file's text and every file it uses (core/provenance.hpp)
+  std::vector<DefinedName> names;  // with LoadOptions::record_names
 };
+
+// What an editor is told about a file as it is being written: every problem found (nothing is
+// thrown for the diagram's mistakes), the programs parsed (the file's first, then those it uses,
+// as far as they parse) and, where the file was lowered, the diagram so far. A file with syntax
+// errors is lowered all the same (what parsed of it), for its names' shapes, but only its syntax
+// errors are reported, as `terminus check` would.
+struct DiagramAnalysis {
+  std::vector<Diagnostic> diagnostics;
+  std::deque<Program> programs;
+  std::optional<LoadedDiagram> loaded;
+};
+DiagramAnalysis analyse_diagram_text(const std::string& name, std::string text, LoadOptions options);
 
 // Throws DiagramError with every independent problem found, located in the files.
 LoadedDiagram load_diagram_file(const std::string& path, const LoadOptions& options = {});

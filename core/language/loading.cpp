@@ -97,16 +97,22 @@ void load_program(const std::shared_ptr<const SourceFile>& file, const LoadOptio
   }
 }
 
-LoadedDiagram load(const std::shared_ptr<const SourceFile>& file, const LoadOptions& options) {
-  std::vector<Diagnostic> errors;
-  std::deque<Program> programs;
+// Parses the file and those it uses into `programs`; false with `errors` where any did not parse.
+bool parse_all(const std::shared_ptr<const SourceFile>& file, const LoadOptions& options, std::vector<Diagnostic>& errors,
+               std::deque<Program>& programs, ContentHash& hash) {
   std::error_code ec;
   std::string canonical = std::filesystem::weakly_canonical(file->name, ec).string();
   std::vector<std::string> use_stack{ec ? file->name : canonical};
   std::set<std::string> loaded{use_stack[0]};
-  ContentHash hash;
   load_program(file, options, errors, programs, use_stack, loaded, hash);
-  if (!errors.empty()) throw DiagramError(std::move(errors));
+  return errors.empty();
+}
+
+LoadedDiagram load(const std::shared_ptr<const SourceFile>& file, const LoadOptions& options) {
+  std::vector<Diagnostic> errors;
+  std::deque<Program> programs;
+  ContentHash hash;
+  if (!parse_all(file, options, errors, programs, hash)) throw DiagramError(std::move(errors));
   detail::Lowerer lowerer(options, errors);
   for (const auto& p : programs) lowerer.add_subsystems(p);
   LoadedDiagram out = lowerer.lower(programs.front());
@@ -139,6 +145,23 @@ std::vector<std::string> default_library_path() {
 
 LoadedDiagram load_diagram_text(const std::string& name, std::string text, const LoadOptions& options) {
   return load(std::make_shared<SourceFile>(SourceFile{name, std::move(text)}), options);
+}
+
+DiagramAnalysis analyse_diagram_text(const std::string& name, std::string text, LoadOptions options) {
+  DiagramAnalysis a;
+  options.record_names = true;
+  ContentHash hash;
+  const bool parsed = parse_all(std::make_shared<SourceFile>(SourceFile{name, std::move(text)}), options, a.diagnostics, a.programs, hash);
+  std::vector<Diagnostic> lowering;
+  try {
+    detail::Lowerer lowerer(options, lowering);
+    for (const auto& p : a.programs) lowerer.add_subsystems(p);
+    a.loaded = lowerer.lower(a.programs.front());
+  } catch (const DiagramError& e) {
+    lowering.insert(lowering.end(), e.diagnostics().begin(), e.diagnostics().end());
+  }
+  if (parsed) a.diagnostics = std::move(lowering);
+  return a;
 }
 
 LoadedDiagram load_diagram_file(const std::string& path, const LoadOptions& options) {

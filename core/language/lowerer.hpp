@@ -196,6 +196,7 @@ class Lowerer {
     Target* saved_;
   };
   int depth_ = 0;
+  std::vector<DefinedName> names_;  // with LoadOptions::record_names
 };
 
 }  // namespace terminus::language::detail

@@ -41,6 +41,11 @@ void Lowerer::lower_definitions(Scope& s, const std::vector<Definition>& defs) {
         it->second = Value::poison();
       }
     }
+  if (!options_.record_names || !network_ || target_ != network_) return;
+  for (const auto& d : defs)
+    for (size_t i = 0; i < d.names.size(); ++i)
+      if (auto it = s.values.find(d.names[i]); it != s.values.end() && it->second.kind == Value::Kind::signal)
+        names_.push_back({d.names[i], d.name_locations[i], s.prefix, it->second.signal});
 }
 
 Value Lowerer::lower_name(Scope& s, const std::string& name) {

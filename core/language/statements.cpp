@@ -35,6 +35,7 @@ LoadedDiagram Lowerer::lower(const Program& program) {
   for (const auto& item : program.logs) log(global, item);
   resolve_pending(target);
   settings(global, program, out);
+  out.names = std::move(names_);
   return out;
 }
 
