@@ -1,5 +1,6 @@
 #include "core/language/lexer.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -40,10 +41,7 @@ const char* describe(TokenKind k) {
   return "a token";
 }
 
-bool is_keyword(const std::string& w) {
-  // 'log' is not reserved: it starts a log statement, and is also the logarithm.
-  return w == "param" || w == "use" || w == "simulate" || w == "subsystem" || w == "end" || w == "as";
-}
+bool is_keyword(const std::string& w) { return std::find(keywords.begin(), keywords.end(), w) != keywords.end(); }
 
 namespace {
 

@@ -5,7 +5,9 @@
 #include "core/error.hpp"
 #include "core/language/token.hpp"
 
+#include <array>
 #include <memory>
+#include <string_view>
 #include <vector>
 
 namespace terminus::language {
@@ -15,6 +17,9 @@ namespace terminus::language {
 // Stops (with a final end_of_file) once max_errors errors have been collected.
 std::vector<Token> tokenize(const std::shared_ptr<const SourceFile>& file, std::vector<Diagnostic>& errors, size_t max_errors = 20);
 
+// The reserved words. 'log' is not one: it starts a log statement and is also the logarithm.
+// (editors/vscode/syntaxes/tdl.tmLanguage.json highlights these; a test holds the two together.)
+inline constexpr std::array<std::string_view, 6> keywords{"param", "use", "simulate", "subsystem", "end", "as"};
 bool is_keyword(const std::string& word);
 
 }  // namespace terminus::language
