@@ -270,8 +270,8 @@ std::optional<CallContext> Document::call_at(int line, int column) const {
 
 bool Document::in_simulate(int line, int column) const {
   const size_t end = offset_of(line, column);
-  size_t begin = text_.rfind('\n', end == 0 ? 0 : end - 1);
-  begin = begin == std::string::npos ? 0 : begin + 1;
+  const size_t newline = end == 0 ? std::string::npos : text_.rfind('\n', end - 1);
+  const size_t begin = newline == std::string::npos ? 0 : newline + 1;
   std::istringstream words(text_.substr(begin, end - begin));
   std::string first;
   words >> first;

@@ -7,6 +7,7 @@
 #include "core/solvers/solver.hpp"
 #include "lsp/protocol.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 namespace terminus::lsp {
@@ -161,8 +162,12 @@ json completion(const Document& d, int line, int column) {
     // After `solver =`, the solvers; else the settings.
     const std::string& text = d.text();
     size_t end = 0;
-    for (int l = 1; l < line; ++l) end = text.find('\n', end) + 1;
-    const std::string before = text.substr(end, column - 1);
+    for (int l = 1; l < line && end < text.size(); ++l) {
+      const size_t newline = text.find('\n', end);
+      end = newline == std::string::npos ? text.size() : newline + 1;
+    }
+    std::string before = text.substr(end, std::max(0, column - 1));
+    before = before.substr(0, before.find('\n'));
     const size_t comma = before.find_last_of(",");
     const std::string last = before.substr(comma == std::string::npos ? 0 : comma + 1);
     if (last.find("solver") != std::string::npos && last.find('=') != std::string::npos) {

@@ -127,8 +127,17 @@ class Server {
             {"serverInfo", {{"name", "terminus"}, {"version", TERMINUS_VERSION}}}};
   }
 
+  // A failure of the analysis itself (not the diagram's mistakes, which are diagnostics) is
+  // told as a diagnostic too: a notification has no answer to carry an error.
   void open(const std::string& uri, const std::string& text) {
-    documents_[uri] = std::make_unique<Document>(path_of(uri), text, options_);
+    try {
+      documents_[uri] = std::make_unique<Document>(path_of(uri), text, options_);
+    } catch (const std::exception& e) {
+      documents_.erase(uri);
+      json j{{"range", range({})}, {"severity", 1}, {"source", "terminus"}, {"message", std::string("internal error: ") + e.what()}};
+      notify("textDocument/publishDiagnostics", {{"uri", uri}, {"diagnostics", json::array({j})}});
+      return;
+    }
     publish(uri, *documents_[uri]);
   }
 
