@@ -8,7 +8,7 @@ PACKAGES = cmake make g++ pkg-config clang libclang-rt-14-dev \
   libeigen3-dev libsuitesparse-dev libopenblas0-pthread \
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox \
   liborocos-kdl-dev libboost-dev libopenmpi-dev openmpi-bin libmatio-dev libjemalloc-dev graphviz octave python3-scipy python3-numpy \
-  python3-dev pybind11-dev python3-pytest python3-matplotlib python3-pandas neovim
+  python3-dev pybind11-dev python3-pytest python3-matplotlib python3-pandas neovim emacs-nox elpa-eglot
 
 FUZZ_SECONDS ?= 600
 PROPERTY_SECONDS ?= 600

@@ -43,13 +43,16 @@ add_test(NAME package.find_package
 set_tests_properties(package.find_package PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT})
 
 # Authoring: every shipped diagram (and the reference's examples) is in the canonical layout,
-# and neovim's LSP client (Debian's neovim, headless) reads a diagnostic and a shape from the server.
+# and neovim's LSP client and Emacs's eglot (Debian's, headless), each set up as docs/EDITORS.md
+# says, read a diagnostic and a shape from the server.
 add_test(NAME fmt.check COMMAND terminus_cli fmt --check diagrams docs examples README.md WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-add_test(NAME lsp.neovim COMMAND sh ${PROJECT_SOURCE_DIR}/tests/lsp/neovim_test.sh $<TARGET_FILE:terminus_cli> ${PROJECT_SOURCE_DIR})
+foreach(client neovim emacs)
+  add_test(NAME lsp.${client} COMMAND sh ${PROJECT_SOURCE_DIR}/tests/lsp/editor_clients_test.sh $<TARGET_FILE:terminus_cli> ${PROJECT_SOURCE_DIR} ${client})
+endforeach()
 # The TextMate grammar highlights every shipped diagram (a small TextMate tokenizer in Python).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME editors.grammar COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/editors/grammar_test.py ${PROJECT_SOURCE_DIR})
-set_tests_properties(fmt.check lsp.neovim editors.grammar PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT})
+set_tests_properties(fmt.check lsp.neovim lsp.emacs editors.grammar PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT})
 
 # The Python module's tests (pytest, Debian's python3-pytest): the module from the build tree.
 if(TERMINUS_PYTHON)

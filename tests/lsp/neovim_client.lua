@@ -1,25 +1,27 @@
--- A real client of `terminus lsp`: neovim's own LSP client (neovim 0.7, Debian 12), headless.
+-- A real client of `terminus lsp`: neovim's own LSP client (neovim 0.7, Debian 12), headless,
+-- set up by TERMINUS_CONFIG (docs/EDITORS.md's settings for neovim 0.7, extracted by the test).
 -- Opens TERMINUS_DIAGRAM, waits for the server's diagnostics, hovers at TERMINUS_HOVER
 -- ("line:character", 0-based) and writes what it saw to TERMINUS_RESULT, one fact a line.
-local cli = os.getenv("TERMINUS_CLI")
 local file = os.getenv("TERMINUS_DIAGRAM")
-local result_path = os.getenv("TERMINUS_RESULT")
 local hover_line, hover_character = os.getenv("TERMINUS_HOVER"):match("(%d+):(%d+)")
-local out = assert(io.open(result_path, "w"))
+local out = assert(io.open(os.getenv("TERMINUS_RESULT"), "w"))
 
 local function finish(code)
   out:close()
   vim.cmd(code == 0 and "qall!" or "cquit " .. code)
 end
 
+vim.cmd("luafile " .. vim.fn.fnameescape(os.getenv("TERMINUS_CONFIG")))
 vim.cmd("edit " .. vim.fn.fnameescape(file))
 local buf = vim.api.nvim_get_current_buf()
-local client_id = vim.lsp.start_client({ cmd = { cli, "lsp" }, name = "terminus", root_dir = vim.fn.fnamemodify(file, ":h") })
+out:write("filetype " .. vim.bo[buf].filetype .. "\n")
+-- a client shows in the buffer's list once the server has answered `initialize`
+vim.wait(20000, function() return next(vim.lsp.buf_get_clients(buf)) ~= nil end, 20)
+local client_id = next(vim.lsp.buf_get_clients(buf))
 if not client_id then
-  out:write("error: the server did not start\n")
+  out:write("error: no client attached to the buffer\n")
   return finish(2)
 end
-vim.lsp.buf_attach_client(buf, client_id)
 
 if not vim.wait(20000, function() return #vim.diagnostic.get(buf) > 0 end, 20) then
   out:write("error: no diagnostics within 20 s\n")
