@@ -93,7 +93,9 @@ class Server {
     if (method == "textDocument/didClose") {
       const std::string uri = params.at("textDocument").at("uri");
       documents_.erase(uri);
+      options_.open_files.erase(canonical(path_of(uri)));
       notify("textDocument/publishDiagnostics", {{"uri", uri}, {"diagnostics", json::array()}});
+      reanalyse_users(uri);  // they read the file from disk again
       return nullptr;
     }
     if (!request) return nullptr;  // a notification the server does not use
@@ -127,9 +129,44 @@ class Server {
             {"serverInfo", {{"name", "terminus"}, {"version", TERMINUS_VERSION}}}};
   }
 
+  static std::string canonical(const std::string& path) {
+    std::error_code ec;
+    const std::string c = std::filesystem::weakly_canonical(path, ec).string();
+    return ec ? path : c;
+  }
+
+  // A document's text as the editor has it, for the open documents that use it, which are
+  // analysed again with it.
+  void open(const std::string& uri, const std::string& text) {
+    options_.open_files[canonical(path_of(uri))] = text;
+    analyse(uri, text);
+    reanalyse_users(uri);
+  }
+
+  // Whether a `use` of the document (or of a file it uses) names the file, found or not: where
+  // it is looked for, beside the using file or in the library path.
+  bool uses(const Document& d, const std::string& file) const {
+    for (const auto& p : d.programs())
+      for (const auto& u : p.uses) {
+        std::vector<std::filesystem::path> folders{std::filesystem::path(p.file->name).parent_path()};
+        for (const auto& folder : options_.library_path) folders.emplace_back(folder);
+        for (const auto& folder : folders)
+          if (canonical((folder / u.path).string()) == file) return true;
+      }
+    return false;
+  }
+
+  void reanalyse_users(const std::string& uri) {
+    const std::string changed = canonical(path_of(uri));
+    std::vector<std::pair<std::string, std::string>> users;
+    for (const auto& [other, d] : documents_)
+      if (other != uri && uses(*d, changed)) users.emplace_back(other, d->text());
+    for (const auto& [other, text] : users) analyse(other, text);
+  }
+
   // A failure of the analysis itself (not the diagram's mistakes, which are diagnostics) is
   // told as a diagnostic too: a notification has no answer to carry an error.
-  void open(const std::string& uri, const std::string& text) {
+  void analyse(const std::string& uri, const std::string& text) {
     try {
       documents_[uri] = std::make_unique<Document>(path_of(uri), text, options_);
     } catch (const std::exception& e) {

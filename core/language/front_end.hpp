@@ -33,6 +33,9 @@ struct LoadOptions {
   // Where `use "FILE"` looks after the using file's folder, in order: by default the folders
   // of TERMINUS_PATH (separated by ':'), then the installed library (share/terminus/lib).
   std::vector<std::string> library_path = default_library_path();
+  // Texts to read instead of the files, by canonical path: an editor's unsaved buffers, which a
+  // file being edited may `use`.
+  std::map<std::string, std::string> open_files;
   // Keep LoadedDiagram::names (the language server's hover; off for runs of 10^5 definitions).
   bool record_names = false;
 };

@@ -39,13 +39,16 @@ std::string read_file(const std::string& path, size_t limit, bool& ok, std::stri
 std::filesystem::path find_used(const std::filesystem::path& dir, const std::string& path, const LoadOptions& options,
                                 std::string& searched) {
   std::error_code ec;
-  if (std::filesystem::path(path).is_absolute()) return std::filesystem::exists(path, ec) ? path : "";
+  if (std::filesystem::path(path).is_absolute())
+    return std::filesystem::exists(path, ec) || options.open_files.count(std::filesystem::weakly_canonical(path, ec).string()) ? path : "";
   std::vector<std::filesystem::path> folders{dir};
   for (const auto& folder : options.library_path)
     if (!folder.empty()) folders.emplace_back(folder);
   for (const auto& folder : folders) {
     const std::filesystem::path candidate = folder / path;
     if (std::filesystem::exists(candidate, ec)) return candidate;
+    if (!options.open_files.empty() && options.open_files.count(std::filesystem::weakly_canonical(candidate, ec).string()))
+      return candidate;  // open in an editor, not saved yet
     searched += (searched.empty() ? "" : ", ") + (folder.empty() ? std::string(".") : folder.string());
   }
   return "";
@@ -82,9 +85,10 @@ void load_program(const std::shared_ptr<const SourceFile>& file, const LoadOptio
       errors.push_back({u.location, "files nested by 'use' more than " + std::to_string(options.max_use_depth) + " deep", {}});
       continue;
     }
-    bool ok = false;
-    std::string why;
-    std::string text = read_file(target.string(), options.limits.max_file_bytes + 1, ok, why);
+    bool ok = true;
+    std::string why, text;
+    if (auto open = options.open_files.find(canonical); open != options.open_files.end()) text = open->second;
+    else text = read_file(target.string(), options.limits.max_file_bytes + 1, ok, why);
     if (!ok) {
       errors.push_back({u.location, "use \"" + u.path + "\": " + target.string() + " " + why, {}});
       continue;
