@@ -162,6 +162,21 @@ void Setting::assign(SimulationSettings& s, const Vector& v) const {
   set(s, v.maxCoeff());  // where one number is read (a solver's scale), the largest
 }
 
+std::string Setting::apply(SimulationSettings& s, const Vector& v, const SourceLocation& where) const {
+  std::string why = setting_violation(*this, v);
+  if (!why.empty()) return why;
+  assign(s, v);
+  if (v.size() > 1) s.per_state_location = where;
+  return "";
+}
+
+std::string Setting::apply(SimulationSettings& s, const std::string& word) const {
+  const int index = choice_index(word);
+  if (index < 0) return "must be one of " + choice_list();
+  set(s, index);
+  return "";
+}
+
 std::string setting_violation(const Setting& setting, const Vector& value) {
   if (value.size() == 1) return setting_violation(setting, value[0]);
   if (!setting.per_state) return "must be a number";

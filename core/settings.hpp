@@ -53,6 +53,13 @@ struct Setting {
   Vector value(const SimulationSettings& s) const;
   // Sets a value that is one number (any setting) or, for a per-state one, a vector.
   void assign(SimulationSettings& s, const Vector& v) const;
+  // What every way of giving a setting (the file's simulate statement, the command line,
+  // Python's run()) does with a value: "" and the value set where it is allowed, else what is
+  // wrong with it (setting_violation) and s unchanged. A per-state vector records `where`
+  // it was given (nowhere, for the command line's and Python's).
+  std::string apply(SimulationSettings& s, const Vector& v, const SourceLocation& where = {}) const;
+  // The same for a choice's word: "" and set, else "must be one of ...".
+  std::string apply(SimulationSettings& s, const std::string& word) const;
 };
 
 // Every setting, in the order the help and the summaries list them.

@@ -182,18 +182,14 @@ SimulationSettings run_settings(SimulationSettings s, const py::dict& given) {
       continue;
     }
     if (setting->kind == SettingKind::choice) {
-      const int index = setting->choice_index(py::str(value));
-      if (index < 0) throw py::value_error(name + " = " + std::string(py::str(value)) + ": must be one of " + setting->choice_list());
-      setting->set(s, index);
+      if (const std::string why = setting->apply(s, std::string(py::str(value))); !why.empty())
+        throw py::value_error(name + " = " + std::string(py::str(value)) + ": " + why);
       continue;
     }
     const auto numbers = py::array_t<double, py::array::forcecast>(py::module_::import("numpy").attr("ravel")(value));
     Vector v(numbers.size());
     for (py::ssize_t i = 0; i < numbers.size(); ++i) v[i] = numbers.at(i);
-    const std::string why = setting_violation(*setting, v);
-    if (!why.empty()) throw py::value_error(name + " " + why);
-    setting->assign(s, v);
-    if (v.size() > 1) s.per_state_location = {};
+    if (const std::string why = setting->apply(s, v); !why.empty()) throw py::value_error(name + " " + why);
   }
   try {
     validate(s);

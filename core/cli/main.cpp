@@ -105,9 +105,8 @@ void apply_choices(const DiagramOptions& o, SimulationSettings& s) {
   for (size_t i = 0; i < settings_table().size(); ++i) {
     if (o.choices[i].empty()) continue;
     const Setting& setting = settings_table()[i];
-    const int index = setting.choice_index(o.choices[i]);
-    if (index < 0) throw UsageError(option_name(setting) + " " + o.choices[i] + ": must be one of " + setting.choice_list());
-    setting.set(s, index);
+    if (const std::string why = setting.apply(s, o.choices[i]); !why.empty())
+      throw UsageError(option_name(setting) + " " + o.choices[i] + ": " + why);
   }
 }
 
@@ -295,14 +294,11 @@ int run(const DiagramOptions& d, const RunOptions& o) {
     if (!o.settings[i].empty()) {
       const Setting& setting = settings_table()[i];
       const Vector v = Eigen::Map<const Vector>(o.settings[i].data(), static_cast<Index>(o.settings[i].size()));
-      const std::string why = setting_violation(setting, v);
-      if (!why.empty()) {
+      if (const std::string why = setting.apply(s, v); !why.empty()) {
         std::string given;
         for (double x : o.settings[i]) given += (given.empty() ? "" : ",") + format_number(x);
         throw UsageError(std::string(setting.name) + " " + why + " (" + option_name(setting) + " " + given + ")");
       }
-      setting.assign(s, v);
-      if (v.size() > 1) s.per_state_location = {};  // given on the command line
     }
   try {
     validate(s);

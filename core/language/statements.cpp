@@ -83,18 +83,14 @@ void Lowerer::settings(Scope& global, const Program& program, LoadedDiagram& out
         std::string word;
         if (v.kind == Expr::Kind::name && !global.param_decls.count(v.text)) word = v.text;
         else if (auto p = constant_value(v, global); std::holds_alternative<std::string>(p)) word = std::get<std::string>(p);
-        const int index = known->choice_index(word);
-        if (index < 0) fail(v.location, "setting '" + n + "' must be one of " + known->choice_list());
-        known->set(s, index);
+        if (const std::string why = known->apply(s, word); !why.empty()) fail(v.location, "setting '" + n + "' " + why);
         continue;
       }
       Matrix m = constant_matrix(*setting.value, global, ("setting '" + n + "'").c_str());
       if (m.rows() != 1 && m.cols() != 1) fail(setting.value->location, "setting '" + n + "' must be a number or a vector");
       const Vector v = m.reshaped();
-      const std::string why = setting_violation(*known, v);
-      if (!why.empty()) fail(setting.value->location, "setting '" + n + "' " + why);
-      known->assign(s, v);
-      if (v.size() > 1) s.per_state_location = setting.value->location;
+      if (const std::string why = known->apply(s, v, setting.value->location); !why.empty())
+        fail(setting.value->location, "setting '" + n + "' " + why);
     } catch (const Abort&) {
     }
   }
