@@ -12,7 +12,7 @@ std::unique_ptr<Block> Diagram::create(const std::string& type, const std::strin
   const BlockRegistry& registry = BlockRegistry::instance();
   if (!registry.has(type)) {
     std::string hint = closest_match(type, registry.names());
-    throw DiagramError(info.location, "unknown block type '" + type + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+    throw DiagramError(info.location, "unknown block type '" + type + "'" + did_you_mean(hint));
   }
   try {
     return registry.create(type, params);

@@ -23,6 +23,9 @@ struct Diagnostic {
   std::string message;
   std::vector<std::string> notes;  // extra lines, printed indented below the caret
   const char* severity = "error";  // or "note": what a diagram that compiles is told
+  // A fix, where there is one: what the located text should be (a misspelt name's closest
+  // match, which the message suggests). The language server offers it as a quick fix.
+  std::string replacement;
 
   // GCC style: "file:line:col: error: message", the source line, a caret under the column.
   std::string format() const;
@@ -93,5 +96,7 @@ int describe_exception(std::exception_ptr e, std::string& message);
 
 // Closest candidate by edit distance, for "did you mean" hints; "" when none is close.
 std::string closest_match(const std::string& word, const std::vector<std::string>& candidates);
+// "; did you mean 'hint'?", or "" for no hint: how a message about a misspelt name ends.
+std::string did_you_mean(const std::string& hint);
 
 }  // namespace terminus

@@ -34,7 +34,7 @@ std::unique_ptr<Block> BlockRegistry::create(const std::string& name, const Para
     if (!found) {
       std::string hint = closest_match(given, known);
       throw ParameterError(given, "block '" + name + "' has no parameter '" + given + "'" +
-                                      (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+                                      did_you_mean(hint));
     }
   }
   std::unique_ptr<Block> block = e.factory(params);

@@ -100,6 +100,7 @@ class Server {
     }
     if (!request) return nullptr;  // a notification the server does not use
     if (method == "textDocument/formatting") return formatting(params);
+    if (method == "textDocument/codeAction") return quick_fixes(params);
     if (method == "textDocument/documentSymbol") return document_symbols(document(params));
     static const std::set<std::string> at_a_place{"textDocument/hover", "textDocument/completion", "textDocument/signatureHelp",
                                                   "textDocument/definition", "textDocument/references", "textDocument/rename"};
@@ -124,6 +125,7 @@ class Server {
               {"renameProvider", true},
               {"documentSymbolProvider", true},
               {"documentFormattingProvider", true},
+              {"codeActionProvider", {{"codeActionKinds", {"quickfix"}}}},
               {"completionProvider", {{"triggerCharacters", {"(", ",", "="}}}},
               {"signatureHelpProvider", {{"triggerCharacters", {"(", ","}}}}}},
             {"serverInfo", {{"name", "terminus"}, {"version", TERMINUS_VERSION}}}};
@@ -194,6 +196,8 @@ class Server {
           if ((std::filesystem::path(d.path()).parent_path() / u.path).lexically_normal() == problem) where = u.location;
       }
       json j{{"range", range(where)}, {"severity", severity(diagnostic)}, {"source", "terminus"}, {"message", message}};
+      if (!diagnostic.replacement.empty() && where.file && where.file->name == d.path())
+        j["data"] = {{"replacement", diagnostic.replacement}};
       list.push_back(j);
     }
     notify("textDocument/publishDiagnostics", {{"uri", uri}, {"diagnostics", list}});
@@ -242,6 +246,24 @@ class Server {
         }
       }
     return {{"changes", changes}};
+  }
+
+  // A quick fix for each of the request's diagnostics that carries one (a misspelt name's
+  // closest match, from the compiler): its range replaced.
+  json quick_fixes(const json& params) {
+    const std::string uri = params.at("textDocument").at("uri");
+    document(params);  // the document must be open
+    json actions = json::array();
+    for (const auto& diagnostic : params.value("context", json::object()).value("diagnostics", json::array())) {
+      if (!diagnostic.contains("data") || !diagnostic["data"].contains("replacement")) continue;
+      const std::string replacement = diagnostic["data"]["replacement"];
+      actions.push_back({{"title", "Replace with '" + replacement + "'"},
+                         {"kind", "quickfix"},
+                         {"diagnostics", json::array({diagnostic})},
+                         {"isPreferred", true},
+                         {"edit", {{"changes", {{uri, json::array({{{"range", diagnostic.at("range")}, {"newText", replacement}}})}}}}}});
+    }
+    return actions;
   }
 
   json formatting(const json& params) {

@@ -416,7 +416,7 @@ int blocks(const std::string& name) {
   if (!name.empty()) {
     if (!r.has(name)) {
       std::string hint = closest_match(name, r.names());
-      throw UsageError("unknown block '" + name + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+      throw UsageError("unknown block '" + name + "'" + did_you_mean(hint));
     }
     std::fputs(r.doc(name).format().c_str(), stdout);
     return exit_success;

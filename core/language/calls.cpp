@@ -143,7 +143,7 @@ Value Lowerer::call(const Expr& e, Scope& s, const std::string& hint) {
   for (const auto& [n, sub] : subsystems_) candidates.push_back(n);
   for (const auto& builtin : builtins) candidates.emplace_back(builtin.name);
   std::string suggestion = closest_match(f, candidates);
-  fail(callee.location, "unknown block or function '" + f + "'" + (suggestion.empty() ? "" : "; did you mean '" + suggestion + "'?"));
+  misspelt(callee.location, "unknown block or function '" + f + "'", suggestion);
 }
 
 // X(i), X(i, j), X(:, j), X(2:3, :): constant 1-based indices.
@@ -200,7 +200,7 @@ Value Lowerer::instantiate(const Subsystem& sub, const Expr& e, Scope& caller, c
   for (size_t i = 0; i < named.size(); ++i) {
     if (!inner.param_decls.count(named[i].first)) {
       std::string h = closest_match(named[i].first, param_names);
-      fail(named_at[i], "subsystem '" + sub.name + "' has no parameter '" + named[i].first + "'" + (h.empty() ? "" : "; did you mean '" + h + "'?"));
+      misspelt(named_at[i], "subsystem '" + sub.name + "' has no parameter '" + named[i].first + "'", h);
     }
     inner.params[named[i].first] = constant_value(*named[i].second, caller);
   }

@@ -136,7 +136,7 @@ Value Lowerer::pick(const Value& base, const std::string& field, const SourceLoc
   std::vector<std::string> names;
   for (const auto& o : base.outputs) names.push_back(o.first);
   std::string hint = closest_match(field, names);
-  fail(where, "no output '" + field + "'; the outputs are " + output_list(base) + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+  misspelt(where, "no output '" + field + "'; the outputs are " + output_list(base), hint);
 }
 
 Value Lowerer::derivative(Value v, int n, const SourceLocation& where, Lowerer& self) {

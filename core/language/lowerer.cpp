@@ -21,6 +21,12 @@ void Lowerer::error(const SourceLocation& where, std::string message, std::vecto
   errors_.push_back({where, std::move(message), std::move(notes)});
 }
 
+void Lowerer::misspelt(const SourceLocation& where, const std::string& message, const std::string& hint) {
+  error(where, message + did_you_mean(hint));
+  errors_.back().replacement = hint;
+  throw Abort{};
+}
+
 std::string Lowerer::text_of(const Expr& e) {
   if (!e.location.file) return e.text;
   const std::string& t = e.location.file->text;

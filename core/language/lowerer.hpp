@@ -104,6 +104,9 @@ class Lowerer {
   // ---- lowerer.cpp: errors and labels
   [[noreturn]] void fail(const SourceLocation& where, std::string message, std::vector<std::string> notes = {});
   void error(const SourceLocation& where, std::string message, std::vector<std::string> notes = {});
+  // A misspelt name at `where`: the message, the closest known name (`hint`, "" for none)
+  // suggested after it and offered as the fix.
+  [[noreturn]] void misspelt(const SourceLocation& where, const std::string& message, const std::string& hint);
   Scope& new_scope() { return scopes_.emplace_back(); }
   static std::string text_of(const Expr& e);
 

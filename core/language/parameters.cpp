@@ -15,8 +15,7 @@ void Lowerer::apply_overrides(Scope& global) {
       std::vector<std::string> names;
       for (const auto& [n, d] : global.param_decls) names.push_back(n);
       std::string hint = closest_match(name, names);
-      error(where, "--set " + name + ": the diagram has no parameter '" + name + "'" +
-                       (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+      error(where, "--set " + name + ": the diagram has no parameter '" + name + "'" + did_you_mean(hint));
       continue;
     }
     auto file = std::make_shared<SourceFile>(SourceFile{"--set " + name, text});

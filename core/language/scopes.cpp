@@ -132,7 +132,7 @@ Value Lowerer::resolve_name(Scope& s, const Expr& e) {
   if (n == "pi") return constant_block(s, Matrix::Constant(1, 1, M_PI), "", e);
   if (n == "inf" || n == "Inf") return constant_block(s, Matrix::Constant(1, 1, std::numeric_limits<double>::infinity()), "", e);
   std::string hint = closest_match(n, known_names(s));
-  fail(e.location, "unknown name '" + n + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+  misspelt(e.location, "unknown name '" + n + "'", hint);
 }
 
 // Follows forward references to what they name; meeting a name twice is a cycle of

@@ -65,7 +65,7 @@ void Lowerer::settings(Scope& global, const Program& program, LoadedDiagram& out
       const terminus::Setting* known = find_setting(n);
       if (!known) {
         std::string hint = closest_match(n, setting_names());
-        fail(setting.location, "unknown setting '" + n + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+        misspelt(setting.location, "unknown setting '" + n + "'", hint);
       }
       if (known->kind == SettingKind::solver) {
         const Expr& v = *setting.value;
@@ -74,7 +74,7 @@ void Lowerer::settings(Scope& global, const Program& program, LoadedDiagram& out
         else fail(v.location, "solver must be a name such as ode4 or ode45");
         if (!SolverRegistry::instance().find(s.solver)) {
           std::string hint = closest_match(s.solver, solver_names());
-          fail(v.location, "unknown solver '" + s.solver + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+          misspelt(v.location, "unknown solver '" + s.solver + "'", hint);
         }
         continue;
       }

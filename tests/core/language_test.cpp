@@ -399,3 +399,39 @@ TEST(Sizes, OfASignalWhoseShapeIsNotKnownYetIsALocatedError) {
 }
 
 }  // namespace
+
+namespace {
+
+// A misspelt name's error carries the closest known name as its fix, at the name's place (the
+// language server's quick fix); a name with nothing close carries none.
+TEST(Language, AMisspeltNameCarriesItsClosestMatchAsTheFix) {
+  struct Case {
+    const char* text;
+    int line, column, length;
+    const char* fix;
+  };
+  const Case cases[] = {
+      {"param kappa = 5\nx = integrator(-kapa*x, initial = 1)\n", 2, 17, 4, "kappa"},
+      {"x = integrater(-x, initial = 1)\n", 1, 5, 10, "integrator"},
+      {"x = integrator(-x, initial = 1)\nsimulate stop = 1, solver = radou5\n", 2, 29, 6, "radau5"},
+      {"x = integrator(-x, initial = 1)\nsimulate stpo = 1\n", 2, 10, 4, "stop"},
+      {"subsystem s(u; gain = 1) -> y\n  y = gain*u\nend\nx = s(t, gian = 2)\n", 4, 10, 4, "gain"},
+      {"x = integrator(-x, initial = 1)\ny = zzzzzzzz\n", 2, 5, 8, ""},
+  };
+  for (const auto& c : cases) {
+    try {
+      language::load_diagram_text("fix.tdl", c.text);
+      ADD_FAILURE() << c.text;
+    } catch (const DiagramError& e) {
+      ASSERT_EQ(e.diagnostics().size(), 1u) << e.format();
+      const Diagnostic& d = e.diagnostics()[0];
+      EXPECT_EQ(d.replacement, c.fix) << e.format();
+      EXPECT_EQ(d.location.line, c.line) << e.format();
+      EXPECT_EQ(d.location.column, c.column) << e.format();
+      EXPECT_EQ(d.location.length, c.length) << e.format();
+      if (*c.fix) EXPECT_THAT(d.message, HasSubstr(std::string("; did you mean '") + c.fix + "'?"));
+    }
+  }
+}
+
+}  // namespace
