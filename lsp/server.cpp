@@ -15,6 +15,7 @@
 #include <ostream>
 #include <regex>
 #include <set>
+#include <tuple>
 
 namespace terminus::lsp {
 
@@ -101,6 +102,7 @@ class Server {
     if (!request) return nullptr;  // a notification the server does not use
     if (method == "textDocument/formatting") return formatting(params);
     if (method == "textDocument/codeAction") return quick_fixes(params);
+    if (method == "workspace/symbol") return workspace_symbols(params.value("query", ""));
     if (method == "textDocument/documentSymbol") return document_symbols(document(params));
     static const std::set<std::string> at_a_place{"textDocument/hover", "textDocument/completion", "textDocument/signatureHelp",
                                                   "textDocument/definition", "textDocument/references", "textDocument/rename"};
@@ -126,6 +128,7 @@ class Server {
               {"documentSymbolProvider", true},
               {"documentFormattingProvider", true},
               {"codeActionProvider", {{"codeActionKinds", {"quickfix"}}}},
+              {"workspaceSymbolProvider", true},
               {"completionProvider", {{"triggerCharacters", {"(", ",", "="}}}},
               {"signatureHelpProvider", {{"triggerCharacters", {"(", ","}}}}}},
             {"serverInfo", {{"name", "terminus"}, {"version", TERMINUS_VERSION}}}};
@@ -264,6 +267,28 @@ class Server {
                          {"edit", {{"changes", {{uri, json::array({{{"range", diagnostic.at("range")}, {"newText", replacement}}})}}}}}});
     }
     return actions;
+  }
+
+  // The names the open documents and the files they use define, those holding the query's
+  // characters in order (as editors match), case aside; each once.
+  json workspace_symbols(const std::string& query) {
+    auto matches = [&](const std::string& name) {
+      size_t at = 0;
+      for (char c : name)
+        if (at < query.size() && std::tolower(static_cast<unsigned char>(c)) == std::tolower(static_cast<unsigned char>(query[at]))) ++at;
+      return at == query.size();
+    };
+    json out = json::array();
+    std::set<std::tuple<std::string, int, int>> seen;
+    for (const auto& [uri, d] : documents_)
+      for (const Symbol& s : d->symbols()) {
+        if (!s.where.file || !matches(s.name) || !seen.insert({s.where.file->name, s.where.line, s.where.column}).second) continue;
+        const int kind = s.kind == SymbolKind::subsystem ? 2 : s.kind == SymbolKind::signal ? 13 : 14;  // module, variable, constant
+        json j{{"name", s.name}, {"kind", kind}, {"location", location(s.where)}};
+        if (!s.container.empty()) j["containerName"] = s.container;
+        out.push_back(j);
+      }
+    return out;
   }
 
   json formatting(const json& params) {
