@@ -7,6 +7,7 @@
 #include "core/compiled_diagram.hpp"
 #include "core/describe.hpp"
 #include "core/error.hpp"
+#include "core/language/format.hpp"
 #include "core/language/front_end.hpp"
 #include "core/output/json_summary.hpp"
 #include "core/registry.hpp"
@@ -490,6 +491,13 @@ PYBIND11_MODULE(_terminus, m) {
     });
   });
 
+  m.def("format", [](const std::string& text, const std::string& name) {
+    std::vector<Diagnostic> errors;
+    auto formatted = language::format_diagram(name, text, errors);
+    if (!formatted) raise_diagram_error(DiagramError(std::move(errors)));
+    return *formatted;
+  }, py::arg("text"), py::arg("name") = "<string>",
+     "the diagram text in the canonical layout of `terminus fmt`; DiagramError if it does not parse");
   m.def("blocks", [] {
     py::list out;
     for (const std::string& name : BlockRegistry::instance().names()) out.append(block_doc(BlockRegistry::instance().doc(name)));

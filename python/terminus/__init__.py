@@ -18,10 +18,10 @@ import numbers as _numbers
 import os as _os
 
 from . import _terminus
-from ._terminus import blocks, settings, solvers
+from ._terminus import blocks, format, settings, solvers
 
 __all__ = ["load", "loads", "sweep", "Diagram", "Model", "Result", "SweepTable", "DiagramError", "SimulationError", "Interrupted", "blocks",
-           "settings", "solvers"]
+           "format", "settings", "solvers"]
 
 Result = _terminus.Result
 

@@ -350,3 +350,20 @@ def test_runs_of_one_model_from_threads_take_turns_and_agree():
         t.join()
     for r in results:
         assert np.array_equal(r, alone)
+
+
+def test_format_is_the_canonical_layout_and_keeps_the_diagram():
+    text = "param k=2\nx=integrator(-k*x+sin( t ),initial=1)   # decay\nlong_name = x' * 2\nlog x,long_name\n"
+    assert terminus.format(text) == ("param k = 2\n"
+                                     "x         = integrator(-k*x + sin(t), initial = 1)  # decay\n"
+                                     "long_name = x'*2\n"
+                                     "log x, long_name\n")
+    assert terminus.format(terminus.format(text)) == terminus.format(text)
+    # The same run before and after: the same names (a logged expression's too), the same values.
+    before = terminus.loads(text + "log 2*x\nsimulate stop = 1, solver = ode4, step = 0.01\n").run()
+    after = terminus.loads(terminus.format(text + "log 2*x\nsimulate stop = 1, solver = ode4, step = 0.01\n")).run()
+    assert list(before.summary["signals"]) == list(after.summary["signals"])
+    assert (before["long_name"] == after["long_name"]).all() and (before["2*x"] == after["2*x"]).all()
+    with pytest.raises(terminus.DiagramError) as raised:
+        terminus.format("x = (1 +\ny = 2\n", name="draft.tdl")
+    assert raised.value.file == "draft.tdl"
