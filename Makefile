@@ -74,7 +74,7 @@ bench-interrupt: build
 SANITIZE_OPTIONS = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 sanitize-build: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
-	  -DTERMINUS_SANITIZE=ON -DTERMINUS_BENCHMARKS=OFF >/dev/null
+	  -DTERMINUS_SANITIZE=ON -DTERMINUS_BENCHMARKS=OFF -DPython3_EXECUTABLE=$(PYTHON) >/dev/null
 	cmake --build build-asan -j$(JOBS)
 
 test-sanitize: sanitize-build
