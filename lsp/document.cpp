@@ -206,9 +206,16 @@ std::string Document::shapes(int symbol) const {
   std::string out;
   for (const auto& n : *names) {
     if (!same_place(n.where, s.where)) continue;
+    // A derivative has its signal's shape; the compiler keeps only the signals something reads
+    // (der(t, 8) that nothing uses is not compiled), so others are inferred from the diagram.
+    SignalRef value = n.signal;
+    value.order = 0;
     std::optional<Shape> shape;
-    if (compiled_) shape = compiled_->shape(n.signal);
-    else shape = diagram->shape_so_far(n.signal);
+    try {
+      if (compiled_) shape = compiled_->shape(value);
+    } catch (const std::out_of_range&) {
+    }
+    if (!shape) shape = diagram->shape_so_far(value);
     std::string text = shape ? std::to_string(shape->rows) + "x" + std::to_string(shape->cols) + (shape->sparse ? " sparse" : "") : "unknown";
     if (!out.empty()) out += ", ";
     out += n.instance.empty() ? text : "in " + n.instance.substr(0, n.instance.size() - 1) + ": " + text;

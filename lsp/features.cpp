@@ -49,7 +49,8 @@ std::string symbol_markdown(const Document& d, int id) {
     case SymbolKind::signal: {
       const std::string type = Document::callee(s.value);
       out << "**" << s.name << "**: signal";
-      if (!type.empty()) out << ", `" << type << "` " << (BlockRegistry::instance().has(type) ? "block" : "output");
+      const bool builtin = std::any_of(language::builtins.begin(), language::builtins.end(), [&](const auto& b) { return b.name == type; });
+      if (!type.empty()) out << ", `" << type << "` " << (BlockRegistry::instance().has(type) ? "block" : builtin ? "built-in" : "output");
       const std::string shapes = d.shapes(id);
       out << "\n\nshape: " << (shapes.empty() ? "unknown (the file does not compile yet)" : shapes);
       break;
