@@ -19,25 +19,6 @@ bool same_place(const SourceLocation& a, const SourceLocation& b) {
 
 namespace {
 
-bool is_builtin(const std::string& name) {
-  return std::any_of(language::builtins.begin(), language::builtins.end(), [&](const auto& b) { return b.name == name; });
-}
-
-// The first line of each subsystem of a text and the line of its `end`.
-std::vector<std::pair<int, int>> subsystem_lines(const std::string& text) {
-  std::vector<std::pair<int, int>> spans;
-  std::istringstream in(text);
-  std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
-    std::istringstream words(line);
-    std::string first;
-    words >> first;
-    if (first == "subsystem") spans.push_back({n, 1 << 30});
-    else if ((first == "end" || first.rfind("end#", 0) == 0) && !spans.empty() && spans.back().second == 1 << 30) spans.back().second = n;
-  }
-  return spans;
-}
-
 }  // namespace
 
 Document::Document(std::string path, std::string text, const language::LoadOptions& options)
@@ -68,11 +49,9 @@ int Document::add(Symbol s) {
 }
 
 void Document::index_program(const language::Program& p, bool top_level) {
-  const auto spans = top_level ? subsystem_lines(text_) : std::vector<std::pair<int, int>>{};
   for (const auto& s : p.subsystems) {
     index_subsystem(s);
-    for (const auto& [first, last] : spans)
-      if (first == s.location.line) subsystem_spans_.push_back({first, last, subsystems_.at(s.name)});
+    if (top_level) subsystem_spans_.push_back({s.location.line, s.end_line, subsystems_.at(s.name)});
   }
   if (!top_level) return;  // a used file gives its subsystems only
   Scope scope;
@@ -129,7 +108,7 @@ void Document::walk(const Expr& e, const Scope& scope, bool callee) {
         Occurrence o{e.location};
         if (auto sub = subsystems_.find(e.text); sub != subsystems_.end()) o.symbol = sub->second;
         else if (BlockRegistry::instance().has(e.text)) o.block = e.text;
-        else if (is_builtin(e.text)) o.builtin = e.text;
+        else if (language::find_builtin(e.text)) o.builtin = e.text;
         if (o.symbol >= 0 || !o.block.empty() || !o.builtin.empty()) occurrences_.push_back(o);
       }
       return;
@@ -177,15 +156,15 @@ std::vector<SourceLocation> Document::references(int symbol) const {
 }
 
 std::vector<int> Document::in_scope(int line) const {
-  std::vector<int> out;
+  std::vector<int> out = top_level_;
   for (const auto& span : subsystem_spans_)
     if (line > span.first_line && line < span.last_line) {
+      out.clear();
       const std::string& sub = symbols_[span.symbol].name;
       for (size_t i = 0; i < symbols_.size(); ++i)
         if (symbols_[i].container == sub && symbols_[i].kind != SymbolKind::subsystem) out.push_back(static_cast<int>(i));
       break;
     }
-  if (out.empty()) out = top_level_;
   for (const auto& [name, id] : subsystems_) out.push_back(id);
   return out;
 }
@@ -275,14 +254,10 @@ std::optional<CallContext> Document::call_at(int line, int column) const {
   return std::nullopt;
 }
 
-bool Document::in_simulate(int line, int column) const {
-  const size_t end = offset_of(line, column);
-  const size_t newline = end == 0 ? std::string::npos : text_.rfind('\n', end - 1);
-  const size_t begin = newline == std::string::npos ? 0 : newline + 1;
-  std::istringstream words(text_.substr(begin, end - begin));
-  std::string first;
-  words >> first;
-  return first == "simulate";
+std::string Document::text_before(int line, int column) const {
+  const size_t begin = offset_of(line, 1);
+  const size_t end = std::min(offset_of(line, column), std::min(text_.find('\n', begin), text_.size()));
+  return text_.substr(begin, end - begin);
 }
 
 }  // namespace terminus::lsp

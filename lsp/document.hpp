@@ -69,13 +69,12 @@ class Document {
   static std::string callee(const language::Expr* value);
   // Of the file's text before a 1-based line and column: the innermost open call, if any.
   std::optional<CallContext> call_at(int line, int column) const;
-  // Whether the statement at a line, up to the column, is a `simulate` statement.
-  bool in_simulate(int line, int column) const;
+  // A line's text before a 1-based column (to the line's end at most).
+  std::string text_before(int line, int column) const;
 
  private:
   struct Scope {
     std::map<std::string, int> names;
-    const Scope* parent = nullptr;
   };
   void index_program(const language::Program& p, bool top_level);
   void index_subsystem(const language::Subsystem& s);

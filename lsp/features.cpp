@@ -49,8 +49,8 @@ std::string symbol_markdown(const Document& d, int id) {
     case SymbolKind::signal: {
       const std::string type = Document::callee(s.value);
       out << "**" << s.name << "**: signal";
-      const bool builtin = std::any_of(language::builtins.begin(), language::builtins.end(), [&](const auto& b) { return b.name == type; });
-      if (!type.empty()) out << ", `" << type << "` " << (BlockRegistry::instance().has(type) ? "block" : builtin ? "built-in" : "output");
+      if (!type.empty())
+        out << ", `" << type << "` " << (BlockRegistry::instance().has(type) ? "block" : language::find_builtin(type) ? "built-in" : "output");
       const std::string shapes = d.shapes(id);
       out << "\n\nshape: " << (shapes.empty() ? "unknown (the file does not compile yet)" : shapes);
       break;
@@ -101,9 +101,8 @@ std::string solver_markdown(const std::string& name) {
 }
 
 std::string builtin_markdown(const std::string& name) {
-  for (const auto& b : language::builtins)
-    if (b.name == name) return "```tdl\n" + std::string(b.signature) + "\n```\n\n" + std::string(b.summary);
-  return "";
+  const language::Builtin* b = language::find_builtin(name);
+  return b ? "```tdl\n" + std::string(b->signature) + "\n```\n\n" + std::string(b->summary) : "";
 }
 
 json item(const std::string& label, int kind, const std::string& detail, const std::string& insert = "") {
@@ -159,16 +158,12 @@ json hover(const Document& d, int line, int column) {
 
 json completion(const Document& d, int line, int column) {
   json items = json::array();
-  if (d.in_simulate(line, column)) {
+  const std::string before = d.text_before(line, column);
+  std::istringstream words(before);
+  std::string first;
+  words >> first;
+  if (first == "simulate") {
     // After `solver =`, the solvers; else the settings.
-    const std::string& text = d.text();
-    size_t end = 0;
-    for (int l = 1; l < line && end < text.size(); ++l) {
-      const size_t newline = text.find('\n', end);
-      end = newline == std::string::npos ? text.size() : newline + 1;
-    }
-    std::string before = text.substr(end, std::max(0, column - 1));
-    before = before.substr(0, before.find('\n'));
     const size_t comma = before.find_last_of(",");
     const std::string last = before.substr(comma == std::string::npos ? 0 : comma + 1);
     if (last.find("solver") != std::string::npos && last.find('=') != std::string::npos) {
@@ -235,11 +230,10 @@ json signature_help(const Document& d, int line, int column) {
       label += ")";
       doc = comments_above(s.where);
     }
-    for (const auto& b : language::builtins)
-      if (b.name == call->callee) {
-        label = b.signature;
-        doc = b.summary;
-      }
+    if (const language::Builtin* b = language::find_builtin(call->callee)) {
+      label = b->signature;
+      doc = b->summary;
+    }
   }
   if (label.empty()) return nullptr;
   json signature{{"label", label}, {"documentation", {{"kind", "markdown"}, {"value", doc}}}};

@@ -94,7 +94,7 @@ class Server {
     if (method == "textDocument/didClose") {
       const std::string uri = params.at("textDocument").at("uri");
       documents_.erase(uri);
-      options_.open_files.erase(canonical(path_of(uri)));
+      options_.open_files.erase(language::canonical_path(path_of(uri)));
       notify("textDocument/publishDiagnostics", {{"uri", uri}, {"diagnostics", json::array()}});
       reanalyse_users(uri);  // they read the file from disk again
       return nullptr;
@@ -134,16 +134,10 @@ class Server {
             {"serverInfo", {{"name", "terminus"}, {"version", TERMINUS_VERSION}}}};
   }
 
-  static std::string canonical(const std::string& path) {
-    std::error_code ec;
-    const std::string c = std::filesystem::weakly_canonical(path, ec).string();
-    return ec ? path : c;
-  }
-
   // A document's text as the editor has it, for the open documents that use it, which are
   // analysed again with it.
   void open(const std::string& uri, const std::string& text) {
-    options_.open_files[canonical(path_of(uri))] = text;
+    options_.open_files[language::canonical_path(path_of(uri))] = text;
     analyse(uri, text);
     reanalyse_users(uri);
   }
@@ -156,13 +150,13 @@ class Server {
         std::vector<std::filesystem::path> folders{std::filesystem::path(p.file->name).parent_path()};
         for (const auto& folder : options_.library_path) folders.emplace_back(folder);
         for (const auto& folder : folders)
-          if (canonical((folder / u.path).string()) == file) return true;
+          if (language::canonical_path((folder / u.path).string()) == file) return true;
       }
     return false;
   }
 
   void reanalyse_users(const std::string& uri) {
-    const std::string changed = canonical(path_of(uri));
+    const std::string changed = language::canonical_path(path_of(uri));
     std::vector<std::pair<std::string, std::string>> users;
     for (const auto& [other, d] : documents_)
       if (other != uri && uses(*d, changed)) users.emplace_back(other, d->text());

@@ -75,6 +75,7 @@ struct Subsystem {
   std::vector<std::string> outputs;
   std::vector<SourceLocation> output_locations;
   std::vector<Definition> body;
+  int end_line = 0;  // the line of its `end` (of the file's end, when it is not closed)
 };
 
 struct Program {

@@ -25,4 +25,11 @@ inline constexpr std::array<Builtin, 9> builtins{{
     {"size", "size(X)", "X's shape [rows, cols], a constant; reshape(u, size(X)) takes X's shape"},
 }};
 
+// The built-in of that name, or nullptr.
+inline const Builtin* find_builtin(std::string_view name) {
+  for (const auto& b : builtins)
+    if (b.name == name) return &b;
+  return nullptr;
+}
+
 }  // namespace terminus::language

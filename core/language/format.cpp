@@ -19,15 +19,9 @@ constexpr int comment_alignment_span = 16;  // trailing comments align while the
 
 bool is(const Token& t, TokenKind k) { return t.kind == k; }
 
-bool ends_operand(const Token& t) {
-  switch (t.kind) {
-    case TokenKind::identifier: case TokenKind::number: case TokenKind::string: case TokenKind::right_paren:
-    case TokenKind::right_bracket: case TokenKind::apostrophe: case TokenKind::dot_apostrophe:
-      return true;
-    case TokenKind::keyword: return t.text == "end";
-    default: return false;
-  }
-}
+// What ends a value for the layout: the lexer's operands and a string (so a + or - after a
+// string is spaced as an operator, never taken for a sign).
+bool ends_value(const Token& t) { return ends_operand(t) || t.kind == TokenKind::string; }
 
 bool spaced_operator(TokenKind k) {
   return k == TokenKind::plus || k == TokenKind::minus || k == TokenKind::relational || k == TokenKind::equals ||
@@ -82,7 +76,7 @@ int spacing(const Token& a, const Token& b, bool a_unary, bool b_unary, bool in_
   if (spaced_operator(ak)) return 1;
   if (tight_operator(ak)) return 0;
   if (bk == TokenKind::apostrophe || bk == TokenKind::dot_apostrophe || bk == TokenKind::dot || ak == TokenKind::dot) return 0;
-  if ((bk == TokenKind::left_paren || bk == TokenKind::left_bracket) && ends_operand(a)) {
+  if ((bk == TokenKind::left_paren || bk == TokenKind::left_bracket) && ends_value(a)) {
     // Inside [ ], "a (b)" is two elements; `log (x)` at a statement's start logs, `log(x)` is the function.
     return (in_matrix || log_statement) && b.space_before ? 1 : 0;
   }
@@ -96,7 +90,7 @@ bool is_sign(const std::vector<Token>& tokens, size_t i, size_t first, bool in_m
   if (!is(t, TokenKind::plus) && !is(t, TokenKind::minus)) return false;
   size_t before = i;  // inside ( ), a line break is nothing: look past it
   while (before > first && !in_matrix && is(tokens[before - 1], TokenKind::newline)) --before;
-  return before == first || !ends_operand(tokens[before - 1]) || (in_matrix && t.space_before && !t.space_after);
+  return before == first || !ends_value(tokens[before - 1]) || (in_matrix && t.space_before && !t.space_after);
 }
 
 enum class Kind { blank, comment, definition, param, other };

@@ -33,12 +33,16 @@ struct LoadOptions {
   // Where `use "FILE"` looks after the using file's folder, in order: by default the folders
   // of TERMINUS_PATH (separated by ':'), then the installed library (share/terminus/lib).
   std::vector<std::string> library_path = default_library_path();
-  // Texts to read instead of the files, by canonical path: an editor's unsaved buffers, which a
-  // file being edited may `use`.
+  // Texts to read instead of the files, by canonical_path(): an editor's unsaved buffers, which
+  // a file being edited may `use`.
   std::map<std::string, std::string> open_files;
   // Keep LoadedDiagram::names (the language server's hover; off for runs of 10^5 definitions).
   bool record_names = false;
 };
+
+// How the loader names a file (for `use` cycles, files used twice, LoadOptions::open_files): its
+// path with symbolic links and . and .. resolved, as far as it exists; lexically normal if not.
+std::string canonical_path(const std::string& path);
 
 // A name a definition or a subsystem's input gives a signal, in one scope: the file's top level
 // (instance "") or one subsystem instance ("X/", "X/inner/").

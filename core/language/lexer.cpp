@@ -41,6 +41,16 @@ const char* describe(TokenKind k) {
   return "a token";
 }
 
+bool ends_operand(const Token& t) {
+  switch (t.kind) {
+    case TokenKind::identifier: case TokenKind::number: case TokenKind::right_paren:
+    case TokenKind::right_bracket: case TokenKind::apostrophe: case TokenKind::dot_apostrophe:
+      return true;
+    case TokenKind::keyword: return t.text == "end";
+    default: return false;
+  }
+}
+
 bool is_keyword(const std::string& w) { return std::find(keywords.begin(), keywords.end(), w) != keywords.end(); }
 
 namespace {
@@ -107,16 +117,7 @@ class Lexer {
   }
 
   // Can the previous token end an operand, so that ' is a transpose?
-  static bool ends_operand(const std::vector<Token>& out) {
-    if (out.empty()) return false;
-    switch (out.back().kind) {
-      case TokenKind::identifier: case TokenKind::number: case TokenKind::right_paren:
-      case TokenKind::right_bracket: case TokenKind::apostrophe: case TokenKind::dot_apostrophe:
-        return true;
-      case TokenKind::keyword: return out.back().text == "end";
-      default: return false;
-    }
-  }
+  static bool ends_operand(const std::vector<Token>& out) { return !out.empty() && language::ends_operand(out.back()); }
 
   bool lex_one(Token& t, const std::vector<Token>& out) {
     const char ch = peek();

@@ -21,5 +21,8 @@ std::vector<Token> tokenize(const std::shared_ptr<const SourceFile>& file, std::
 // (editors/vscode/syntaxes/tdl.tmLanguage.json highlights these; a test holds the two together.)
 inline constexpr std::array<std::string_view, 6> keywords{"param", "use", "simulate", "subsystem", "end", "as"};
 bool is_keyword(const std::string& word);
+// Whether a token can end an operand (a name, a number, a closing bracket, a transpose, `end`):
+// after one, ' is a transpose and + or - an operator.
+bool ends_operand(const Token& t);
 
 }  // namespace terminus::language

@@ -40,14 +40,14 @@ std::filesystem::path find_used(const std::filesystem::path& dir, const std::str
                                 std::string& searched) {
   std::error_code ec;
   if (std::filesystem::path(path).is_absolute())
-    return std::filesystem::exists(path, ec) || options.open_files.count(std::filesystem::weakly_canonical(path, ec).string()) ? path : "";
+    return std::filesystem::exists(path, ec) || options.open_files.count(canonical_path(path)) ? path : "";
   std::vector<std::filesystem::path> folders{dir};
   for (const auto& folder : options.library_path)
     if (!folder.empty()) folders.emplace_back(folder);
   for (const auto& folder : folders) {
     const std::filesystem::path candidate = folder / path;
     if (std::filesystem::exists(candidate, ec)) return candidate;
-    if (!options.open_files.empty() && options.open_files.count(std::filesystem::weakly_canonical(candidate, ec).string()))
+    if (!options.open_files.empty() && options.open_files.count(canonical_path(candidate.string())))
       return candidate;  // open in an editor, not saved yet
     searched += (searched.empty() ? "" : ", ") + (folder.empty() ? std::string(".") : folder.string());
   }
@@ -71,9 +71,7 @@ void load_program(const std::shared_ptr<const SourceFile>& file, const LoadOptio
                          "then in the installed library"}});
       continue;
     }
-    std::error_code ec;
-    std::string canonical = std::filesystem::weakly_canonical(target, ec).string();
-    if (ec) canonical = target.lexically_normal().string();
+    const std::string canonical = canonical_path(target.string());
     if (std::find(use_stack.begin(), use_stack.end(), canonical) != use_stack.end()) {
       std::vector<std::string> chain;
       for (const auto& f : use_stack) chain.push_back("uses " + f);
@@ -104,9 +102,7 @@ void load_program(const std::shared_ptr<const SourceFile>& file, const LoadOptio
 // Parses the file and those it uses into `programs`; false with `errors` where any did not parse.
 bool parse_all(const std::shared_ptr<const SourceFile>& file, const LoadOptions& options, std::vector<Diagnostic>& errors,
                std::deque<Program>& programs, ContentHash& hash) {
-  std::error_code ec;
-  std::string canonical = std::filesystem::weakly_canonical(file->name, ec).string();
-  std::vector<std::string> use_stack{ec ? file->name : canonical};
+  std::vector<std::string> use_stack{canonical_path(file->name)};
   std::set<std::string> loaded{use_stack[0]};
   load_program(file, options, errors, programs, use_stack, loaded, hash);
   return errors.empty();
@@ -126,6 +122,12 @@ LoadedDiagram load(const std::shared_ptr<const SourceFile>& file, const LoadOpti
 }
 
 }  // namespace
+
+std::string canonical_path(const std::string& path) {
+  std::error_code ec;
+  const std::string canonical = std::filesystem::weakly_canonical(path, ec).string();
+  return ec ? std::filesystem::path(path).lexically_normal().string() : canonical;
+}
 
 std::vector<std::string> default_library_path() {
   std::vector<std::string> folders;

@@ -225,10 +225,11 @@ class Parser {
     for (;;) {
       if (at(TokenKind::end_of_file)) {
         errors_.push_back({s.location, "subsystem '" + s.name + "' is not closed with 'end'", {}});
+        s.end_line = peek().line;
         break;
       }
       if (at_keyword("end")) {
-        take();
+        s.end_line = take().line;
         try {
           end_of_statement();
         } catch (const SyntaxError& e) {
