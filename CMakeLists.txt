@@ -15,6 +15,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
+# a*b + c is never fused into one rounding (on machines with FMA): the engine and the code
+# `terminus generate` writes, built alike, give the same bits.
+add_compile_options(-ffp-contract=off)
 
 option(TERMINUS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TERMINUS_BUILD_TESTS "Build the tests" ON)
@@ -63,7 +66,7 @@ set(TERMINUS_WARNINGS -Wall -Wextra -Wpedantic -Wno-sign-compare -Wno-missing-fi
 
 # ---- the engine ------------------------------------------------------------
 file(GLOB TERMINUS_CORE_SOURCES CONFIGURE_DEPENDS
-  core/*.cpp core/solvers/*.cpp core/output/*.cpp core/language/*.cpp)
+  core/*.cpp core/solvers/*.cpp core/output/*.cpp core/language/*.cpp core/codegen/*.cpp)
 add_library(terminus_core STATIC ${TERMINUS_CORE_SOURCES})
 target_include_directories(terminus_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/terminus>)
@@ -96,7 +99,18 @@ target_compile_options(terminus_solvers PRIVATE ${TERMINUS_WARNINGS})
 # Blocks register themselves from static initialisers, so every object file is
 # linked (WHOLE_ARCHIVE) even though nothing names a block directly.
 file(GLOB TERMINUS_BLOCK_SOURCES CONFIGURE_DEPENDS blocks/*.cpp blocks/*/*.cpp)
-add_library(terminus_blocks STATIC ${TERMINUS_BLOCK_SOURCES})
+# The kernels (blocks/kernels/), which the blocks call and generated code includes: their text
+# is embedded, for `terminus generate` to write beside the code.
+file(GLOB TERMINUS_KERNELS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} blocks/kernels/*.hpp)
+set(TERMINUS_SHIPPED ${PROJECT_BINARY_DIR}/generated/shipped_kernels.cpp)
+list(TRANSFORM TERMINUS_KERNELS PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE TERMINUS_KERNEL_PATHS)
+string(REPLACE ";" "|" TERMINUS_KERNEL_LIST "${TERMINUS_KERNELS}")
+add_custom_command(OUTPUT ${TERMINUS_SHIPPED}
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DOUTPUT=${TERMINUS_SHIPPED} -DFILES=${TERMINUS_KERNEL_LIST} -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  VERBATIM
+  DEPENDS ${TERMINUS_KERNEL_PATHS} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the kernels that generated code includes")
+add_library(terminus_blocks STATIC ${TERMINUS_BLOCK_SOURCES} ${TERMINUS_SHIPPED})
 target_link_libraries(terminus_blocks PUBLIC terminus_core terminus_linear PRIVATE ${orocos_kdl_LIBRARIES})
 target_include_directories(terminus_blocks SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
 target_compile_options(terminus_blocks PRIVATE ${TERMINUS_WARNINGS})

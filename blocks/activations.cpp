@@ -8,6 +8,8 @@
 // block's documentation off the law, so adding an activation is adding a law to this file
 // (and its formula to the tests).
 #include "blocks/activation.hpp"
+#include "blocks/kernels/activation_laws.hpp"
+#include "core/codegen/emitter.hpp"
 #include "core/operating_point.hpp"
 #include "core/registry.hpp"
 
@@ -18,7 +20,7 @@
 namespace terminus {
 namespace {
 
-double sgn(double e) { return static_cast<double>((e > 0) - (e < 0)); }
+using kernels::sgn;
 // What `terminus blocks NAME` prints above the parameters.
 struct ActivationText {
   const char* name;
@@ -27,6 +29,17 @@ struct ActivationText {
   const char* derivative_rule;
 };
 
+// "terminus::kernels::name(a, b, ...)": a law's kernel (blocks/kernels/activation_laws.hpp), in generated code.
+std::string call(const std::string& name, std::initializer_list<std::string> arguments) {
+  std::string text = std::string(kernel_prefix) + name + "(";
+  bool first = true;
+  for (const std::string& a : arguments) {
+    text += (first ? "" : ", ") + a;
+    first = false;
+  }
+  return text + ")";
+}
+
 // Slopes that are infinite at 0 (|e|^r with r < 1) are evaluated at max(|e|, epsilon); the
 // block reports how often that happened.
 class SlopeCap {
@@ -34,11 +47,11 @@ class SlopeCap {
   explicit SlopeCap(const Params& p)
       : epsilon_(p.scalar("epsilon", 1e-8, Range::positive(), "S' is evaluated at max(|e|, epsilon), as S'(0) is infinite")) {}
   double operator()(double e) const {
-    const double a = std::abs(e);
-    if (a >= epsilon_) return a;
-    ++capped_;
-    return epsilon_;
+    if (!(std::abs(e) >= epsilon_)) ++capped_;
+    return kernels::capped_abs(e, epsilon_);
   }
+  // The same, in generated code (which counts nothing).
+  std::string code(const std::string& e) const { return call("capped_abs", {e, literal(epsilon_)}); }
   long count() const { return capped_; }
   void clear() { capped_ = 0; }
   void operating_point(StateArchive& a) { a("slope_capped", capped_); }
@@ -96,6 +109,20 @@ class ActivationBlock final : public Activation {
     }
   }
   int derivative_order() const override { return is_linear ? any_order : 1; }
+  // The same loops, element by element, calling the law's kernels.
+  bool emit(Emitter& g, const Emission& what) const override {
+    g.include("blocks/kernels/activation_laws.hpp");
+    const std::string n = std::to_string(g.input_shape(e_).size());
+    const std::string e = g.in(e_);
+    if (what.order == 0) {
+      g.line("for (int i = 0; i < " + n + "; ++i) " + g.out(y_) + "[i] = " + law_.value_code(e + "[i]") + ";");
+    } else if (is_linear) {
+      g.line("for (int i = 0; i < " + n + "; ++i) " + g.out(y_, what.order) + "[i] = " + g.in(e_, what.order) + "[i];");
+    } else {
+      g.line("for (int i = 0; i < " + n + "; ++i) " + g.out(y_, 1) + "[i] = " + law_.slope_code(e + "[i]") + " * " + g.in(e_, 1) + "[i];");
+    }
+    return true;
+  }
   const SquareRootCoordinates* square_root_coordinates() const override {
     if constexpr (requires { law_.coordinates(); }) return law_.coordinates();
     return nullptr;
@@ -146,8 +173,10 @@ struct Linear {
                                        "S(e) = e; dE/dt = -rho E gives E(t) = E(0) exp(-rho t)", "dS = dE, at every order"};
   static constexpr bool linear = true;
   explicit Linear(const Params&) {}
-  double value(double e) const { return e; }
-  double slope(double) const { return 1.0; }
+  double value(double e) const { return kernels::linear_value(e); }
+  double slope(double e) const { return kernels::linear_slope(e); }
+  std::string value_code(const std::string& e) const { return call("linear_value", {e}); }
+  std::string slope_code(const std::string& e) const { return call("linear_slope", {e}); }
 };
 TERMINUS_REGISTER_ACTIVATION(Linear);
 
@@ -160,8 +189,10 @@ struct Power {
     const bool odd = p >= 1 && p == std::floor(p) && static_cast<long>(p) % 2 == 1;
     if (!odd && !(p < 1)) throw ParameterError("p", "parameter 'p' = " + std::to_string(p) + " must be an odd whole number, or in (0, 1)");
   }
-  double value(double e) const { return sgn(e) * std::pow(std::abs(e), p); }
-  double slope(double e) const { return p * std::pow(p < 1 ? cap(e) : std::abs(e), p - 1); }
+  double value(double e) const { return kernels::power_value(e, p); }
+  double slope(double e) const { return kernels::power_slope(p < 1 ? cap(e) : std::abs(e), p); }
+  std::string value_code(const std::string& e) const { return call("power_value", {e, literal(p)}); }
+  std::string slope_code(const std::string& e) const { return call("power_slope", {p < 1 ? cap.code(e) : "std::abs(" + e + ")", literal(p)}); }
   // For 0 < p < 1, e = |w|^(1/p) sgn(w) and S(phi(w)) = w.
   const SquareRootCoordinates* coordinates() const { return p < 1 ? &square_root : nullptr; }
 
@@ -176,11 +207,10 @@ struct BipolarSigmoid {
                                        "S(e) = (1 + exp(-xi))/(1 - exp(-xi)) * (1 - exp(-xi e))/(1 + exp(-xi e))", "dS = S'(E) .* dE"};
   explicit BipolarSigmoid(const Params& p)
       : xi(p.scalar("xi", 4.0, Range::closed(1.0, 100.0), "steepness")), scale((1 + std::exp(-xi)) / (1 - std::exp(-xi))) {}
-  double value(double e) const { return scale * std::tanh(xi * e / 2); }
-  double slope(double e) const {
-    const double th = std::tanh(xi * e / 2);
-    return scale * xi / 2 * (1 - th * th);
-  }
+  double value(double e) const { return kernels::bipolar_sigmoid_value(e, xi, scale); }
+  double slope(double e) const { return kernels::bipolar_sigmoid_slope(e, xi, scale); }
+  std::string value_code(const std::string& e) const { return call("bipolar_sigmoid_value", {e, literal(xi), literal(scale)}); }
+  std::string slope_code(const std::string& e) const { return call("bipolar_sigmoid_slope", {e, literal(xi), literal(scale)}); }
 
   double xi, scale;
 };
@@ -195,11 +225,13 @@ struct PowerSigmoid {
         scale((1 + std::exp(-xi)) / (1 - std::exp(-xi))) {
     if (p % 2 == 0) throw ParameterError("p", "parameter 'p' must be odd");
   }
-  double value(double e) const { return std::abs(e) >= 1 ? std::pow(e, static_cast<double>(p)) : scale * std::tanh(xi * e / 2); }
-  double slope(double e) const {
-    if (std::abs(e) >= 1) return static_cast<double>(p) * std::pow(e, static_cast<double>(p - 1));
-    const double th = std::tanh(xi * e / 2);
-    return scale * xi / 2 * (1 - th * th);
+  double value(double e) const { return kernels::power_sigmoid_value(e, xi, static_cast<double>(p), scale); }
+  double slope(double e) const { return kernels::power_sigmoid_slope(e, xi, static_cast<double>(p), scale); }
+  std::string value_code(const std::string& e) const {
+    return call("power_sigmoid_value", {e, literal(xi), literal(static_cast<double>(p)), literal(scale)});
+  }
+  std::string slope_code(const std::string& e) const {
+    return call("power_sigmoid_slope", {e, literal(xi), literal(static_cast<double>(p)), literal(scale)});
   }
 
   double xi;
@@ -212,8 +244,10 @@ struct HyperbolicSine {
   static constexpr ActivationText text{"hyperbolic_sine", "hyperbolic sine activation", "S(e) = (exp(xi e) - exp(-xi e)) / 2",
                                        "dS = xi cosh(xi E) .* dE"};
   explicit HyperbolicSine(const Params& p) : xi(p.scalar("xi", 1.0, Range{0.0, 50.0, true, false}, "steepness")) {}
-  double value(double e) const { return std::sinh(xi * e); }
-  double slope(double e) const { return xi * std::cosh(xi * e); }
+  double value(double e) const { return kernels::hyperbolic_sine_value(e, xi); }
+  double slope(double e) const { return kernels::hyperbolic_sine_slope(e, xi); }
+  std::string value_code(const std::string& e) const { return call("hyperbolic_sine_value", {e, literal(xi)}); }
+  std::string slope_code(const std::string& e) const { return call("hyperbolic_sine_slope", {e, literal(xi)}); }
 
   double xi;
 };
@@ -223,16 +257,10 @@ struct PowerSum {
   static constexpr ActivationText text{"power_sum", "power-sum activation", "S(e) = sum_{k=1..n} e^(2k-1)",
                                        "dS = sum (2k-1) E^(2k-2) .* dE"};
   explicit PowerSum(const Params& p) : terms(p.integer("n", 2, 1, 50, "number of terms")) {}
-  double value(double e) const {
-    double s = 0, power = e;
-    for (long k = 1; k <= terms; ++k, power *= e * e) s += power;
-    return s;
-  }
-  double slope(double e) const {
-    double s = 0, power = 1;
-    for (long k = 1; k <= terms; ++k, power *= e * e) s += static_cast<double>(2 * k - 1) * power;
-    return s;
-  }
+  double value(double e) const { return kernels::power_sum_value(e, terms); }
+  double slope(double e) const { return kernels::power_sum_slope(e, terms); }
+  std::string value_code(const std::string& e) const { return call("power_sum_value", {e, std::to_string(terms)}); }
+  std::string slope_code(const std::string& e) const { return call("power_sum_slope", {e, std::to_string(terms)}); }
 
   long terms;
 };
@@ -243,14 +271,10 @@ struct SignBiPower {
                                        "S(e) = (|e|^r + |e|^(1/r)) sgn(e) / 2; settles within 2 |e(0)|^(1-r) / (gain (1-r))",
                                        "dS = (r |E|^(r-1) + |E|^(1/r-1)/r)/2 .* dE"};
   explicit SignBiPower(const Params& p) : r(p.scalar("r", 0.5, Range::open(0.0, 1.0), "exponent")), cap(p) {}
-  double value(double e) const {
-    const double a = std::abs(e);
-    return 0.5 * (std::pow(a, r) + std::pow(a, 1 / r)) * sgn(e);
-  }
-  double slope(double e) const {
-    const double a = cap(e);
-    return 0.5 * (r * std::pow(a, r - 1) + (1 / r) * std::pow(a, 1 / r - 1));
-  }
+  double value(double e) const { return kernels::sign_bi_power_value(e, r); }
+  double slope(double e) const { return kernels::sign_bi_power_slope(cap(e), r); }
+  std::string value_code(const std::string& e) const { return call("sign_bi_power_value", {e, literal(r)}); }
+  std::string slope_code(const std::string& e) const { return call("sign_bi_power_slope", {cap.code(e), literal(r)}); }
   // e = |w|^(1/r) sgn(w): S(phi(w)) = (w + |w|^(1/r^2) sgn(w)) / 2.
   const SquareRootCoordinates* coordinates() const { return &square_root; }
 
@@ -270,13 +294,13 @@ struct WeightedSignBiPower {
         k2(p.scalar("k2", 1.0, Range::non_negative(), "weight of e")),
         k3(p.scalar("k3", 1.0, Range::non_negative(), "weight of |e|^(1/r)")),
         cap(p) {}
-  double value(double e) const {
-    const double a = std::abs(e);
-    return (k1 * std::pow(a, r) + k3 * std::pow(a, 1 / r)) * sgn(e) + k2 * e;
+  double value(double e) const { return kernels::weighted_sign_bi_power_value(e, r, k1, k2, k3); }
+  double slope(double e) const { return kernels::weighted_sign_bi_power_slope(k1 > 0 ? cap(e) : std::abs(e), r, k1, k2, k3); }
+  std::string value_code(const std::string& e) const {
+    return call("weighted_sign_bi_power_value", {e, literal(r), literal(k1), literal(k2), literal(k3)});
   }
-  double slope(double e) const {
-    const double a = k1 > 0 ? cap(e) : std::abs(e);
-    return k1 * r * std::pow(a, r - 1) + k2 + k3 / r * std::pow(a, 1 / r - 1);
+  std::string slope_code(const std::string& e) const {
+    return call("weighted_sign_bi_power_slope", {k1 > 0 ? cap.code(e) : "std::abs(" + e + ")", literal(r), literal(k1), literal(k2), literal(k3)});
   }
 
   double r, k1, k2, k3;
@@ -293,8 +317,10 @@ struct Tunable {
         k1(p.scalar("k1", 1.0, Range::positive(), "weight of |e|^r")),
         k2(p.scalar("k2", 1.0, Range::non_negative(), "weight of e")),
         cap(p) {}
-  double value(double e) const { return k1 * std::pow(std::abs(e), r) * sgn(e) + k2 * e; }
-  double slope(double e) const { return k1 * r * std::pow(cap(e), r - 1) + k2; }
+  double value(double e) const { return kernels::tunable_value(e, r, k1, k2); }
+  double slope(double e) const { return kernels::tunable_slope(cap(e), r, k1, k2); }
+  std::string value_code(const std::string& e) const { return call("tunable_value", {e, literal(r), literal(k1), literal(k2)}); }
+  std::string slope_code(const std::string& e) const { return call("tunable_slope", {cap.code(e), literal(r), literal(k1), literal(k2)}); }
 
   double r, k1, k2;
   SlopeCap cap;
@@ -305,8 +331,10 @@ struct Saturation {
   static constexpr ActivationText text{"saturation", "saturation: linear inside the limit, constant outside",
                                        "S(e) = min(max(e, -limit), limit)", "dS = dE inside the limit, 0 outside"};
   explicit Saturation(const Params& p) : limit(p.scalar("limit", 1.0, Range::positive(), "the largest |S|")) {}
-  double value(double e) const { return std::clamp(e, -limit, limit); }
-  double slope(double e) const { return std::abs(e) < limit ? 1.0 : 0.0; }
+  double value(double e) const { return kernels::saturation_value(e, limit); }
+  double slope(double e) const { return kernels::saturation_slope(e, limit); }
+  std::string value_code(const std::string& e) const { return call("saturation_value", {e, literal(limit)}); }
+  std::string slope_code(const std::string& e) const { return call("saturation_slope", {e, literal(limit)}); }
 
   double limit;
 };
@@ -321,15 +349,10 @@ struct Terminal {
                                        "dS = S'(E) .* dE, S'(e) = (1/delta) / (2 sqrt|e| (|e| + 1/delta)^1.5)"};
   explicit Terminal(const Params& p)
       : delta(p.scalar("delta", 0.5, Range::open(0.0, 1.0), "shape")), inverse_delta(1.0 / delta), cap(p), square_root(inverse_delta) {}
-  double value(double e) const {
-    const double a = std::abs(e);
-    return std::copysign(std::sqrt(a / (a + inverse_delta)), e);
-  }
-  double slope(double e) const {
-    const double a = cap(e);
-    const double b = a + inverse_delta;
-    return inverse_delta / (2.0 * std::sqrt(a) * b * std::sqrt(b));
-  }
+  double value(double e) const { return kernels::terminal_value(e, inverse_delta); }
+  double slope(double e) const { return kernels::terminal_slope(cap(e), inverse_delta); }
+  std::string value_code(const std::string& e) const { return call("terminal_value", {e, literal(inverse_delta)}); }
+  std::string slope_code(const std::string& e) const { return call("terminal_slope", {cap.code(e), literal(inverse_delta)}); }
   const SquareRootCoordinates* coordinates() const { return &square_root; }
 
   // e = phi(w) = w|w|, so S(phi(w)) = w / sqrt(w^2 + 1/delta): smooth, with slope 1/sqrt(1/delta) at 0.

@@ -1,6 +1,7 @@
 // Continuous blocks: the integrator, state space and transfer function.
 #include "blocks/located_switches.hpp"
 #include "blocks/realisation.hpp"
+#include "core/codegen/emitter.hpp"
 #include "core/registry.hpp"
 
 #include <algorithm>
@@ -166,6 +167,22 @@ class Integrator final : public Block {
         if (mode_of(c.state(x_)(i), c.in(u_)(i), i) != 0) d(i) = 0;
   }
   int derivative_order() const override { return any_order; }
+  // Without limits or resets: y = x, d^k y = d^(k-1) u, dx/dt = u, x(0) = initial.
+  bool emit(Emitter& g, const Emission& what) const override {
+    if (limited_ || reset_mode_ != "none") return false;
+    const Index n = g.state_shape(x_).size();
+    switch (what.kind) {
+      case Emission::Kind::initial_state:
+        if (initial_.size() == 1) g.line("std::fill(" + g.initial_state(x_) + ", " + g.initial_state(x_) + " + " + std::to_string(n) + ", " + literal(initial_(0, 0)) + ");");
+        else g.line("{\n  static constexpr double initial[] = " + literal_list(initial_) + ";\n  " + copy_code(g.initial_state(x_), "initial", n) + "\n}");
+        return true;
+      case Emission::Kind::state_derivative: return g.line(copy_code(g.dstate(x_), g.in(u_), n)), true;
+      case Emission::Kind::output:
+        g.line(what.order == 0 ? copy_code(g.out(y_), g.state(x_), n) : copy_code(g.out(y_, what.order), g.in(u_, what.order - 1), n));
+        return true;
+    }
+    return false;
+  }
   // y on x and dx/dt on u, element by element; nothing on the reset input or on x itself.
   Dependence dependence(const Context&, PortRef of, PortRef on) const override {
     if (of.kind == PortRef::Kind::output) return on.kind == PortRef::Kind::state ? Dependence::elementwise : Dependence::none;

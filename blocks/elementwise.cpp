@@ -1,6 +1,8 @@
 // Element-wise functions of a signal: sin, cos, exp, ... each with its derivatives
 // (f', f'', and up to the fourth where they have a closed form), so der() passes through
 // them by the chain rule (Faa di Bruno's formula) to second order, or fourth.
+#include "blocks/kernels/elementwise_functions.hpp"
+#include "core/codegen/emitter.hpp"
 #include "core/registry.hpp"
 
 #include <cmath>
@@ -19,52 +21,23 @@ struct ElementwiseFunction {
   void (*with_first)(double u, double& f, double& first) = nullptr;
 };
 
-// sin^(k)(u) = sin(u + k pi/2), and alike for cos; exp, sinh, cosh repeat.
-double sin_nth(double u, int k) { return std::sin(u + k * M_PI / 2); }
-double cos_nth(double u, int k) { return std::cos(u + k * M_PI / 2); }
-double exp_nth(double u, int) { return std::exp(u); }
-double sinh_nth(double u, int k) { return k % 2 ? std::cosh(u) : std::sinh(u); }
-double cosh_nth(double u, int k) { return k % 2 ? std::sinh(u) : std::cosh(u); }
-// log^(k)(u) = (-1)^(k-1) (k-1)! / u^k
-double log_nth(double u, int k) {
-  double factorial = 1;
-  for (int i = 2; i < k; ++i) factorial *= i;
-  return (k % 2 ? 1 : -1) * factorial / std::pow(u, k);
-}
-// sqrt^(k)(u) = (1/2)(1/2 - 1)...(1/2 - k + 1) u^(1/2 - k)
-double sqrt_nth(double u, int k) {
-  double c = 1;
-  for (int i = 0; i < k; ++i) c *= 0.5 - i;
-  return c * std::pow(u, 0.5 - k);
-}
-
-// GCC turns a sin and a cos of the same argument into one sincos call.
-void sin_with_first(double u, double& f, double& first) {
-  f = std::sin(u);
-  first = std::cos(u);
-}
-void cos_with_first(double u, double& f, double& first) {
-  f = std::cos(u);
-  first = -std::sin(u);
-}
-void exp_with_first(double u, double& f, double& first) { f = first = std::exp(u); }
-
-double sec2(double u) { return 1.0 / (std::cos(u) * std::cos(u)); }
-
+// Each entry's functions are the kernels named after it (blocks/kernels/elementwise_functions.hpp),
+// which generated code calls by that name.
+#define TERMINUS_FUNCTION(f, formula) \
+  #f, formula, kernels::f##_value, kernels::f##_first, kernels::f##_second
 const ElementwiseFunction functions[] = {
-    {"sin", "y = sin(u)", [](double u) { return std::sin(u); }, [](double u) { return std::cos(u); }, [](double u) { return -std::sin(u); }, sin_nth, sin_with_first},
-    {"cos", "y = cos(u)", [](double u) { return std::cos(u); }, [](double u) { return -std::sin(u); }, [](double u) { return -std::cos(u); }, cos_nth, cos_with_first},
-    {"tan", "y = tan(u)", [](double u) { return std::tan(u); }, sec2, [](double u) { return 2 * std::tan(u) * sec2(u); }},
-    {"exp", "y = exp(u)", [](double u) { return std::exp(u); }, [](double u) { return std::exp(u); }, [](double u) { return std::exp(u); }, exp_nth, exp_with_first},
-    {"log", "y = log(u), natural logarithm", [](double u) { return std::log(u); }, [](double u) { return 1 / u; }, [](double u) { return -1 / (u * u); }, log_nth},
-    {"sqrt", "y = sqrt(u)", [](double u) { return std::sqrt(u); }, [](double u) { return 0.5 / std::sqrt(u); }, [](double u) { return -0.25 / (u * std::sqrt(u)); }, sqrt_nth},
-    {"tanh", "y = tanh(u)", [](double u) { return std::tanh(u); }, [](double u) { double t = std::tanh(u); return 1 - t * t; },
-     [](double u) { double t = std::tanh(u); return -2 * t * (1 - t * t); }},
-    {"sinh", "y = sinh(u)", [](double u) { return std::sinh(u); }, [](double u) { return std::cosh(u); }, [](double u) { return std::sinh(u); }, sinh_nth},
-    {"cosh", "y = cosh(u)", [](double u) { return std::cosh(u); }, [](double u) { return std::sinh(u); }, [](double u) { return std::cosh(u); }, cosh_nth},
-    {"atan", "y = atan(u)", [](double u) { return std::atan(u); }, [](double u) { return 1 / (1 + u * u); },
-     [](double u) { return -2 * u / ((1 + u * u) * (1 + u * u)); }},
+    {TERMINUS_FUNCTION(sin, "y = sin(u)"), kernels::sin_nth, kernels::sin_with_first},
+    {TERMINUS_FUNCTION(cos, "y = cos(u)"), kernels::cos_nth, kernels::cos_with_first},
+    {TERMINUS_FUNCTION(tan, "y = tan(u)")},
+    {TERMINUS_FUNCTION(exp, "y = exp(u)"), kernels::exp_nth, kernels::exp_with_first},
+    {TERMINUS_FUNCTION(log, "y = log(u), natural logarithm"), kernels::log_nth},
+    {TERMINUS_FUNCTION(sqrt, "y = sqrt(u)"), kernels::sqrt_nth},
+    {TERMINUS_FUNCTION(tanh, "y = tanh(u)")},
+    {TERMINUS_FUNCTION(sinh, "y = sinh(u)"), kernels::sinh_nth},
+    {TERMINUS_FUNCTION(cosh, "y = cosh(u)"), kernels::cosh_nth},
+    {TERMINUS_FUNCTION(atan, "y = atan(u)")},
 };
+#undef TERMINUS_FUNCTION
 
 // One block type per function; the function table gives value and derivatives.
 class Elementwise final : public Block {
@@ -106,19 +79,46 @@ class Elementwise final : public Block {
     // f'(u) from output() when u is the same (compared exactly; a NaN never matches)
     const bool memo = memo_valid_ && (u.array() == memo_input_.array()).all();
     for (Index i = 0; i < u.size(); ++i) {
-      const double x = u(i), u1 = d(1, i), u2 = d(2, i), u3 = d(3, i), u4 = d(4, i);
+      const double x = u(i);
       auto f = [&](int k) { return k == 1 ? (memo ? memo_first_(i) : f_.first(x)) : k == 2 ? f_.second(x) : f_.nth(x, k); };
-      switch (order) {
-        case 1: y(i) = f(1) * u1; break;
-        case 2: y(i) = f(2) * u1 * u1 + f(1) * u2; break;
-        case 3: y(i) = f(3) * u1 * u1 * u1 + 3 * f(2) * u1 * u2 + f(1) * u3; break;
-        default: y(i) = f(4) * u1 * u1 * u1 * u1 + 6 * f(3) * u1 * u1 * u2 + f(2) * (3 * u2 * u2 + 4 * u1 * u3) + f(1) * u4; break;
-      }
+      y(i) = kernels::faa_di_bruno(order, f, d(1, i), d(2, i), d(3, i), d(4, i));
     }
   }
   int derivative_order() const override { return f_.nth ? 4 : 2; }
+  // The same: output() keeps f' in a memo where the function gives it with f, which a
+  // derivative at the same u reads.
+  bool emit(Emitter& g, const Emission& what) const override {
+    g.include("blocks/kernels/elementwise_functions.hpp");
+    const std::string k = std::string(kernel_prefix) + f_.name, n = std::to_string(g.input_shape(u_).size()), u = g.in(u_);
+    const std::string loop = "for (int i = 0; i < " + n + "; ++i) ";
+    if (what.order == 0) {
+      if (!f_.with_first) return g.line(loop + g.out(y_) + "[i] = " + k + "_value(" + u + "[i]);"), true;
+      g.line(loop + k + "_with_first(" + u + "[i], " + g.out(y_) + "[i], " + memo_name(g, "first") + "[i]);");
+      g.line("std::copy(" + u + ", " + u + " + " + n + ", " + memo_name(g, "input") + ");");
+      g.line(memo_name(g, "valid") + " = true;");
+      return true;
+    }
+    std::string u_k[4];
+    for (int j = 1; j <= 4; ++j) u_k[j - 1] = j <= what.order && !g.din_is_zero(u_, j) ? g.in(u_, j) + std::string("[i]") : "0.0";
+    std::string first = k + "_first(ui)";
+    if (f_.with_first) {
+      g.line("const bool memo = " + memo_name(g, "valid") + " && std::equal(" + u + ", " + u + " + " + n + ", " + memo_name(g, "input") + ");");
+      first = "(memo ? " + memo_name(g, "first") + "[i] : " + first + ")";
+    }
+    const std::string nth = f_.nth ? k + "_nth(ui, k)" : "0.0";
+    g.line(loop + "{\n  const double ui = " + u + "[i];\n  auto f = [&](int k) { return k == 1 ? " + first + " : k == 2 ? " + k + "_second(ui) : " + nth +
+           "; };\n  " + g.out(y_, what.order) + "[i] = " + kernel_prefix + "faa_di_bruno(" + std::to_string(what.order) + ", f, " + u_k[0] + ", " + u_k[1] +
+           ", " + u_k[2] + ", " + u_k[3] + ");\n}");
+    return true;
+  }
 
  private:
+  // The memo's members in generated code, one set per block.
+  std::string memo_name(Emitter& g, const std::string& part) const {
+    const std::string n = std::to_string(memo_input_.size());
+    if (part == "valid") return g.member("bool", "memo_valid", "= false");
+    return g.member("std::array<double, " + n + ">", "memo_" + part) + ".data()";
+  }
   const ElementwiseFunction& f_;
   Matrix memo_input_, memo_first_;  // u and f'(u) at the last output(), for functions with with_first
   bool memo_valid_ = false;

@@ -1,5 +1,6 @@
 // Linear algebra: solve(M, B) = M \ B, and norms.
 #include "blocks/leibniz.hpp"
+#include "linear/dense_lu_code.hpp"
 #include "linear/linear_solvers.hpp"
 #include "core/error.hpp"
 #include "core/registry.hpp"
@@ -58,6 +59,55 @@ class RightSolve final : public Block {
     else solve_transposed(rhs_, c.dout(x_, order));
   }
   int derivative_order() const override { return any_order; }
+  // As above: the LU of M' (linear/dense_lu_code.hpp) and solve_transposed()'s copies.
+  bool emit(Emitter& g, const Emission& what) const override {
+    const Index n = g.input_shape(m_).rows, p = g.input_shape(b_).rows;
+    const bool scalar = g.input_shape(m_).size() == 1;
+    const std::string m = g.in(m_), x = g.out(x_, what.order), size = std::to_string(p * n);
+    std::optional<DenseLuCode> lu;
+    if (!scalar && !(lu = DenseLuCode::make(g, n, rcond_min_))) return false;
+    auto transpose = [](Index rows, Index cols) {  // from[k] of y = u' for u rows x cols
+      std::vector<Index> from;
+      for (Index i = 0; i < rows; ++i)
+        for (Index j = 0; j < cols; ++j) from.push_back(i + j * rows);
+      return from;
+    };
+    // x = b / M, as x' = M' \ b'
+    auto solve_transposed = [&](const std::string& b) {
+      const std::string bt = g.member("std::array<double, " + size + ">", "rhs_t") + ".data()";
+      const std::string xt = g.member("std::array<double, " + size + ">", "x_t") + ".data()";
+      g.line(gather_code(bt, b, transpose(p, n)));
+      lu->solve(g, bt, xt, p);
+      g.line(gather_code(x, xt, transpose(n, p)));
+    };
+    if (what.order == 0) {
+      if (scalar) {
+        g.fault_if(m + "[0] == 0.0 || !std::isfinite(" + m + "[0])", "division by zero");
+        g.line("for (int k = 0; k < " + size + "; ++k) " + x + "[k] = " + g.in(b_) + "[k] / " + m + "[0];");
+        return true;
+      }
+      const std::string mt = g.member("std::array<double, " + std::to_string(n * n) + ">", "mt") + ".data()";
+      g.line(gather_code(mt, m, transpose(n, n)));
+      lu->factor(g, mt);
+      solve_transposed(g.in(b_));
+      return true;
+    }
+    const int order = what.order;
+    const std::string rhs = g.member("Eigen::MatrixXd", "rhs", "(" + std::to_string(p) + ", " + std::to_string(n) + ")");
+    auto map = [](const std::string& data, Index rows, Index cols) {
+      return "Eigen::Map<const Eigen::MatrixXd>(" + data + ", " + std::to_string(rows) + ", " + std::to_string(cols) + ")";
+    };
+    g.line(g.din_is_zero(b_, order) ? rhs + ".setZero();" : rhs + " = " + map(g.in(b_, order), p, n) + ";");
+    for (int j = 1; j <= order; ++j) {
+      if (g.din_is_zero(m_, j)) continue;
+      const std::string xj = map(order - j == 0 ? g.out(x_) : g.out(x_, order - j), p, n);
+      if (scalar) g.line(rhs + ".noalias() -= (" + literal(binomial(order, j)) + " * " + g.in(m_, j) + "[0]) * " + xj + ";");
+      else g.line(rhs + ".noalias() -= " + literal(binomial(order, j)) + " * (" + xj + " * " + map(g.in(m_, j), n, n) + ");");
+    }
+    if (scalar) g.line("for (int k = 0; k < " + size + "; ++k) " + x + "[k] = " + rhs + "(k) / " + m + "[0];");
+    else solve_transposed(rhs + ".data()");
+    return true;
+  }
 
  private:
   // x = b / M, as x' = M' \ b'

@@ -1,7 +1,9 @@
 // Matrix algebra: sum, product (matmul or scalar gain), gain, hadamard, transpose,
 // concatenation, element selection.
+#include "blocks/kernels/small_product.hpp"
 #include "blocks/leibniz.hpp"
 #include "blocks/sparse_patterns.hpp"
+#include "core/codegen/emitter.hpp"
 #include "core/registry.hpp"
 
 #include <algorithm>
@@ -80,6 +82,27 @@ class Sum final : public Block {
   void output(const Context& c) override { combine(c, 0); }
   void output_derivative(const Context& c, int order) override { combine(c, order); }
   int derivative_order() const override { return any_order; }
+  // combine_dense(), its terms written out: y[k] = s1*u1[k] + s2*u2[k] + ... left to right.
+  bool emit(Emitter& g, const Emission& what) const override {
+    if (g.output_shape(y_).sparse || has_sparse_input_) return false;
+    const int order = what.order;
+    const Index n = g.output_shape(y_).size();
+    std::vector<std::string> terms;
+    for (size_t i = 0; i < inputs_.size(); ++i) {
+      if (order > 0 && g.din_is_zero(inputs_[i], order)) continue;
+      terms.push_back(literal(signs_[i]) + " * " + g.in(inputs_[i], order) + (broadcast_[i] ? "[0]" : "[k]"));
+    }
+    const std::string y = g.out(y_, order), loop = "for (int k = 0; k < " + std::to_string(n) + "; ++k) ";
+    if (terms.empty()) return g.line("std::fill(" + y + ", " + y + " + " + std::to_string(n) + ", 0.0);"), true;
+    if (!any_broadcast_ && terms.size() <= 3) {  // one pass
+      std::string sum = terms[0];
+      for (size_t j = 1; j < terms.size(); ++j) sum += " + " + terms[j];
+      return g.line(loop + y + "[k] = " + sum + ";"), true;
+    }
+    g.line(loop + y + "[k] = " + terms[0] + ";");
+    for (size_t j = 1; j < terms.size(); ++j) g.line(loop + y + "[k] += " + terms[j] + ";");
+    return true;
+  }
 
  private:
   // One signed input of a dense sum: stride 0 broadcasts a 1x1 input.
@@ -260,6 +283,21 @@ class MatrixProduct final : public Block {
     if (!sparse && !written) c.dout(y_, order).setZero();
   }
   int derivative_order() const override { return any_order; }
+  // output() and the Leibniz sum of output_derivative(), each term by dense_product()'s kernel.
+  bool emit(Emitter& g, const Emission& what) const override {
+    if (kernel_ == Kernel::none) return false;  // a sparse operand
+    g.include("blocks/kernels/small_product.hpp");
+    const int order = what.order;
+    const std::string y = g.out(y_, order);
+    bool written = false;
+    for (int j = 0; j <= order; ++j) {
+      if ((j > 0 && g.din_is_zero(a_, j)) || (order - j > 0 && g.din_is_zero(b_, order - j))) continue;
+      g.line(product_code(g.in(a_, j), g.in(b_, order - j), y, g.output_shape(y_).size(), order == 0 ? 1.0 : binomial(order, j), written));
+      written = true;
+    }
+    if (!written) g.line(zero_code(y, g.output_shape(y_).size()));
+    return true;
+  }
 
  private:
   enum class Kernel { none, scale_a, scale_b, small, eigen };  // none: a sparse operand
@@ -287,37 +325,35 @@ class MatrixProduct final : public Block {
         else y.noalias() = weight * (a * b);
     }
   }
-  // y (+)= s x, in one pass
-  static void scale(double s, ConstView x, View y, bool accumulate) {
-    const double* in = x.data();
-    double* out = y.data();
-    const Index n = y.size();
-    if (accumulate) for (Index k = 0; k < n; ++k) out[k] += s * in[k];
-    else for (Index k = 0; k < n; ++k) out[k] = s * in[k];
-  }
-  // y (+)= weight a b for small a (m x N) and b (N x p), coefficient by coefficient: for a 2x2,
-  // Eigen's product set-up (and its dynamic-size loops) costs several times the arithmetic.
-  // N is a template argument, so that the compiler unrolls the dot products.
-  static SmallProduct small_product_for(Index inner) {
-    switch (inner) {
-      case 1: return small_product<1>;
-      case 2: return small_product<2>;
-      case 3: return small_product<3>;
-      case 4: return small_product<4>;
-      case 5: return small_product<5>;
-      case 6: return small_product<6>;
-      case 7: return small_product<7>;
-      default: return small_product<8>;
+  // dense_product() in generated code
+  std::string product_code(const std::string& a, const std::string& b, const std::string& y, Index size, double weight, bool accumulate) const {
+    const std::string w = literal(weight), acc = accumulate ? "true" : "false", n = std::to_string(size);
+    auto dims = [](Index r, Index c) { return ", " + std::to_string(r) + ", " + std::to_string(c) + ")"; };
+    switch (kernel_) {
+      case Kernel::scale_b: return std::string(kernel_prefix) + "scale(" + w + " * " + a + "[0], " + b + ", " + y + ", " + n + ", " + acc + ");";
+      case Kernel::scale_a: return std::string(kernel_prefix) + "scale(" + w + " * " + b + "[0], " + a + ", " + y + ", " + n + ", " + acc + ");";
+      case Kernel::small:
+        return std::string(kernel_prefix) + "small_product<" + std::to_string(std::min<Index>(inner_, 8)) + ">(" + a + ", " + b + ", " + y + ", " +
+               std::to_string(rows_) + ", " + std::to_string(cols_) + ", " + w + ", " + acc + ");";
+      default:
+        return "Eigen::Map<Eigen::MatrixXd>(" + y + dims(rows_, cols_) + ".noalias() " + (accumulate ? "+=" : "=") + " " + w +
+               " * (Eigen::Map<const Eigen::MatrixXd>(" + a + dims(rows_, inner_) + " * Eigen::Map<const Eigen::MatrixXd>(" + b +
+               dims(inner_, cols_) + ");";
     }
   }
-  template <int N>
-  static void small_product(const double* a, const double* b, double* y, Index m, Index p, double weight, bool accumulate) {
-    for (Index j = 0; j < p; ++j, b += N, y += m)
-      for (Index i = 0; i < m; ++i) {
-        double dot = 0;
-        for (int k = 0; k < N; ++k) dot += a[i + k * m] * b[k];
-        y[i] = accumulate ? y[i] + weight * dot : weight * dot;
-      }
+  // y (+)= s x, in one pass
+  static void scale(double s, ConstView x, View y, bool accumulate) { kernels::scale(s, x.data(), y.data(), y.size(), accumulate); }
+  static SmallProduct small_product_for(Index inner) {
+    switch (inner) {
+      case 1: return kernels::small_product<1>;
+      case 2: return kernels::small_product<2>;
+      case 3: return kernels::small_product<3>;
+      case 4: return kernels::small_product<4>;
+      case 5: return kernels::small_product<5>;
+      case 6: return kernels::small_product<6>;
+      case 7: return kernels::small_product<7>;
+      default: return kernels::small_product<8>;
+    }
   }
 
   Kernel kernel_ = Kernel::none;
@@ -362,6 +398,12 @@ class Gain final : public Block {
   void output(const Context& c) override { apply(c.in(u_), c.out(y_)); }
   void output_derivative(const Context& c, int order) override { apply(c.din(u_, order), c.dout(y_, order)); }
   int derivative_order() const override { return any_order; }
+  bool emit(Emitter& g, const Emission& what) const override {
+    if (k_.size() != 1) return false;  // a matrix gain: Eigen's product of a Matrix, not written out
+    g.line("for (int k = 0; k < " + std::to_string(g.output_shape(y_).size()) + "; ++k) " + g.out(y_, what.order) + "[k] = " + literal(k_(0, 0)) +
+           " * " + g.in(u_, what.order) + "[k];");
+    return true;
+  }
 
  private:
   void apply(ConstView u, View y) const {
@@ -408,6 +450,20 @@ class Hadamard final : public Block {
     }
   }
   int derivative_order() const override { return any_order; }
+  // y = 0, then accumulate() of each Leibniz term.
+  bool emit(Emitter& g, const Emission& what) const override {
+    const Shape y = g.output_shape(y_);
+    const std::string out = g.out(y_, what.order), loop = "for (int k = 0; k < " + std::to_string(y.size()) + "; ++k) ";
+    g.line(zero_code(out, y.size()));
+    for (int j = 0; j <= what.order; ++j) {
+      if ((j > 0 && g.din_is_zero(a_, j)) || (what.order - j > 0 && g.din_is_zero(b_, what.order - j))) continue;
+      const std::string a = g.in(a_, j), b = g.in(b_, what.order - j), w = literal(what.order == 0 ? 1.0 : binomial(what.order, j));
+      if (g.input_shape(a_).size() == 1 && y.size() != 1) g.line(loop + out + "[k] += (" + w + " * " + a + "[0]) * " + b + "[k];");
+      else if (g.input_shape(b_).size() == 1 && y.size() != 1) g.line(loop + out + "[k] += (" + w + " * " + b + "[0]) * " + a + "[k];");
+      else g.line(loop + out + "[k] += " + w + " * " + a + "[k] * " + b + "[k];");
+    }
+    return true;
+  }
 
  private:
   static void accumulate(ConstView a, ConstView b, View y, double w) {
@@ -443,6 +499,15 @@ class Transpose final : public Block {
   void output(const Context& c) override { apply(c, 0); }
   void output_derivative(const Context& c, int order) override { apply(c, order); }
   int derivative_order() const override { return any_order; }
+  bool emit(Emitter& g, const Emission& what) const override {
+    const Shape u = g.input_shape(u_);
+    if (u.sparse) return false;
+    std::vector<Index> from;  // y(j, i) = u(i, j)
+    for (Index i = 0; i < u.rows; ++i)
+      for (Index j = 0; j < u.cols; ++j) from.push_back(i + j * u.rows);
+    g.line(gather_code(g.out(y_, what.order), g.in(u_, what.order), from));
+    return true;
+  }
 
  private:
   void apply(const Context& c, int order) {
@@ -539,6 +604,22 @@ class Concat final : public Block {
   void output(const Context& c) override { place(c, 0); }
   void output_derivative(const Context& c, int order) override { place(c, order); }
   int derivative_order() const override { return any_order; }
+  // place(): each block where prepare() put it, or zeros for a derivative known to be 0.
+  bool emit(Emitter& g, const Emission& what) const override {
+    if (g.output_shape(y_).sparse) return false;
+    const std::string y = g.out(y_, what.order);
+    for (const Placement& p : placements_) {
+      std::vector<Index> to;
+      for (Index j = 0; j < p.cols; ++j)
+        for (Index i = 0; i < p.rows; ++i) to.push_back(p.offset + j * p.stride + i);
+      if (what.order > 0 && g.din_is_zero(p.port, what.order)) {
+        for (Index k : to) g.line(y + "[" + std::to_string(k) + "] = 0.0;");
+        continue;
+      }
+      g.line(scatter_code(y, g.in(p.port, what.order), to));
+    }
+    return true;
+  }
 
  private:
   static int position_in(const SparseMatrix& m, Index row, Index col) {
@@ -651,6 +732,18 @@ class Selection final : public Block {
   void output(const Context& c) override { select(c.in(u_), c.out(y_)); }
   void output_derivative(const Context& c, int order) override { select(c.din(u_, order), c.dout(y_, order)); }
   int derivative_order() const override { return any_order; }
+  bool emit(Emitter& g, const Emission& what) const override {
+    const Shape u = g.input_shape(u_), y = g.output_shape(y_);
+    std::vector<Index> from;  // select()'s element of u for each of y, column-major
+    if (linear_) {
+      for (Index k = 0; k < y.size(); ++k) from.push_back(all_elements_ ? k : elements_[static_cast<size_t>(k)]);
+    } else {
+      for (Index j = 0; j < y.cols; ++j)
+        for (Index i = 0; i < y.rows; ++i) from.push_back((rows_ ? (*rows_)[i] : i) + (cols_ ? (*cols_)[j] : j) * u.rows);
+    }
+    g.line(gather_code(g.out(y_, what.order), g.in(u_, what.order), from));
+    return true;
+  }
 
  private:
   static std::vector<Index> indices(const Params& p, const char* name) {
@@ -724,6 +817,10 @@ class Reshape final : public Block {
   }
   void output(const Context& c) override { copy(c.in(u_), c.out(y_)); }
   void output_derivative(const Context& c, int order) override { copy(c.din(u_, order), c.dout(y_, order)); }
+  bool emit(Emitter& g, const Emission& what) const override {
+    g.line(copy_code(g.out(y_, what.order), g.in(u_, what.order), g.output_shape(y_).size()));
+    return true;
+  }
   int derivative_order() const override { return any_order; }
 
  private:

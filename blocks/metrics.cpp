@@ -1,7 +1,9 @@
 // Metrics: the error monitor, which follows an error signal's norm and measures its settling
 // time beside the prediction of the design formula; and each element's settling time.
 #include "blocks/activation.hpp"
+#include "blocks/kernels/norms.hpp"
 #include "blocks/settling_time.hpp"
+#include "core/codegen/emitter.hpp"
 #include "core/operating_point.hpp"
 #include "core/registry.hpp"
 
@@ -50,13 +52,28 @@ class ErrorMonitor final : public Block {
     double& y = c.dout(y_, 1)(0, 0);
     if (largest_element_) {
       Index k = 0;
-      y = e.size() && e.reshaped().cwiseAbs().maxCoeff(&k) > 0 ? (e(k) > 0 ? de(k) : -de(k)) : 0.0;
+      y = kernels::largest_abs(e.data(), e.size(), &k) > 0 ? (e(k) > 0 ? de(k) : -de(k)) : 0.0;
     } else {
-      const double n = e.norm();
-      y = n > 0 ? e.cwiseProduct(de).sum() / n : 0.0;
+      const double n = kernels::frobenius_norm(e.data(), e.size());
+      y = n > 0 ? kernels::dot(e.data(), de.data(), e.size()) / n : 0.0;
     }
   }
   int derivative_order() const override { return 1; }
+  // |E| and its derivative; what it records at major steps is the run summary's, not the model's.
+  bool emit(Emitter& g, const Emission& what) const override {
+    g.include("blocks/kernels/norms.hpp");
+    const std::string e = g.in(e_), n = std::to_string(g.input_shape(e_).size()), k = kernel_prefix;
+    if (what.order == 0) {
+      g.line(g.out(y_) + "[0] = " + (largest_element_ ? k + "largest_abs(" : k + "frobenius_norm(") + e + ", " + n + ");");
+    } else if (largest_element_) {
+      g.line("{\n  long k = 0;\n  " + g.out(y_, 1) + "[0] = " + k + "largest_abs(" + e + ", " + n + ", &k) > 0 ? (" + e + "[k] > 0 ? " + g.in(e_, 1) +
+             "[k] : -" + g.in(e_, 1) + "[k]) : 0.0;\n}");
+    } else {
+      g.line("{\n  const double n = " + k + "frobenius_norm(" + e + ", " + n + ");\n  " + g.out(y_, 1) + "[0] = n > 0 ? " + k + "dot(" + e + ", " +
+             g.in(e_, 1) + ", " + n + ") / n : 0.0;\n}");
+    }
+    return true;
+  }
 
   bool observes_major_steps() const override { return true; }
   void reset() override {
@@ -105,7 +122,9 @@ class ErrorMonitor final : public Block {
 
  private:
   static double largest(ConstView e) { return e.size() ? e.cwiseAbs().maxCoeff() : 0.0; }
-  double norm(ConstView e) const { return largest_element_ ? largest(e) : e.norm(); }
+  double norm(ConstView e) const {
+    return largest_element_ ? kernels::largest_abs(e.data(), e.size()) : kernels::frobenius_norm(e.data(), e.size());
+  }
   // Each element obeys de/dt = -gain S(e) alone, and the slowest starts largest: in the largest
   // element's norm that one decides, exactly. In the Frobenius norm, a homogeneous S (S(e) = e)
   // scales to |E| itself; for any other S, |E|_F < tol once every element is below tol/sqrt(m)

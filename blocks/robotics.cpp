@@ -1,4 +1,6 @@
 // Robotics: serial-chain kinematics (Orocos KDL) and a closed polygonal path source.
+#include "blocks/kernels/polygon_path.hpp"
+#include "core/codegen/emitter.hpp"
 #include "core/registry.hpp"
 
 #include <kdl/chain.hpp>
@@ -29,6 +31,8 @@ class SerialChain : public Block {
     if (offset.size() == 0) offset = Matrix::Zero(n, 1);
     if (offset.size() != n) throw ParameterError("offset", "parameter 'offset' must have one entry per joint");
     offset_ = offset.reshaped();
+    dh_.resize(n, 3);
+    dh_ << a.reshaped(), alpha.reshaped(), d.reshaped();
     for (Index i = 0; i < n; ++i) chain_.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ), KDL::Frame::DH(a(i), alpha(i), d(i), 0.0)));
     joints_ = static_cast<unsigned>(n);
     q_ = declare_input("q");
@@ -68,12 +72,51 @@ class SerialChain : public Block {
     c.dout(j_, 1) = jac_dot_.data.topRows(3);
   }
   int derivative_order() const override { return 1; }
+  // The same KDL solvers, members of the model, on a chain built from the same table.
+  bool emit(Emitter& g, const Emission& what) const override {
+    for (const char* h : {"<kdl/chain.hpp>", "<kdl/chainfksolverpos_recursive.hpp>", "<kdl/chainjnttojacsolver.hpp>", "<kdl/chainjnttojacdotsolver.hpp>"})
+      g.include(h);
+    g.link("orocos_kdl", "${orocos_kdl_LIBRARIES}", "${orocos_kdl_INCLUDE_DIRS}");
+    std::string segments;
+    for (Index i = 0; i < dh_.rows(); ++i)
+      segments += "  c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ), KDL::Frame::DH(" + literal(dh_(i, 0)) + ", " + literal(dh_(i, 1)) + ", " +
+                  literal(dh_(i, 2)) + ", 0.0)));\n";
+    const std::string n = std::to_string(joints_);
+    const std::string chain = g.member("KDL::Chain", "chain", "= [] {\n  KDL::Chain c;\n" + segments + "  return c;\n}()");
+    const std::string q = g.in(q_), offsets = "{\n  static constexpr double offset[] = " + literal_list(offset_) + ";\n";
+    auto topRows = [&](const std::string& jacobian, const std::string& out) {
+      return "Eigen::Map<Eigen::MatrixXd>(" + out + ", 3, " + n + ") = " + jacobian + ".data.topRows(3);";
+    };
+    if (what.order == 0) {
+      const std::string fk = g.member("KDL::ChainFkSolverPos_recursive", "position", "(" + chain + ")");
+      const std::string jac = g.member("KDL::ChainJntToJacSolver", "jacobian", "(" + chain + ")");
+      const std::string angles = g.member("KDL::JntArray", "angles", "(" + n + ")"), j = g.member("KDL::Jacobian", "jac", "(" + n + ")");
+      g.line(offsets + "  for (unsigned i = 0; i < " + n + "; ++i) " + angles + "(i) = " + q + "[i] + offset[i];\n}");
+      g.line("KDL::Frame tip;");
+      g.fault_if(fk + ".JntToCart(" + angles + ", tip) < 0", "KDL forward kinematics failed");
+      g.line("for (int i = 0; i < 3; ++i) " + g.out(f_) + "[i] = tip.p(i);");
+      g.fault_if(jac + ".JntToJac(" + angles + ", " + j + ") < 0", "KDL Jacobian failed");
+      g.line(topRows(j, g.out(j_)));
+      return true;
+    }
+    const std::string dot = g.member("KDL::ChainJntToJacDotSolver", "jacobian_dot", "(" + chain + ")");
+    const std::string velocities = g.member("KDL::JntArrayVel", "velocities", "(" + n + ")"), jd = g.member("KDL::Jacobian", "jac_dot", "(" + n + ")");
+    const std::string dq = g.in(q_, 1);
+    g.line("Eigen::Map<Eigen::MatrixXd>(" + g.out(f_, 1) + ", 3, 1).noalias() = Eigen::Map<const Eigen::MatrixXd>(" + g.out(j_) + ", 3, " + n +
+           ") * Eigen::Map<const Eigen::MatrixXd>(" + dq + ", " + n + ", 1);");
+    g.line(offsets + "  for (unsigned i = 0; i < " + n + "; ++i) " + velocities + ".q(i) = " + q + "[i] + offset[i];\n}");
+    g.line("for (unsigned i = 0; i < " + n + "; ++i) " + velocities + ".qdot(i) = " + dq + "[i];");
+    g.fault_if(dot + ".JntToJacDot(" + velocities + ", " + jd + ") < 0", "KDL Jacobian derivative failed");
+    g.line(topRows(jd, g.out(j_, 1)));
+    return true;
+  }
 
  private:
   void set_angles(ConstView q, KDL::JntArray& out) const {
     for (unsigned i = 0; i < joints_; ++i) out(i) = q(i) + offset_(i);
   }
   KDL::Chain chain_;
+  Matrix dh_;  // a, alpha, d: a column each, a row per joint
   unsigned joints_ = 0;
   Vector offset_;
   std::unique_ptr<KDL::ChainFkSolverPos_recursive> position_;
@@ -135,20 +178,17 @@ class PolygonPath final : public Block {
   void output_derivative(const Context& c, int order) override { evaluate(c.time(), order, c.dout(r_, order)); }
   int derivative_order() const override { return any_order; }
   bool depends_on_time() const override { return true; }
+  bool emit(Emitter& g, const Emission& what) const override {
+    g.include("blocks/kernels/polygon_path.hpp");
+    g.line("{\n  static constexpr double vertices[] = " + literal_list(vertices_) + ";\n  " + kernel_prefix + "polygon_path(" + g.time() + ", " +
+           std::to_string(what.order) + ", vertices, " + std::to_string(vertices_.rows()) + ", " + std::to_string(vertices_.cols()) + ", " +
+           literal(period_) + ", " + literal(side_time_) + ", " + g.out(r_, what.order) + ");\n}");
+    return true;
+  }
 
  private:
   void evaluate(double t, int order, View r) const {
-    double phase = std::fmod(t, period_);
-    if (phase < 0) phase += period_;
-    Index side = std::min<Index>(static_cast<Index>(phase / side_time_), vertices_.cols() - 1);
-    const double tau = phase - static_cast<double>(side) * side_time_;
-    const auto from = vertices_.col(side);
-    const auto to = vertices_.col((side + 1) % vertices_.cols());
-    const double w2 = M_PI / side_time_;  // 2w
-    // fraction of the side covered, s/L, and its derivatives
-    const double fraction = order == 0 ? (1 - std::cos(w2 * tau)) / 2 : -0.5 * std::pow(w2, order) * std::cos(w2 * tau + order * M_PI / 2);
-    r = fraction * (to - from);
-    if (order == 0) r += from;
+    kernels::polygon_path(t, order, vertices_.data(), vertices_.rows(), vertices_.cols(), period_, side_time_, r.data());
   }
   Matrix vertices_;
   double period_, side_time_;

@@ -1,5 +1,6 @@
 // solve(M, B) = M \ B: the linear solve at the heart of every Zhang network.
 #include "blocks/leibniz.hpp"
+#include "linear/dense_lu_code.hpp"
 #include "linear/linear_solvers.hpp"
 #include "core/operating_point.hpp"
 #include "core/registry.hpp"
@@ -59,6 +60,31 @@ class Solve final : public Block {
     solver_->solve(rhs_, c.dout(x_, order));
   }
   int derivative_order() const override { return any_order; }
+  // A dense M: its LU (linear/dense_lu_code.hpp), and each derivative's right-hand side as above.
+  bool emit(Emitter& g, const Emission& what) const override {
+    if (g.input_shape(m_).sparse) return false;
+    const Index n = g.input_shape(m_).rows, p = g.input_shape(b_).cols;
+    const auto lu = DenseLuCode::make(g, n, rcond_min_);
+    if (!lu) return false;
+    if (what.order == 0) {
+      lu->factor(g, g.in(m_));
+      lu->solve(g, g.in(b_), g.out(x_), p);
+      return true;
+    }
+    const int order = what.order;
+    const std::string rhs = g.member("Eigen::MatrixXd", "rhs", "(" + std::to_string(n) + ", " + std::to_string(p) + ")");
+    auto map = [](const std::string& data, Index rows, Index cols) {
+      return "Eigen::Map<const Eigen::MatrixXd>(" + data + ", " + std::to_string(rows) + ", " + std::to_string(cols) + ")";
+    };
+    g.line(g.din_is_zero(b_, order) ? rhs + ".setZero();" : rhs + " = " + map(g.in(b_, order), n, p) + ";");
+    for (int j = 1; j <= order; ++j) {
+      if (g.din_is_zero(m_, j)) continue;
+      const std::string xj = order - j == 0 ? g.out(x_) : g.out(x_, order - j);
+      g.line(rhs + ".noalias() -= " + literal(binomial(order, j)) + " * (" + map(g.in(m_, j), n, n) + " * " + map(xj, n, p) + ");");
+    }
+    lu->solve(g, rhs + ".data()", g.out(x_, order), p);
+    return true;
+  }
   bool linear_system(LinearSystemInputs& inputs) const override {
     inputs = {m_, b_};
     return true;

@@ -1,5 +1,6 @@
 // Sources: the simulation clock and constants.
 #include "core/operating_point.hpp"
+#include "core/codegen/emitter.hpp"
 #include "core/registry.hpp"
 
 #include <algorithm>
@@ -17,6 +18,10 @@ class Clock final : public Block {
   void output(const Context& c) override { c.out(t_)(0, 0) = c.time(); }
   void output_derivative(const Context& c, int order) override { c.dout(t_, order)(0, 0) = order == 1 ? 1.0 : 0.0; }
   int derivative_order() const override { return any_order; }
+  bool emit(Emitter& g, const Emission& what) const override {
+    g.line(g.out(t_, what.order) + "[0] = " + (what.order == 0 ? g.time() : what.order == 1 ? "1.0" : "0.0") + ";");
+    return true;
+  }
   bool depends_on_time() const override { return true; }
 
  private:
@@ -38,6 +43,12 @@ class Constant final : public Block {
   void output(const Context& c) override { c.out(y_) = value_; }
   void output_derivative(const Context& c, int order) override { c.dout(y_, order).setZero(); }
   int derivative_order() const override { return any_order; }
+  bool emit(Emitter& g, const Emission& what) const override {
+    const std::string y = g.out(y_, what.order);
+    if (what.order > 0) return g.line(zero_code(y, value_.size())), true;
+    g.line("{\n  static constexpr double value[] = " + literal_list(value_) + ";\n  " + copy_code(y, "value", value_.size()) + "\n}");
+    return true;
+  }
 
  private:
   Matrix value_;

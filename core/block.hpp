@@ -25,6 +25,8 @@ namespace terminus {
 enum class Feedthrough { direct, none };
 
 class StateArchive;
+class Emitter;
+struct Emission;
 
 struct InputPort { int index = -1; };
 struct OutputPort { int index = -1; };
@@ -121,6 +123,9 @@ class Context {
   }
   // In Block::reset_states: the state to overwrite.
   Eigen::Map<Matrix> reset_state(StatePort s) const { return initial_state(s); }
+  // A state's shape, and where it starts in the diagram's state vector (for generated code).
+  Shape state_shape(StatePort s) const { return Shape::dense(states_[s.index].rows, states_[s.index].cols); }
+  Index state_offset(StatePort s) const { return states_[s.index].offset; }
   Eigen::Map<Matrix> state_tolerance(StatePort s) const {
     const Slot& k = states_[s.index];
     return {point_->state_tolerance + k.offset, k.rows, k.cols};
@@ -359,6 +364,13 @@ class Block {
   // (-1). The block switches to the side it crossed to, whatever the sign of g at the step's end
   // (which the solver's own step may leave a rounding short of 0).
   virtual void zero_crossing_located(Index /*i*/, int /*direction*/) {}
+
+  // ---- code generation (core/codegen/emitter.hpp, `terminus generate`) ----------------
+  // Writes through e the C++ of what `what` names (the outputs at one order, dx/dt, x(0)):
+  // the interpreter's arithmetic in the interpreter's order, so that the generated model gives
+  // the same bits. Called after prepare(). False for a block that has no generated code, which
+  // `terminus generate` then names with its place.
+  virtual bool emit(Emitter& /*e*/, const Emission& /*what*/) const { return false; }
 
   // Counts of the block's own work so far, for the run summary; empty for most blocks.
   virtual std::vector<BlockStatistic> statistics() const { return {}; }

@@ -96,7 +96,13 @@ class InterruptibleLu final : public DenseLu {
 
 }  // namespace
 
+DenseLuKind dense_lu_kind(Index n) {
+  return n >= 1 && n <= 6 ? DenseLuKind::fixed : n < interruptible_from ? DenseLuKind::dynamic : DenseLuKind::blocked;
+}
+
 std::unique_ptr<DenseLu> make_dense_lu(Index n, double rcond_min) {
+  if (dense_lu_kind(n) == DenseLuKind::blocked) return std::make_unique<InterruptibleLu>(rcond_min);
+  if (dense_lu_kind(n) == DenseLuKind::dynamic) return std::make_unique<PivotedLu<Eigen::Dynamic>>(n, rcond_min);
   switch (n) {
     case 1: return std::make_unique<PivotedLu<1>>(n, rcond_min);
     case 2: return std::make_unique<PivotedLu<2>>(n, rcond_min);
@@ -104,8 +110,7 @@ std::unique_ptr<DenseLu> make_dense_lu(Index n, double rcond_min) {
     case 4: return std::make_unique<PivotedLu<4>>(n, rcond_min);
     case 5: return std::make_unique<PivotedLu<5>>(n, rcond_min);
     case 6: return std::make_unique<PivotedLu<6>>(n, rcond_min);
-    default: return n < interruptible_from ? std::unique_ptr<DenseLu>(std::make_unique<PivotedLu<Eigen::Dynamic>>(n, rcond_min))
-                            : std::make_unique<InterruptibleLu>(rcond_min);
+    default: return std::make_unique<PivotedLu<6>>(n, rcond_min);
   }
 }
 

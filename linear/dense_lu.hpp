@@ -5,6 +5,7 @@
 // From order 256 on the LU is linear/blocked_lu's, which an interrupt can stop.
 #pragma once
 
+#include "blocks/kernels/lu_condition.hpp"
 #include "core/value.hpp"
 
 #include <algorithm>
@@ -19,32 +20,10 @@ namespace terminus {
 // "matrix is singular (rcond 2.3e-17)"
 std::string singular_message(double rcond);
 
-// Below this pivot ratio the reciprocal condition is estimated instead.
-constexpr double estimate_condition_below = 1e-6;
-
-// The pivot ratio min|u_ii| / max|u_ii| of an LU factorisation's U (at most 1; 1 for an empty
-// one), 0 for a zero or non-finite pivot.
-template <class Pivots>
-double pivot_ratio(const Pivots& pivots) {
-  double smallest = std::numeric_limits<double>::infinity(), largest = 0;
-  for (Index i = 0; i < pivots.size(); ++i) {
-    const double p = std::abs(pivots[i]);
-    if (p == 0.0 || !std::isfinite(p)) return 0.0;
-    smallest = std::min(smallest, p);
-    largest = std::max(largest, p);
-  }
-  return pivots.size() == 0 ? 1.0 : std::min(1.0, smallest / largest);
-}
-
-// The reciprocal condition of an LU-factorised matrix: 0 for a zero pivot (Eigen's estimate
-// reports 1 for an exactly singular matrix), the pivot ratio when it is at least
-// estimate_condition_below (free), Eigen's rcond estimate below that (it costs more than the
-// factorisation of a small matrix, so it is computed only when the ratio raises a doubt).
-template <class Lu>
-double reciprocal_condition(const Lu& lu) {
-  const double ratio = pivot_ratio(lu.matrixLU().diagonal());
-  return ratio == 0.0 || ratio >= estimate_condition_below ? ratio : lu.rcond();
-}
+// How a factorisation is judged singular: the engine's and generated code's one rule.
+using kernels::estimate_condition_below;
+using kernels::pivot_ratio;
+using kernels::reciprocal_condition;
 
 class DenseLu {
  public:
@@ -62,6 +41,11 @@ class DenseLu {
   // The sign of det M (-1, 0 or 1), from the pivots and the permutation.
   virtual int determinant_sign() const = 0;
 };
+
+// Which LU make_dense_lu() makes for order n: Eigen's fixed-size LU (orders 1 to 6), its
+// dynamic-size one (to 255), linear/blocked_lu's (from 256).
+enum class DenseLuKind { fixed, dynamic, blocked };
+DenseLuKind dense_lu_kind(Index n);
 
 // For matrices of order n (n >= 0).
 std::unique_ptr<DenseLu> make_dense_lu(Index n, double rcond_min);

@@ -1,4 +1,6 @@
 // The terminus command: run, check, graph and blocks.
+#include "core/codegen/generate.hpp"
+#include "core/codegen/model_writer.hpp"
 #include "core/compiled_diagram.hpp"
 #include "core/describe.hpp"
 #include "core/diagram_implicit_system.hpp"
@@ -396,6 +398,40 @@ int run(const DiagramOptions& d, const RunOptions& o) {
   return exit_success;
 }
 
+// `terminus generate`: the diagram as a standalone C++ model (core/codegen/generate.hpp), its
+// files written into `out`, each whole or not at all.
+struct GenerateOptions {
+  std::string out, name;
+  std::optional<std::string> solver;
+  std::optional<double> step;
+};
+
+int generate(const DiagramOptions& d, const GenerateOptions& o) {
+  language::LoadedDiagram loaded;
+  auto compiled = load_and_compile(d, &loaded);
+  KeepUntilExit keep{compiled};
+  SimulationSettings s = loaded.settings;
+  if (o.solver) s.solver = *o.solver;
+  if (o.step) s.solver_options.step = *o.step;
+  const std::string name = o.name.empty() ? identifier(std::filesystem::path(d.file).stem().string()) : o.name;
+  if (name != identifier(name)) throw UsageError("--name " + name + ": the model's name must be a C++ identifier (letters, digits, _)");
+  std::vector<GeneratedFile> files;
+  try {
+    validate(s);
+    files = generate_code(*compiled, s, name, std::filesystem::path(d.file).filename().string());
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  for (const GeneratedFile& f : files) {
+    const std::filesystem::path path = std::filesystem::path(o.out) / f.path;
+    std::filesystem::create_directories(path.parent_path());
+    write_file_atomically(path.string(), [&](std::ostream& os) { os << f.text; });
+  }
+  std::printf("%s: wrote %zu files to %s (cmake -S %s -B BUILD && cmake --build BUILD; BUILD/%s_run runs it)\n", d.file.c_str(), files.size(),
+              o.out.c_str(), o.out.c_str(), name.c_str());
+  return exit_success;
+}
+
 int check(const DiagramOptions& d) {
   auto compiled = load_and_compile(d);
   KeepUntilExit keep{compiled};
@@ -647,6 +683,19 @@ int main(int argc, char** argv) {
                       "go on from the state FILE holds (saved by --save-state of the same diagram, parameters and settings)")
       ->check(CLI::ExistingFile);
 
+  CLI::App* generate_cmd = app.add_subcommand("generate", "write the diagram as standalone C++17 (Eigen alone, allocation-free steps) with a driver and a CMakeLists.txt");
+  GenerateOptions generate_options;
+  add_diagram_options(generate_cmd, diagram);
+  generate_cmd->add_option("--out", generate_options.out, "the folder to write into")->required();
+  {
+    std::string list;
+    for (const SolverInfo* solver : SolverRegistry::instance().all())
+      if (solver->tableau && !solver->adaptive) list += (list.empty() ? "" : ", ") + solver->name;
+    generate_cmd->add_option("--solver", generate_options.solver, "the fixed-step solver built in: " + list + " (default the diagram's)");
+  }
+  generate_cmd->add_option("--step", generate_options.step, "its step (default the diagram's)");
+  generate_cmd->add_option("--name", generate_options.name, "the model's name, a C++ identifier: NAME.hpp, NAME_step() (default the file's)");
+
   CLI::App* check_cmd = app.add_subcommand("check", "compile a diagram and print its blocks in evaluation order");
   add_diagram_options(check_cmd, diagram);
   CLI::App* graph_cmd = app.add_subcommand("graph", "print the compiled diagram as Graphviz dot");
@@ -698,6 +747,7 @@ int main(int argc, char** argv) {
   try {
     if (*run_cmd) return run(diagram, run_options);
     if (*check_cmd) return check(diagram);
+    if (*generate_cmd) return generate(diagram, generate_options);
     if (*graph_cmd) return graph(diagram);
     if (*blocks_cmd) return blocks(block_name);
     if (*plot_cmd) return plot(plot_runs, plot_signal, plot_out, plot_logy);

@@ -32,14 +32,14 @@ static std::string csv_field(const std::string& name) {
   return quoted + "\"";
 }
 
-namespace {
-
 std::string csv_header(const std::vector<LogChannel>& channels) {
   std::string header = "t";
   for (const auto& c : channels)
     for (const auto& n : column_names(c)) header += ',' + csv_field(n);
   return header + '\n';
 }
+
+namespace {
 
 void append_number(std::string& row, double v) {
   char buf[32];

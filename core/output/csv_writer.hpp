@@ -16,6 +16,8 @@ namespace terminus {
 std::vector<std::string> column_names(const LogChannel& channel);
 
 void write_csv(std::ostream& out, const SimulationLog& log);
+// The header line, newline included: t,"X(1,1)",...
+std::string csv_header(const std::vector<LogChannel>& channels);
 
 // Streams a run's samples to a CSV file as they are logged (Simulink's To File): the header at
 // begin(), then rows, sent in batches of about 1 MB and at least once a second through a

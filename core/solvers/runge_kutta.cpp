@@ -282,6 +282,7 @@ SolverInfo runge_kutta_solver(std::string name, std::string summary, const Butch
   info.summary = std::move(summary);
   info.adaptive = adaptive;
   info.order = tableau.order;
+  info.tableau = &tableau;
   info.settings = adaptive ? std::vector<std::string>{"rtol", "atol", "initial_step", "max_step", "min_step", "max_steps"}
                            : std::vector<std::string>{"step", "max_steps"};
   info.create = [&tableau](const SolverInfo& i, const SolverOptions& o) -> std::unique_ptr<Solver> {

@@ -67,6 +67,7 @@ struct SolverInfo {
   bool implicit = false;
   int order = 0;
   std::vector<std::string> settings;  // the solver options it reads, by their names in the settings table
+  const struct ButcherTableau* tableau = nullptr;  // an explicit Runge-Kutta method's (generated code steps by it)
   std::function<std::unique_ptr<Solver>(const SolverInfo&, const SolverOptions&)> create;
 };
 

@@ -1,0 +1,86 @@
+// The generated model's data and evaluation code (core/codegen/generate.hpp): a buffer per
+// signal, the blocks' members, and each node's code, which the block writes through an
+// Emitter (core/codegen/emitter.hpp) the writer gives it.
+#pragma once
+
+#include "core/codegen/emitter.hpp"
+#include "core/compiled_diagram.hpp"
+#include "core/error.hpp"
+
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace terminus {
+
+class ModelWriter {
+ public:
+  explicit ModelWriter(CompiledDiagram& diagram);
+
+  // The code of one node (the block's outputs at an order), of one stateful block's dx/dt or
+  // x(0); "" and a diagnostic where the block has none.
+  std::string node(const CompiledDiagram::Node& n);
+  std::string state_derivative(int block);
+  std::string initial_state(int block);
+
+  // The C++ expression of a signal's buffer (`const double*`), as the blocks read it.
+  std::string buffer(SignalRef s);
+  // The parameter member (of NAME_params) holding a stateful block's initial state, and its shape.
+  struct InitialValue {
+    std::string member;
+    Shape shape;
+    int block;
+  };
+  const std::vector<InitialValue>& initial_values() const { return initial_values_; }
+
+  // What the nodes asked for, once all are written.
+  std::string buffer_declarations() const;    // members of the model
+  std::string member_declarations() const;    // the blocks' members
+  std::string constant_definitions() const;   // the folded constants, and zeros
+  const std::set<std::string>& includes() const { return includes_; }
+  struct Library {
+    std::string package, libraries, include_dirs;
+  };
+  const std::vector<Library>& libraries() const { return libraries_; }
+  const std::vector<Diagnostic>& problems() const { return problems_; }
+  void problem(int block, const std::string& message);
+
+  // "integrator 'X/X' (lib/znn.tdl:18:8)"
+  std::string describe(int block) const { return diagram_.describe_block(block); }
+  CompiledDiagram& diagram() { return diagram_; }
+
+ private:
+  class BlockEmitter;
+  struct Buffer {
+    std::string name;
+    Index size;
+  };
+  std::string emit(int block, const Emission& what);
+  bool lent(SignalRef s) const;
+
+  CompiledDiagram& diagram_;
+  std::map<std::tuple<int, int, int>, Buffer> buffers_;  // [block, port, order]
+  std::map<std::tuple<int, int, int>, std::string> constants_;
+  Index zeros_ = 0;  // the zeros' size: the largest derivative known to be 0 that is read
+  struct Member {
+    std::string type, name, construct;
+  };
+  std::vector<Member> members_;
+  std::map<std::pair<int, std::string>, std::string> member_names_;
+  std::set<std::string> includes_;
+  std::vector<Library> libraries_;
+  std::vector<InitialValue> initial_values_;
+  std::vector<Diagnostic> problems_;
+};
+
+// "name" as a C++ string literal.
+std::string quoted(const std::string& text);
+// A C++ identifier from a signal's or block's name: "Y/X" -> "Y_X".
+std::string identifier(const std::string& name);
+// "Eigen::Matrix<double, 2, 2>" (fixed-size) for a small shape, "Eigen::MatrixXd" for a large one.
+std::string eigen_type(const Shape& s);
+// Whether eigen_type(s) is fixed-size.
+bool fixed_size(const Shape& s);
+
+}  // namespace terminus
