@@ -42,6 +42,30 @@ add_test(NAME package.find_package
                  "${TERMINUS_PACKAGE_TEST_PYTHON}")
 set_tests_properties(package.find_package PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT})
 
+# terminus generate: every shipped diagram with a fixed-step solver, generated, built and run, gives
+# the engine's CSV byte for byte and allocates nothing in 10^4 steps after initialize; and so
+# does one network with each of the other fixed-step methods (the step code from their tableaux).
+file(GLOB TERMINUS_SHIPPED_DIAGRAMS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/diagrams/*.tdl)
+foreach(diagram ${TERMINUS_SHIPPED_DIAGRAMS})
+  file(STRINGS ${diagram} fixed_step REGEX "solver = ode[1-58]([ ,]|$)")
+  if(NOT fixed_step)
+    continue()
+  endif()
+  get_filename_component(name ${diagram} NAME_WE)
+  add_test(NAME generate.${name}
+           COMMAND sh ${PROJECT_SOURCE_DIR}/tests/codegen/generated_model_test.sh $<TARGET_FILE:terminus_cli> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/generated/${name} ${diagram} --log-step 1e-3)
+  list(APPEND TERMINUS_GENERATE_TESTS generate.${name})
+endforeach()
+foreach(solver ode1 ode2 ode3 ode5 ode8)
+  add_test(NAME generate.right_inverse_terminal.${solver}
+           COMMAND sh ${PROJECT_SOURCE_DIR}/tests/codegen/generated_model_test.sh $<TARGET_FILE:terminus_cli> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/generated/right_inverse_terminal_${solver} ${PROJECT_SOURCE_DIR}/diagrams/right_inverse_terminal.tdl
+                   --solver ${solver} --step 1e-3 --stop 2 --log-step 0)
+  list(APPEND TERMINUS_GENERATE_TESTS generate.right_inverse_terminal.${solver})
+endforeach()
+set_tests_properties(${TERMINUS_GENERATE_TESTS} PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT})
+
 # Authoring: every shipped diagram (and the reference's examples) is in the canonical layout,
 # and neovim's LSP client and Emacs's eglot (Debian's, headless), each set up as docs/EDITORS.md
 # says, read a diagnostic and a shape from the server.

@@ -1,0 +1,101 @@
+// terminus generate's refusals and files (the generated models themselves are built, run and
+// compared with the engine by tests/codegen/generated_model_test.sh), and the literals the
+// generated code is written with.
+#include "core/codegen/emitter.hpp"
+#include "tests/support/cli.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+
+namespace terminus {
+namespace {
+
+using testing::run_cli;
+using testing::scratch_directory;
+using testing::slurp;
+
+std::string write_diagram(const std::string& name, const std::string& text) {
+  const auto path = scratch_directory("generate") / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+TEST(Generate, ABlockWithoutGeneratedCodeIsNamedWithItsPlace) {
+  const std::string file = write_diagram("switching.tdl",
+                                         "x = integrator(-x + u, initial = 1)\n"
+                                         "u = sign(sin(t))\n"
+                                         "log x\n"
+                                         "simulate stop = 1, solver = ode4, step = 1e-3\n");
+  const auto out = scratch_directory("generate") / "switching";
+  const auto r = run_cli("generate " + file + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("switching.tdl:2:5: error: sign 'u'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("has no generated code"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out / "switching.hpp"));  // nothing written
+}
+
+TEST(Generate, OnlyAFixedStepRungeKuttaMethodIsBuiltIn) {
+  const std::string file = std::string(TERMINUS_SOURCE_DIR) + "/diagrams/inverse_terminal.tdl";
+  const auto out = scratch_directory("generate") / "adaptive";
+  for (const char* solver : {"ode45", "radau5"}) {
+    const auto r = run_cli("generate " + file + " --out " + out.string() + " --solver " + solver);
+    EXPECT_EQ(r.exit_code, 2) << solver;
+    EXPECT_NE(r.err.find("fixed-step explicit Runge-Kutta"), std::string::npos) << r.err;
+  }
+  const auto r = run_cli("generate " + file + " --out " + out.string() + " --name 2fast");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("C++ identifier"), std::string::npos) << r.err;
+}
+
+TEST(Generate, WritesTheModelItsDriverItsBuildAndTheEnginesKernels) {
+  const std::string file = std::string(TERMINUS_SOURCE_DIR) + "/diagrams/inverse_terminal.tdl";
+  const auto out = scratch_directory("generate") / "figure2";
+  const auto r = run_cli("generate " + file + " --out " + out.string() + " --name figure2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string header = slurp((out / "figure2.hpp").string());
+  for (const char* declared : {"struct figure2_params", "struct figure2_model", "inline int figure2_initialize(", "inline int figure2_step(",
+                               "inline void figure2_terminate(", "Eigen::Matrix<double, 2, 2> X = ", "Eigen::Matrix<double, 1, 1> J_E = "})
+    EXPECT_NE(header.find(declared), std::string::npos) << declared;
+  EXPECT_NE(slurp((out / "CMakeLists.txt").string()).find("-ffp-contract=off"), std::string::npos);
+  EXPECT_NE(slurp((out / "figure2_main.cpp").string()).find("int main("), std::string::npos);
+  // The kernels the blocks' code calls are the engine's own files, verbatim.
+  for (const char* kernel : {"activation_laws.hpp", "small_product.hpp", "elementwise_functions.hpp", "lu_condition.hpp", "norms.hpp"})
+    EXPECT_EQ(slurp((out / "blocks/kernels" / kernel).string()), slurp(std::string(TERMINUS_SOURCE_DIR) + "/blocks/kernels/" + kernel)) << kernel;
+  // No KDL where no block needs it.
+  EXPECT_EQ(slurp((out / "CMakeLists.txt").string()).find("orocos_kdl"), std::string::npos);
+}
+
+// Every constant of the generated code reads back as the double it stands for.
+TEST(Emitter, LiteralsReadBackAsTheSameDouble) {
+  std::mt19937_64 bits(7);
+  std::vector<double> values{0.0, -0.0, 1.0, -1.0, 0.1, 1.0 / 3, 1e-300, 5e-324, 1.7976931348623157e308, 3.0, 1e22, 2.5e-5};
+  for (int i = 0; i < 20000; ++i) {
+    const std::uint64_t b = bits();
+    double v;
+    std::memcpy(&v, &b, sizeof v);
+    if (std::isfinite(v)) values.push_back(v);
+  }
+  for (double v : values) {
+    const std::string text = literal(v);
+    const double back = std::strtod(text.c_str(), nullptr);
+    EXPECT_EQ(std::memcmp(&back, &v, sizeof v), 0) << text;
+    EXPECT_NE(text.find_first_of(".e"), std::string::npos) << text;  // a double literal, never an int
+  }
+  EXPECT_EQ(literal(-0.0), "-0.0");
+  EXPECT_EQ(literal(std::numeric_limits<double>::infinity()), "std::numeric_limits<double>::infinity()");
+}
+
+TEST(Emitter, CopiesAreRunsAndScatteredMapsATable) {
+  EXPECT_EQ(gather_code("y", "u", {2, 3, 4}), "std::copy((u + 2), (u + 2) + 3, y);");
+  EXPECT_EQ(scatter_code("y", "u", {0, 2}), "y[0] = u[0];\n(y + 2)[0] = (u + 1)[0];");
+  const std::string table = gather_code("y", "u", {9, 7, 5, 3, 1, 8, 6, 4, 2, 0});
+  EXPECT_NE(table.find("static constexpr long map[] = {9, 7, 5, 3, 1, 8, 6, 4, 2, 0};"), std::string::npos) << table;
+}
+
+}  // namespace
+}  // namespace terminus
