@@ -16,8 +16,10 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
 # a*b + c is never fused into one rounding (on machines with FMA): the engine and the code
-# `terminus generate` writes, built alike, give the same bits.
-add_compile_options(-ffp-contract=off)
+# `terminus generate` writes, built alike, give the same bits. Math functions do not set errno,
+# which nothing reads: the same values, and sqrt is one instruction, sin and cos of one argument
+# one sincos.
+add_compile_options(-ffp-contract=off -fno-math-errno)
 
 option(TERMINUS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TERMINUS_BUILD_TESTS "Build the tests" ON)

@@ -37,7 +37,7 @@ std::string model_header(const ModelText& m) {
   t += "  static constexpr long state_size = " + std::to_string(m.state_size) + ";\n\n";
   t += "  int initialize(const @MODEL@_params& p);\n  int step();\n\n";
   t += "  // ---- the rest is the generated model's work, not an interface -------------------------\n private:\n";
-  t += "  int derivatives(double t, const double* x, double* xdot);\n  int outputs(double t, const double* x);\n  int non_finite();\n";
+  t += "  int derivatives(double t, const double* x, double* xdot);\n  int outputs(double t, const double* x);\n";
   t += "  int fault(const char* block, const char* message) {\n    status = 1;\n    fault_block = block;\n    fault_message = message;\n";
   t += "    fault_time = evaluation_time_;\n    return status;\n  }\n";
   t += "  // The fixed-step grid start + i h, as the engine's solvers step on it.\n";
@@ -122,8 +122,9 @@ std::string cmake_lists(const std::string& name, const std::vector<ModelWriter::
   }
   t += "\nadd_library(@MODEL@ STATIC @MODEL@.cpp)\ntarget_include_directories(@MODEL@ PUBLIC " + dirs + ")\n";
   t += "target_link_libraries(@MODEL@ PUBLIC " + libs + ")\n";
-  t += "# As terminus is built: a*b + c is never fused into one rounding, so that model and engine give the same bits.\n";
-  t += "target_compile_options(@MODEL@ PUBLIC -ffp-contract=off)\n\n";
+  t += "# As terminus is built: a*b + c is never fused into one rounding, so that model and engine give the same bits;\n";
+  t += "# math functions set no errno (the same values; sqrt one instruction).\n";
+  t += "target_compile_options(@MODEL@ PUBLIC -ffp-contract=off -fno-math-errno)\n\n";
   t += "add_executable(@MODEL@_run @MODEL@_main.cpp)\ntarget_link_libraries(@MODEL@_run PRIVATE @MODEL@)\n";
   return replace_name(t, name);
 }

@@ -22,13 +22,18 @@ std::string literal_list(ConstView m) {
   return text + "}";
 }
 
+// A short copy as a loop the compiler unrolls (std::copy of a few elements is a call to memmove).
+constexpr Index unrolled_up_to = 64;
+
 std::string copy_code(const std::string& y, const std::string& u, Index n) {
   if (n == 1) return y + "[0] = " + u + "[0];";
+  if (n <= unrolled_up_to) return "for (int k = 0; k < " + std::to_string(n) + "; ++k) " + y + "[k] = " + u + "[k];";
   return "std::copy(" + u + ", " + u + " + " + std::to_string(n) + ", " + y + ");";
 }
 
 std::string zero_code(const std::string& y, Index n) {
   if (n == 1) return y + "[0] = 0.0;";
+  if (n <= unrolled_up_to) return "for (int k = 0; k < " + std::to_string(n) + "; ++k) " + y + "[k] = 0.0;";
   return "std::fill(" + y + ", " + y + " + " + std::to_string(n) + ", 0.0);";
 }
 

@@ -84,17 +84,22 @@ std::vector<GeneratedFile> generate_code(CompiledDiagram& d, const SimulationSet
   for (int i = 0; i < static_cast<int>(schedule.size()); ++i) {
     const CompiledDiagram::Step& s = schedule[static_cast<size_t>(i)];
     scheduled.insert({s.block_id, s.order});
-    (i < d.time_only_node_count() ? time_only : rest) += w.node({s.block_id, s.order});
+    const bool on_t_alone = i < d.time_only_node_count();
+    w.section(on_t_alone ? ModelWriter::Section::time_only : ModelWriter::Section::derivatives);
+    (on_t_alone ? time_only : rest) += w.node({s.block_id, s.order});
   }
+  w.section(ModelWriter::Section::derivatives);
   for (int b : d.stateful_blocks()) {
     states += w.state_derivative(b);
     initial += w.initial_state(b);
   }
+  w.section(ModelWriter::Section::outputs);
   for (const CompiledDiagram::Node& n : d.evaluation_order())
     if (!scheduled.count({n.block, n.order})) outputs += w.node(n);
 
   // What a failed evaluation reports: the first signal dx/dt needs, in order, holding NaN or Inf.
   std::string non_finite;
+  w.section(ModelWriter::Section::derivatives);
   for (const CompiledDiagram::Step& s : schedule) {
     const DiagramBlock& b = d.diagram().block(s.block_id);
     for (int p = 0; p < b.block->output_count(); ++p) {
@@ -113,6 +118,7 @@ std::vector<GeneratedFile> generate_code(CompiledDiagram& d, const SimulationSet
   std::string logged_members, logged_copies;
   std::set<std::string> logged_names;
   std::vector<std::string> logged;
+  w.section(ModelWriter::Section::outputs);
   for (const LoggedSignal& l : d.diagram().logs()) {
     const Shape shape = d.shape(l.signal);
     std::string member = identifier(l.name);
@@ -163,13 +169,13 @@ std::vector<GeneratedFile> generate_code(CompiledDiagram& d, const SimulationSet
           ";\n  status = 0;\n  fault_block = fault_message = nullptr;\n  time_only_t_ = std::numeric_limits<double>::quiet_NaN();\n" + copy_params +
           "  if (derivatives(time, x_, k_[0]) != 0) return status;\n  return outputs(time, x_);\n}\n\n";
   body += "int @MODEL@_model::step() {\n" + step_code(tableau, d.state_size()) + "}\n\n";
-  body += "int @MODEL@_model::derivatives(double t, const double* x, double* xdot) {\n  evaluation_time_ = t;\n";
+  body += "int @MODEL@_model::derivatives(double t, const double* x, double* xdot) {\n  evaluation_time_ = t;\n" + w.local_declarations();
   if (!time_only.empty())
     body += "  if (!(t == time_only_t_)) {  // the nodes on t alone, unless computed at this t\n    time_only_t_ = std::numeric_limits<double>::quiet_NaN();\n" +
             indent(time_only) + "    time_only_t_ = t;\n  }\n";
   body += rest + states;
-  body += "  for (long k = 0; k < " + std::to_string(d.state_size()) + "; ++k)\n    if (!std::isfinite(xdot[k])) return non_finite();\n  return 0;\n}\n\n";
-  body += "int @MODEL@_model::non_finite() {\n" + non_finite + "  return fault(\"the state derivative\", \"holds NaN or Inf\");\n}\n\n";
+  body += "  for (long k = 0; k < " + std::to_string(d.state_size()) + "; ++k)\n    if (!std::isfinite(xdot[k])) goto not_finite;\n  return 0;\n";
+  body += "not_finite:  // the first signal, in order, that holds NaN or Inf\n" + non_finite + "  return fault(\"the state derivative\", \"holds NaN or Inf\");\n}\n\n";
   body += "int @MODEL@_model::outputs(double t, const double* x) {\n  evaluation_time_ = t;\n  (void)x;\n" + outputs + logged_copies + "  return 0;\n}\n";
   files.push_back({name + ".cpp", replace_name(body, name)});
   files.push_back({name + "_main.cpp", driver_source(text, csv_header(channels), logged, settings)});

@@ -152,6 +152,7 @@ std::string ModelWriter::buffer(SignalRef s) {
     if (shape.size() > largest_held_buffer) name += ".get()";
     it = buffers_.emplace(key, Buffer{name, shape.size()}).first;
   }
+  if (section_ != Section::derivatives) it->second.local = false;
   return it->second.name;
 }
 
@@ -179,9 +180,17 @@ std::string ModelWriter::state_derivative(int block) {
 
 std::string ModelWriter::initial_state(int block) { return indented(emit(block, {Emission::Kind::initial_state, 0}), 2); }
 
+std::string ModelWriter::local_declarations() const {
+  std::string text;
+  for (const auto& [key, b] : buffers_)
+    if (!member(b)) text += "  alignas(16) double " + b.name + "[" + std::to_string(std::max<Index>(b.size, 1)) + "];\n";
+  return text;
+}
+
 std::string ModelWriter::buffer_declarations() const {
   std::string text;
   for (const auto& [key, b] : buffers_) {
+    if (!member(b)) continue;
     const auto [block, port, order] = key;
     const std::string what = "  // " + std::string(order ? "d" + std::to_string(order) + " of " : "") +
                              diagram_.diagram().signal_name({block, port, 0}) + "\n";

@@ -34,8 +34,15 @@ class ModelWriter {
   };
   const std::vector<InitialValue>& initial_values() const { return initial_values_; }
 
+  // Where the code being written goes: a buffer that only the derivatives' nodes on the state
+  // read and write (not those on t alone, kept from one evaluation to the next, nor the outputs)
+  // is a local of the evaluation, which the compiler may keep in registers.
+  enum class Section { time_only, derivatives, outputs };
+  void section(Section s) { section_ = s; }
+
   // What the nodes asked for, once all are written.
   std::string buffer_declarations() const;    // members of the model
+  std::string local_declarations() const;     // locals of the evaluation of dx/dt
   std::string member_declarations() const;    // the blocks' members
   std::string constant_definitions() const;   // the folded constants, and zeros
   const std::set<std::string>& includes() const { return includes_; }
@@ -55,7 +62,11 @@ class ModelWriter {
   struct Buffer {
     std::string name;
     Index size;
+    bool local = true;  // only the derivatives' nodes on the state use it
   };
+  bool member(const Buffer& b) const { return !b.local || b.size > largest_local; }
+  static constexpr Index largest_local = 1 << 10;
+  Section section_ = Section::derivatives;
   std::string emit(int block, const Emission& what);
   bool lent(SignalRef s) const;
 

@@ -5,6 +5,10 @@
 #include "core/simulation.hpp"
 #include "tests/benchmarks/benchmark_support.hpp"
 
+// The same network as `terminus generate` writes it (tests/benchmarks/CMakeLists.txt).
+#include "figure2.hpp"
+#include "puma560.hpp"
+
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -106,6 +110,54 @@ void EngineRk4(benchmark::State& state) {
   state.counters["logged_samples"] = static_cast<double>(samples);
 }
 
+// The generated model (terminus generate), stepped range(0) times: its step includes the outputs
+// (J = |E|, X_true) and the copies of the logged signals into the model's members.
+void GeneratedRk4(benchmark::State& state) {
+  const long steps = state.range(0);
+  static figure2_model m;
+  for (auto _ : state) {
+    figure2_initialize(m);
+    for (long i = 0; i < steps; ++i) figure2_step(m);
+    if (m.status != 0) state.SkipWithError(m.fault_message);
+    benchmark::DoNotOptimize(m.X.data());
+  }
+  state.counters["ns_per_evaluation"] =
+      benchmark::Counter(static_cast<double>(4 * steps) * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  Eigen::Matrix2d exact;  // X* = A(t)'
+  exact << std::sin(3 * m.time), -std::cos(3 * m.time), std::cos(3 * m.time), std::sin(3 * m.time);
+  state.counters["final_error_norm"] = (m.X - exact).norm();
+}
+
+// The PUMA560 planner of section 4 (diagrams/puma560_rmp.tdl), ode4 at 1e-4 over its 6 s:
+// generated and through the engine, in microseconds per step.
+void GeneratedPuma560Rk4(benchmark::State& state) {
+  const long steps = state.range(0);
+  static puma560_model m;
+  for (auto _ : state) {
+    puma560_initialize(m);
+    for (long i = 0; i < steps; ++i) puma560_step(m);
+    if (m.status != 0) state.SkipWithError(m.fault_message);
+    benchmark::DoNotOptimize(m.theta.data());
+  }
+  state.counters["us_per_step"] =
+      benchmark::Counter(static_cast<double>(steps) * state.iterations() * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["final_position_error"] = m.position_error.norm();
+}
+void EnginePuma560Rk4(benchmark::State& state) {
+  const long steps = state.range(0);
+  auto loaded = language::load_diagram_file(source_directory() + "/diagrams/puma560_rmp.tdl");
+  auto compiled = compile(std::move(loaded.diagram));
+  SimulationSettings s = loaded.settings;
+  s.stop = steps * h;
+  s.log_step = s.stop;
+  for (auto _ : state) {
+    Simulation sim(*compiled, s);
+    benchmark::DoNotOptimize(sim.run().end_time);
+  }
+  state.counters["us_per_step"] =
+      benchmark::Counter(static_cast<double>(steps) * state.iterations() * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 }  // namespace
 
 // 10^6 steps (4 * 10^6 evaluations), as the issue asks; stop = 100 s. Five repetitions each,
@@ -114,4 +166,7 @@ void EngineRk4(benchmark::State& state) {
 BENCHMARK(HandWrittenRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(HandWrittenSameLuRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(HandWrittenFixedSizeRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(GeneratedRk4)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(GeneratedPuma560Rk4)->Arg(60000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(EnginePuma560Rk4)->Arg(60000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(EngineRk4)->Args({1000000, 0})->Args({1000000, 100})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2)->Repetitions(5)->ReportAggregatesOnly(true);

@@ -61,7 +61,7 @@ TEST(Generate, WritesTheModelItsDriverItsBuildAndTheEnginesKernels) {
   for (const char* declared : {"struct figure2_params", "struct figure2_model", "inline int figure2_initialize(", "inline int figure2_step(",
                                "inline void figure2_terminate(", "Eigen::Matrix<double, 2, 2> X = ", "Eigen::Matrix<double, 1, 1> J_E = "})
     EXPECT_NE(header.find(declared), std::string::npos) << declared;
-  EXPECT_NE(slurp((out / "CMakeLists.txt").string()).find("-ffp-contract=off"), std::string::npos);
+  EXPECT_NE(slurp((out / "CMakeLists.txt").string()).find("-ffp-contract=off -fno-math-errno"), std::string::npos);
   EXPECT_NE(slurp((out / "figure2_main.cpp").string()).find("int main("), std::string::npos);
   // The kernels the blocks' code calls are the engine's own files, verbatim.
   for (const char* kernel : {"activation_laws.hpp", "small_product.hpp", "elementwise_functions.hpp", "lu_condition.hpp", "norms.hpp"})
@@ -91,7 +91,8 @@ TEST(Emitter, LiteralsReadBackAsTheSameDouble) {
 }
 
 TEST(Emitter, CopiesAreRunsAndScatteredMapsATable) {
-  EXPECT_EQ(gather_code("y", "u", {2, 3, 4}), "std::copy((u + 2), (u + 2) + 3, y);");
+  EXPECT_EQ(gather_code("y", "u", {2, 3, 4}), "for (int k = 0; k < 3; ++k) y[k] = (u + 2)[k];");
+  EXPECT_EQ(copy_code("y", "u", 100), "std::copy(u, u + 100, y);");
   EXPECT_EQ(scatter_code("y", "u", {0, 2}), "y[0] = u[0];\n(y + 2)[0] = (u + 1)[0];");
   const std::string table = gather_code("y", "u", {9, 7, 5, 3, 1, 8, 6, 4, 2, 0});
   EXPECT_NE(table.find("static constexpr long map[] = {9, 7, 5, 3, 1, 8, 6, 4, 2, 0};"), std::string::npos) << table;
