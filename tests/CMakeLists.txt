@@ -64,6 +64,11 @@ foreach(solver ode1 ode2 ode3 ode5 ode8)
                    --solver ${solver} --step 1e-3 --stop 2 --log-step 0)
   list(APPEND TERMINUS_GENERATE_TESTS generate.right_inverse_terminal.${solver})
 endforeach()
+# README's example: a controller's loop around the generated PUMA560 planner.
+add_test(NAME example.generated_controller
+         COMMAND sh ${PROJECT_SOURCE_DIR}/tests/codegen/controller_example_test.sh $<TARGET_FILE:terminus_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/generated/controller)
+list(APPEND TERMINUS_GENERATE_TESTS example.generated_controller)
 set_tests_properties(${TERMINUS_GENERATE_TESTS} PROPERTIES TIMEOUT ${TERMINUS_TEST_TIMEOUT})
 
 # Authoring: every shipped diagram (and the reference's examples) is in the canonical layout,

@@ -29,7 +29,7 @@ std::string model_header(const ModelText& m) {
   t += "  // The time the signals below belong to.\n  double time = " + literal(m.start) + ";\n";
   t += "  // The steps end here exactly, the last one shortened (as a run ends at its stop time); none goes past it.\n";
   t += "  double stop_time = std::numeric_limits<double>::infinity();\n";
-  t += "  // 0; 1 once a block faulted, which fault_block names (\"solve 'X/dX' (znn.tdl:21:8)\"), fault_message\n";
+  t += "  // 0; 1 once a block faulted, which fault_block names (\"solve 'dX' in instance 'X' (...)\"), fault_message\n";
   t += "  // explains and fault_time dates; 2 once terminated. Steps after a fault do nothing.\n";
   t += "  int status = 0;\n  const char* fault_block = nullptr;\n  const char* fault_message = nullptr;\n  double fault_time = 0;\n";
   t += "  // The logged signals at `time`, under their logged names.\n" + m.logged + "\n";

@@ -129,7 +129,7 @@ void GeneratedRk4(benchmark::State& state) {
 }
 
 // The PUMA560 planner of section 4 (diagrams/puma560_rmp.tdl), ode4 at 1e-4 over its 6 s:
-// generated and through the engine, in microseconds per step.
+// generated and through the engine, the time per step.
 void GeneratedPuma560Rk4(benchmark::State& state) {
   const long steps = state.range(0);
   static puma560_model m;
@@ -139,8 +139,8 @@ void GeneratedPuma560Rk4(benchmark::State& state) {
     if (m.status != 0) state.SkipWithError(m.fault_message);
     benchmark::DoNotOptimize(m.theta.data());
   }
-  state.counters["us_per_step"] =
-      benchmark::Counter(static_cast<double>(steps) * state.iterations() * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["time_per_step"] =
+      benchmark::Counter(static_cast<double>(steps) * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["final_position_error"] = m.position_error.norm();
 }
 void EnginePuma560Rk4(benchmark::State& state) {
@@ -154,8 +154,8 @@ void EnginePuma560Rk4(benchmark::State& state) {
     Simulation sim(*compiled, s);
     benchmark::DoNotOptimize(sim.run().end_time);
   }
-  state.counters["us_per_step"] =
-      benchmark::Counter(static_cast<double>(steps) * state.iterations() * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["time_per_step"] =
+      benchmark::Counter(static_cast<double>(steps) * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 }  // namespace
