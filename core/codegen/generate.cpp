@@ -7,6 +7,7 @@
 #include "core/solvers/butcher_tableau.hpp"
 #include "core/solvers/solver.hpp"
 
+#include <cctype>
 #include <set>
 #include <stdexcept>
 
@@ -113,7 +114,13 @@ std::vector<GeneratedFile> generate_code(CompiledDiagram& d, const SimulationSet
   }
 
   // The logged signals, members of the model under their logged names.
-  const std::set<std::string> reserved{"time", "stop_time", "status", "fault_block", "fault_message", "fault_time"};
+  // Not the model's own names, nor its buffers' and blocks' members (s3_0, b7_lu, c0_0, ...).
+  const std::set<std::string> reserved{"time", "stop_time", "status", "fault_block", "fault_message", "fault_time", "step_size",
+                                       "start_time", "state_size", "initialize", "step", "derivatives", "outputs", "fault",
+                                       "next_grid_time", "zeros"};
+  auto taken = [&](const std::string& m) {
+    return reserved.count(m) || m.back() == '_' || (m.size() > 1 && (m[0] == 's' || m[0] == 'b' || m[0] == 'c') && std::isdigit(static_cast<unsigned char>(m[1])));
+  };
   std::vector<LogChannel> channels;
   std::string logged_members, logged_copies;
   std::set<std::string> logged_names;
@@ -122,37 +129,30 @@ std::vector<GeneratedFile> generate_code(CompiledDiagram& d, const SimulationSet
   for (const LoggedSignal& l : d.diagram().logs()) {
     const Shape shape = d.shape(l.signal);
     std::string member = identifier(l.name);
-    while (reserved.count(member) || logged_names.count(member)) member += "_";
+    while (taken(member) || logged_names.count(member)) member = "logged_" + member;
     logged_names.insert(member);
     logged.push_back(member);
     channels.push_back({l.name, shape, l.signal, {}});
     logged_members += "  " + eigen_type(shape) + " " + member + (fixed_size(shape) ? " = " + eigen_type(shape) + "::Zero()" : " = Eigen::MatrixXd::Zero(" + std::to_string(shape.rows) + ", " + std::to_string(shape.cols) + ")") + ";  // " + l.name + "\n";
-    logged_copies += "  " + copy_code(member + ".data()", w.buffer(l.signal), shape.size()) + "\n";
+    logged_copies += "  " + copy_code("this->" + member + ".data()", w.buffer(l.signal), shape.size()) + "\n";
   }
   if (!w.problems().empty()) throw DiagramError(w.problems());
 
   const Index n = std::max<Index>(d.state_size(), 1);
   std::string params;
   std::string copy_params;
+  for (const auto& v : w.initial_values())
+    params += "  " + eigen_type(v.shape) + " " + v.member +
+              (fixed_size(v.shape) ? "" : " = Eigen::MatrixXd(" + std::to_string(v.shape.rows) + ", " + std::to_string(v.shape.cols) + ")") + ";  // " +
+              d.describe_block(v.block) + "\n";
+  // x(0) from the parameters: each state's initial value, where the block wrote it.
   for (const auto& v : w.initial_values()) {
-    params += "  " + eigen_type(v.shape) + " " + v.member + (fixed_size(v.shape) ? "" : " = Eigen::MatrixXd(" + std::to_string(v.shape.rows) + ", " + std::to_string(v.shape.cols) + ")") + ";  // " + d.describe_block(v.block) + "\n";
-    // Every stateful block has one state per initial value, in order: its state's offset.
-  }
-  // The states' offsets, in the order their initial values were declared.
-  {
-    size_t k = 0;
-    for (int b : d.stateful_blocks()) {
-      const Block& block = *d.diagram().block(b).block;
-      for (int s = 0; s < block.state_count(); ++s, ++k) {
-        const auto& v = w.initial_values()[k];
-        const std::string size = std::to_string(v.shape.size());
-        if (!fixed_size(v.shape))
-          copy_params += "  if (p." + v.member + ".rows() != " + std::to_string(v.shape.rows) + " || p." + v.member + ".cols() != " +
-                         std::to_string(v.shape.cols) + ") return fault(\"@MODEL@_params\", \"params." + v.member + " is not " + v.shape.str() + "\");\n";
-        copy_params += "  std::copy(p." + v.member + ".data(), p." + v.member + ".data() + " + size + ", x_ + " +
-                       std::to_string(d.context(b).state_offset(StatePort{s})) + ");\n";
-      }
-    }
+    const std::string size = std::to_string(v.shape.size());
+    if (!fixed_size(v.shape))
+      copy_params += "  if (p." + v.member + ".rows() != " + std::to_string(v.shape.rows) + " || p." + v.member + ".cols() != " +
+                     std::to_string(v.shape.cols) + ") return fault(\"@MODEL@_params\", \"params." + v.member + " is not " + v.shape.str() + "\");\n";
+    copy_params += "  std::copy(p." + v.member + ".data(), p." + v.member + ".data() + " + size + ", x_ + " +
+                   std::to_string(d.context(v.block).state_offset(StatePort{v.state})) + ");\n";
   }
 
   std::set<std::string> includes{"<Eigen/Core>", "<algorithm>", "<array>", "<cmath>", "<limits>", "<memory>"};

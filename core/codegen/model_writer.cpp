@@ -72,13 +72,15 @@ class ModelWriter::BlockEmitter final : public Emitter {
   std::string state(StatePort s) override { return "(x + " + std::to_string(c_.state_offset(s)) + ")"; }
   std::string dstate(StatePort s) override { return "(xdot + " + std::to_string(c_.state_offset(s)) + ")"; }
   std::string initial_state(StatePort s) override {
+    for (const InitialValue& v : w_.initial_values_)
+      if (v.block == block_ && v.state == s.index) return "p." + v.member + ".data()";
     const DiagramBlock& b = w_.diagram_.diagram().block(block_);
     std::string name = identifier(w_.diagram_.diagram().user_name(block_) + (b.block->state_count() > 1 ? "_" + b.block->state_name(s.index) : ""));
     auto taken = [&](const std::string& n) {
       return std::any_of(w_.initial_values_.begin(), w_.initial_values_.end(), [&](const InitialValue& v) { return v.member == n; });
     };
     for (int k = 2; taken(name); ++k) name += "_" + std::to_string(k);
-    w_.initial_values_.push_back({name, c_.state_shape(s), block_});
+    w_.initial_values_.push_back({name, c_.state_shape(s), block_, s.index});
     return "p." + name + ".data()";
   }
   Shape input_shape(InputPort u) const override { return c_.input_shape(u); }

@@ -30,7 +30,7 @@ class ModelWriter {
   struct InitialValue {
     std::string member;
     Shape shape;
-    int block;
+    int block, state;
   };
   const std::vector<InitialValue>& initial_values() const { return initial_values_; }
 

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <random>
+#include <sys/wait.h>
 
 namespace terminus {
 namespace {
@@ -96,6 +97,63 @@ TEST(Emitter, CopiesAreRunsAndScatteredMapsATable) {
   EXPECT_EQ(scatter_code("y", "u", {0, 2}), "y[0] = u[0];\n(y + 2)[0] = (u + 1)[0];");
   const std::string table = gather_code("y", "u", {9, 7, 5, 3, 1, 8, 6, 4, 2, 0});
   EXPECT_NE(table.find("static constexpr long map[] = {9, 7, 5, 3, 1, 8, 6, 4, 2, 0};"), std::string::npos) << table;
+}
+
+}  // namespace
+}  // namespace terminus
+
+namespace terminus {
+namespace {
+
+// Builds the model terminus generate writes for `file` into `folder`, and runs its driver.
+testing::CliResult build_and_run(const std::string& file, const std::filesystem::path& folder) {
+  const auto g = run_cli("generate " + file + " --out " + (folder / "model").string() + " --name model");
+  if (g.exit_code != 0) return g;
+  const std::string build = "cmake -S " + (folder / "model").string() + " -B " + (folder / "build").string() + " -DCMAKE_BUILD_TYPE=Release > " +
+                            (folder / "build.log").string() + " 2>&1 && cmake --build " + (folder / "build").string() + " >> " +
+                            (folder / "build.log").string() + " 2>&1";
+  if (std::system(build.c_str()) != 0) return {99, "", slurp((folder / "build.log").string())};
+  const std::string out = (folder / "out").string(), err = (folder / "err").string();
+  const int status = std::system(((folder / "build/model_run").string() + " --out " + (folder / "generated.csv").string() + " >" + out + " 2>" + err).c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128, slurp(out), slurp(err)};
+}
+
+// A fault in the generated model is a status that names the block, as the engine's run names it,
+// and what was logged up to it is written, the engine's rows byte for byte.
+TEST(GeneratedModel, ASingularMatrixIsAFaultNamingTheBlock) {
+  const std::string file = write_diagram("singular.tdl",
+                                         "M = [1 - t, 0; 0, 1]\n"
+                                         "x = integrator(solve(M, [1; 1]), initial = zeros(2, 1))\n"
+                                         "log x\n"
+                                         "simulate stop = 2, solver = ode4, step = 0.01\n");
+  const auto folder = scratch_directory("generate") / "singular";
+  const auto r = build_and_run(file, folder);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("t = 1: solve 'solve(M, [1; 1])' ("), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("singular.tdl:2): matrix is singular"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("matrix is singular"), std::string::npos) << r.err;
+  const auto engine = run_cli("run " + file + " -q --out " + (folder / "engine.csv").string());
+  EXPECT_EQ(engine.exit_code, 1);
+  EXPECT_NE(engine.err.find("matrix is singular"), std::string::npos) << engine.err;
+  const std::string generated = slurp((folder / "generated.csv").string()), expected = slurp((folder / "engine.csv").string());
+  EXPECT_GT(std::count(expected.begin(), expected.end(), '\n'), 90);  // to about t = 0.99
+  EXPECT_EQ(generated, expected);
+}
+
+TEST(GeneratedModel, ANaNIsAFaultNamingTheSignal) {
+  const std::string file = write_diagram("nan.tdl",
+                                         "r = sqrt(1 - t)\n"
+                                         "x = integrator(r, initial = 0)\n"
+                                         "log x\n"
+                                         "simulate stop = 2, solver = ode4, step = 0.01\n");
+  const auto folder = scratch_directory("generate") / "nan";
+  const auto r = build_and_run(file, folder);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("sqrt 'r' ("), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nan.tdl:1): r holds NaN or Inf"), std::string::npos) << r.err;
+  const auto engine = run_cli("run " + file + " -q --out " + (folder / "engine.csv").string());
+  EXPECT_EQ(engine.exit_code, 1);
+  EXPECT_EQ(slurp((folder / "generated.csv").string()), slurp((folder / "engine.csv").string()));
 }
 
 }  // namespace
