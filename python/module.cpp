@@ -4,6 +4,7 @@
 // registries (the settings, the blocks, the solvers) and its JSON summary, so nothing is
 // declared twice. A run releases the GIL while it integrates and checks for Ctrl-C between
 // steps (every 20 ms), stopping as `terminus run` does on SIGINT, with what it logged.
+#include "core/codegen/generate.hpp"
 #include "core/compiled_diagram.hpp"
 #include "core/describe.hpp"
 #include "core/error.hpp"
@@ -445,6 +446,22 @@ PYBIND11_MODULE(_terminus, m) {
               else out[setting.name] = setting.get(model.loaded.settings);
             }
             return out; }, "the run settings the file gives (its simulate statement over the defaults)")
+      .def("_generate", [](Model& model, const std::string& name, const std::string& solver, double step) {
+            std::lock_guard<std::mutex> one_at_a_time(model.running);
+            SimulationSettings s = model.loaded.settings;
+            if (!solver.empty()) s.solver = solver;
+            if (step > 0) s.solver_options.step = step;
+            py::dict files;
+            try {
+              validate(s);
+              for (const GeneratedFile& f : generate_code(*model.compiled, s, name, model.name)) files[py::str(f.path)] = f.text;
+            } catch (const DiagramError& e) {
+              raise_diagram_error(e);
+            } catch (const std::invalid_argument& e) {
+              throw py::value_error(e.what());
+            }
+            return files; }, py::arg("name"), py::arg("solver"), py::arg("step"),
+           "terminus generate's files, {path: text}")
       .def("_run", &run, py::arg("settings"))
       .def("_sweep", &sweep, py::arg("axes"), py::arg("jobs"), py::arg("settings"));
 

@@ -164,6 +164,29 @@ class Model:
         """The compiled graph as Graphviz dot text (`terminus graph`)."""
         return self._compiled.graph()
 
+    def generate(self, out, name=None, solver=None, step=None):
+        """Writes the diagram as standalone C++17 into the folder `out`, as `terminus generate`
+        does: NAME.hpp and NAME.cpp (the model: NAME_initialize, NAME_step, NAME_terminate),
+        NAME_main.cpp (a driver writing the CSV `terminus run` writes), CMakeLists.txt and the
+        kernels they include. The fixed-step solver is the file's, or `solver` ("ode1" ...
+        "ode8") with `step`. Returns the paths written. Raises DiagramError naming each block
+        that has no generated code, ValueError for another solver."""
+        import os
+        import re
+        if name is None:
+            name = re.sub(r"\W", "_", os.path.splitext(os.path.basename(self.name))[0])
+            if not name or name[0].isdigit():
+                name = "_" + name
+        files = self._compiled._generate(name, solver or "", float(step or 0))
+        written = []
+        for path, text in files.items():
+            target = os.path.join(out, path)
+            os.makedirs(os.path.dirname(target), exist_ok=True)
+            with open(target, "w") as f:
+                f.write(text)
+            written.append(target)
+        return written
+
     def run(self, **settings):
         """Integrates the diagram and returns its Result. Keywords: the run settings by name
         (solver="radau5", rtol=1e-6, stop=10, log_step=0.01, atol=[...] per state, ...); the

@@ -1,8 +1,10 @@
 // libFuzzer target: any bytes, as a diagram file, are parsed, lowered and compiled;
 // whatever is wrong must come back as a DiagramError, never a crash, a hang or a
-// sanitizer report. A compiled diagram is also evaluated once. The same bytes are formatted
-// (what formats must parse and format to itself) and opened by the language server, which
-// is asked for hover, completion and signature help at a few places.
+// sanitizer report. A compiled diagram is also evaluated once, and written as generated
+// code. The same bytes are formatted (what formats must parse and format to itself) and
+// opened by the language server, which is asked for hover, completion and signature help at
+// a few places.
+#include "core/codegen/generate.hpp"
 #include "core/compiled_diagram.hpp"
 #include "core/error.hpp"
 #include "core/language/format.hpp"
@@ -61,6 +63,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     compiled->initial_state(x);
     try {
       compiled->evaluate(0.5, x.data(), xdot.data());
+    } catch (const SimulationError&) {
+    }
+    // And as generated code (terminus generate): each block that emits writes its code without
+    // a fault of its own; one that cannot is a located DiagramError.
+    SimulationSettings settings = loaded.settings;
+    settings.solver = "ode4";
+    settings.solver_options.step = 1e-3;
+    try {
+      (void)generate_code(*compiled, settings, "fuzz");
     } catch (const SimulationError&) {
     }
   } catch (const DiagramError&) {

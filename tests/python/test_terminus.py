@@ -367,3 +367,27 @@ def test_format_is_the_canonical_layout_and_keeps_the_diagram():
     with pytest.raises(terminus.DiagramError) as raised:
         terminus.format("x = (1 +\ny = 2\n", name="draft.tdl")
     assert raised.value.file == "draft.tdl"
+
+
+def test_generate_writes_a_model_that_runs_to_the_same_doubles(tmp_path):
+    """Model.generate writes what `terminus generate` writes; the model, built with its
+    CMakeLists.txt, runs to the doubles Model.run gives, at every sample."""
+    model = terminus.load(diagram("inverse_terminal"))
+    written = model.generate(str(tmp_path / "model"), name="figure2", solver="ode2", step=1e-3)
+    assert sorted(os.path.relpath(p, tmp_path / "model") for p in written)[:5] == [
+        "CMakeLists.txt", "blocks/kernels/activation_laws.hpp", "blocks/kernels/elementwise_functions.hpp",
+        "blocks/kernels/lu_condition.hpp", "blocks/kernels/norms.hpp"]
+    build = tmp_path / "build"
+    subprocess.run(["cmake", "-S", str(tmp_path / "model"), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release"], check=True,
+                   capture_output=True)
+    subprocess.run(["cmake", "--build", str(build)], check=True, capture_output=True)
+    subprocess.run([str(build / "figure2_run"), "--stop", "2", "--log-step", "0.01", "--out", str(tmp_path / "generated.csv")],
+                   check=True)
+    generated = read_csv(tmp_path / "generated.csv")
+    result = model.run(solver="ode2", step=1e-3, stop=2, log_step=0.01)
+    assert len(result.t) == 201 and np.array_equal(generated["t"], result.t)
+    for name in ("X", "E", "J_E"):  # bit for bit
+        for column, values in columns(result, name).items():
+            assert np.array_equal(generated[column], values), column
+    with pytest.raises(ValueError, match="fixed-step"):
+        model.generate(str(tmp_path / "adaptive"), solver="ode45")
