@@ -94,15 +94,12 @@ class RightSolve final : public Block {
     }
     const int order = what.order;
     const std::string rhs = g.member("Eigen::MatrixXd", "rhs", "(" + std::to_string(p) + ", " + std::to_string(n) + ")");
-    auto map = [](const std::string& data, Index rows, Index cols) {
-      return "Eigen::Map<const Eigen::MatrixXd>(" + data + ", " + std::to_string(rows) + ", " + std::to_string(cols) + ")";
-    };
-    g.line(g.din_is_zero(b_, order) ? rhs + ".setZero();" : rhs + " = " + map(g.in(b_, order), p, n) + ";");
+    g.line(g.din_is_zero(b_, order) ? rhs + ".setZero();" : rhs + " = " + matrix_view(g.in(b_, order), p, n) + ";");
     for (int j = 1; j <= order; ++j) {
       if (g.din_is_zero(m_, j)) continue;
-      const std::string xj = map(order - j == 0 ? g.out(x_) : g.out(x_, order - j), p, n);
+      const std::string xj = matrix_view(order - j == 0 ? g.out(x_) : g.out(x_, order - j), p, n);
       if (scalar) g.line(rhs + ".noalias() -= (" + literal(binomial(order, j)) + " * " + g.in(m_, j) + "[0]) * " + xj + ";");
-      else g.line(rhs + ".noalias() -= " + literal(binomial(order, j)) + " * (" + xj + " * " + map(g.in(m_, j), n, n) + ");");
+      else g.line(rhs + ".noalias() -= " + literal(binomial(order, j)) + " * (" + xj + " * " + matrix_view(g.in(m_, j), n, n) + ");");
     }
     if (scalar) g.line("for (int k = 0; k < " + size + "; ++k) " + x + "[k] = " + rhs + "(k) / " + m + "[0];");
     else solve_transposed(rhs + ".data()");

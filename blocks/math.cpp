@@ -328,7 +328,6 @@ class MatrixProduct final : public Block {
   // dense_product() in generated code
   std::string product_code(const std::string& a, const std::string& b, const std::string& y, Index size, double weight, bool accumulate) const {
     const std::string w = literal(weight), acc = accumulate ? "true" : "false", n = std::to_string(size);
-    auto dims = [](Index r, Index c) { return ", " + std::to_string(r) + ", " + std::to_string(c) + ")"; };
     switch (kernel_) {
       case Kernel::scale_b: return std::string(kernel_prefix) + "scale(" + w + " * " + a + "[0], " + b + ", " + y + ", " + n + ", " + acc + ");";
       case Kernel::scale_a: return std::string(kernel_prefix) + "scale(" + w + " * " + b + "[0], " + a + ", " + y + ", " + n + ", " + acc + ");";
@@ -336,9 +335,8 @@ class MatrixProduct final : public Block {
         return std::string(kernel_prefix) + "small_product<" + std::to_string(std::min<Index>(inner_, 8)) + ">(" + a + ", " + b + ", " + y + ", " +
                std::to_string(rows_) + ", " + std::to_string(cols_) + ", " + w + ", " + acc + ");";
       default:
-        return "Eigen::Map<Eigen::MatrixXd>(" + y + dims(rows_, cols_) + ".noalias() " + (accumulate ? "+=" : "=") + " " + w +
-               " * (Eigen::Map<const Eigen::MatrixXd>(" + a + dims(rows_, inner_) + " * Eigen::Map<const Eigen::MatrixXd>(" + b +
-               dims(inner_, cols_) + ");";
+        return writable_matrix_view(y, rows_, cols_) + ".noalias() " + (accumulate ? "+=" : "=") + " " + w + " * (" + matrix_view(a, rows_, inner_) +
+               " * " + matrix_view(b, inner_, cols_) + ");";
     }
   }
   // y (+)= s x, in one pass

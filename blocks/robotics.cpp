@@ -85,7 +85,7 @@ class SerialChain : public Block {
     const std::string chain = g.member("KDL::Chain", "chain", "= [] {\n  KDL::Chain c;\n" + segments + "  return c;\n}()");
     const std::string q = g.in(q_), offsets = "{\n  static constexpr double offset[] = " + literal_list(offset_) + ";\n";
     auto topRows = [&](const std::string& jacobian, const std::string& out) {
-      return "Eigen::Map<Eigen::MatrixXd>(" + out + ", 3, " + n + ") = " + jacobian + ".data.topRows(3);";
+      return writable_matrix_view(out, 3, joints_) + " = " + jacobian + ".data.topRows(3);";
     };
     if (what.order == 0) {
       const std::string fk = g.member("KDL::ChainFkSolverPos_recursive", "position", "(" + chain + ")");
@@ -102,8 +102,7 @@ class SerialChain : public Block {
     const std::string dot = g.member("KDL::ChainJntToJacDotSolver", "jacobian_dot", "(" + chain + ")");
     const std::string velocities = g.member("KDL::JntArrayVel", "velocities", "(" + n + ")"), jd = g.member("KDL::Jacobian", "jac_dot", "(" + n + ")");
     const std::string dq = g.in(q_, 1);
-    g.line("Eigen::Map<Eigen::MatrixXd>(" + g.out(f_, 1) + ", 3, 1).noalias() = Eigen::Map<const Eigen::MatrixXd>(" + g.out(j_) + ", 3, " + n +
-           ") * Eigen::Map<const Eigen::MatrixXd>(" + dq + ", " + n + ", 1);");
+    g.line(writable_matrix_view(g.out(f_, 1), 3, 1) + ".noalias() = " + matrix_view(g.out(j_), 3, joints_) + " * " + matrix_view(dq, joints_, 1) + ";");
     g.line(offsets + "  for (unsigned i = 0; i < " + n + "; ++i) " + velocities + ".q(i) = " + q + "[i] + offset[i];\n}");
     g.line("for (unsigned i = 0; i < " + n + "; ++i) " + velocities + ".qdot(i) = " + dq + "[i];");
     g.fault_if(dot + ".JntToJacDot(" + velocities + ", " + jd + ") < 0", "KDL Jacobian derivative failed");

@@ -73,14 +73,11 @@ class Solve final : public Block {
     }
     const int order = what.order;
     const std::string rhs = g.member("Eigen::MatrixXd", "rhs", "(" + std::to_string(n) + ", " + std::to_string(p) + ")");
-    auto map = [](const std::string& data, Index rows, Index cols) {
-      return "Eigen::Map<const Eigen::MatrixXd>(" + data + ", " + std::to_string(rows) + ", " + std::to_string(cols) + ")";
-    };
-    g.line(g.din_is_zero(b_, order) ? rhs + ".setZero();" : rhs + " = " + map(g.in(b_, order), n, p) + ";");
+    g.line(g.din_is_zero(b_, order) ? rhs + ".setZero();" : rhs + " = " + matrix_view(g.in(b_, order), n, p) + ";");
     for (int j = 1; j <= order; ++j) {
       if (g.din_is_zero(m_, j)) continue;
       const std::string xj = order - j == 0 ? g.out(x_) : g.out(x_, order - j);
-      g.line(rhs + ".noalias() -= " + literal(binomial(order, j)) + " * (" + map(g.in(m_, j), n, n) + " * " + map(xj, n, p) + ");");
+      g.line(rhs + ".noalias() -= " + literal(binomial(order, j)) + " * (" + matrix_view(g.in(m_, j), n, n) + " * " + matrix_view(xj, n, p) + ");");
     }
     lu->solve(g, rhs + ".data()", g.out(x_, order), p);
     return true;

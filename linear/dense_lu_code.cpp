@@ -23,7 +23,7 @@ std::optional<DenseLuCode> DenseLuCode::make(Emitter& g, Index n, double rcond_m
 // PivotedLu::factor()
 void DenseLuCode::factor(Emitter& g, const std::string& m) const {
   const std::string n = std::to_string(n_);
-  g.line(name_ + ".compute(" + (fixed_ ? "Eigen::Map<const " + fixed_type(n_, n_) + ">(" + m + ")" : "Eigen::Map<const Eigen::MatrixXd>(" + m + ", " + n + ", " + n + ")") + ");");
+  g.line(name_ + ".compute(" + (fixed_ ? "Eigen::Map<const " + fixed_type(n_, n_) + ">(" + m + ")" : matrix_view(m, n_, n_)) + ");");
   g.fault_if("!(" + std::string(kernel_prefix) + "reciprocal_condition(" + name_ + ") >= " + literal(rcond_min_) + ")", "matrix is singular");
 }
 
@@ -35,8 +35,7 @@ void DenseLuCode::solve(Emitter& g, const std::string& rhs, const std::string& x
     g.line("for (int j = 0; j < " + std::to_string(cols) + "; ++j)\n  Eigen::Map<" + column + ">(" + x + " + j * " + n + ") = " + name_ +
            ".solve(Eigen::Map<const " + column + ">(" + rhs + " + j * " + n + "));");
   } else {
-    g.line("Eigen::Map<Eigen::MatrixXd>(" + x + ", " + n + ", " + std::to_string(cols) + ").noalias() = " + name_ + ".solve(Eigen::Map<const Eigen::MatrixXd>(" +
-           rhs + ", " + n + ", " + std::to_string(cols) + "));");
+    g.line(writable_matrix_view(x, n_, cols) + ".noalias() = " + name_ + ".solve(" + matrix_view(rhs, n_, cols) + ");");
   }
 }
 

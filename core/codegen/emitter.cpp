@@ -25,6 +25,14 @@ std::string literal_list(ConstView m) {
 // A short copy as a loop the compiler unrolls (std::copy of a few elements is a call to memmove).
 constexpr Index unrolled_up_to = 64;
 
+std::string matrix_view(const std::string& data, Index rows, Index cols) {
+  return "Eigen::Map<const Eigen::MatrixXd>(" + data + ", " + std::to_string(rows) + ", " + std::to_string(cols) + ")";
+}
+
+std::string writable_matrix_view(const std::string& data, Index rows, Index cols) {
+  return "Eigen::Map<Eigen::MatrixXd>(" + data + ", " + std::to_string(rows) + ", " + std::to_string(cols) + ")";
+}
+
 std::string copy_code(const std::string& y, const std::string& u, Index n) {
   if (n == 1) return y + "[0] = " + u + "[0];";
   if (n <= unrolled_up_to) return "for (int k = 0; k < " + std::to_string(n) + "; ++k) " + y + "[k] = " + u + "[k];";

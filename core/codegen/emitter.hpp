@@ -72,6 +72,12 @@ std::string zero_code(const std::string& y, Index n);
 std::string gather_code(const std::string& y, const std::string& u, const std::vector<Index>& from);
 std::string scatter_code(const std::string& y, const std::string& u, const std::vector<Index>& to);
 
+// A buffer as the engine's dynamic-size view of it (ConstView, View: an Eigen::Map of a
+// MatrixXd), for code that writes the Eigen expression the engine evaluates:
+// "Eigen::Map<const Eigen::MatrixXd>(data, rows, cols)", and the writable one.
+std::string matrix_view(const std::string& data, Index rows, Index cols);
+std::string writable_matrix_view(const std::string& data, Index rows, Index cols);
+
 // "terminus::kernels::" for a call into the kernels (blocks/kernels/).
 inline const char* const kernel_prefix = "terminus::kernels::";
 

@@ -30,6 +30,7 @@ project(probe LANGUAGES CXX)
 add_subdirectory(model)
 add_executable(allocation_probe $source/tests/codegen/allocation_probe.cpp)
 target_link_libraries(allocation_probe PRIVATE $name)
+target_include_directories(allocation_probe PRIVATE $source)
 target_compile_definitions(allocation_probe PRIVATE MODEL_HEADER="$name.hpp" MODEL=$name)
 CMAKE
 cmake -S "$work" -B "$work/build" -DCMAKE_BUILD_TYPE=Release > "$work/configure.log"
