@@ -1,13 +1,15 @@
 #include "core/codegen/generate.hpp"
 
-#include "core/codegen/driver_code.hpp"
+#include "core/codegen/model_text.hpp"
 #include "core/codegen/model_writer.hpp"
 #include "core/codegen/shipped_files.hpp"
 #include "core/output/csv_writer.hpp"
 #include "core/solvers/butcher_tableau.hpp"
 #include "core/solvers/solver.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <cstring>
 #include <set>
 #include <stdexcept>
 
@@ -41,17 +43,89 @@ std::string step_code(const ButcherTableau& tableau, Index n) {
   return code;
 }
 
-// Two more spaces before each line.
-std::string indent(const std::string& code) {
-  std::string out = code.empty() ? "" : "  ";
-  for (size_t i = 0; i < code.size(); ++i) out += code[i] == '\n' && i + 1 < code.size() ? "\n  " : std::string(1, code[i]);
-  return out;
-}
-
 std::string include_lines(const std::set<std::string>& includes) {
   std::string text;
   for (const std::string& h : includes) text += "#include " + (h[0] == '<' ? h : "\"" + h + "\"") + "\n";
   return text;
+}
+
+// What generated code does not do yet: a located error for each block that needs it.
+void check_supported(const CompiledDiagram& d) {
+  std::vector<Diagnostic> unsupported;
+  for (int b : d.algebraic_blocks())
+    unsupported.push_back({d.diagram().block(b).info.location, d.describe_block(b) + " is an algebraic unknown; generated code solves no algebraic loop"});
+  for (int b = 0; b < d.diagram().size(); ++b)
+    if (d.sample_time(b).is_discrete())
+      unsupported.push_back({d.diagram().block(b).info.location, d.describe_block(b) + " has a discrete rate; generated code has no sample hits yet"});
+  if (!unsupported.empty()) throw DiagramError(unsupported);
+}
+
+// Every node's code, in the engine's order: dx/dt's (those on t alone first), then the outputs'.
+void write_nodes(ModelWriter& w, CompiledDiagram& d, ModelText& m) {
+  std::set<std::pair<int, int>> scheduled;
+  const auto& schedule = d.derivative_schedule();
+  for (int i = 0; i < static_cast<int>(schedule.size()); ++i) {
+    const CompiledDiagram::Step& s = schedule[static_cast<size_t>(i)];
+    scheduled.insert({s.block_id, s.order});
+    const bool on_t_alone = i < d.time_only_node_count();
+    w.section(on_t_alone ? ModelWriter::Section::time_only : ModelWriter::Section::derivatives);
+    (on_t_alone ? m.time_only : m.derivatives) += w.node({s.block_id, s.order});
+  }
+  w.section(ModelWriter::Section::derivatives);
+  for (int b : d.stateful_blocks()) {
+    m.derivatives += w.state_derivative(b);
+    m.default_params += w.initial_state(b);
+  }
+  // What a failed evaluation reports: the first signal dx/dt needs, in order, holding NaN or Inf.
+  for (const CompiledDiagram::Step& s : schedule)
+    for (int p = 0; p < d.diagram().block(s.block_id).block->output_count(); ++p) {
+      const SignalRef ref{s.block_id, p, s.order};
+      const std::string buffer = w.buffer(ref);
+      if (buffer[0] == '(') continue;  // a state, checked before
+      m.non_finite += "  for (long k = 0; k < " + std::to_string(d.shape(ref).size()) + "; ++k)\n    if (!std::isfinite(" + buffer + "[k])) return fault(" +
+                      quoted(d.describe_block(s.block_id)) + ", " + quoted(d.diagram().signal_name(ref) + " holds NaN or Inf") + ");\n";
+    }
+  w.section(ModelWriter::Section::outputs);
+  for (const CompiledDiagram::Node& n : d.evaluation_order())
+    if (!scheduled.count({n.block, n.order})) m.outputs += w.node(n);
+}
+
+// The logged signals, members of the model under their logged names (not the model's own
+// names, nor its buffers' and blocks' members: s3_0, b7_lu, c0_0, x_, ...), copied after the outputs.
+std::vector<std::string> write_logged(ModelWriter& w, const CompiledDiagram& d, ModelText& m, std::vector<LogChannel>& channels) {
+  const std::set<std::string> reserved{"time", "stop_time", "status", "fault_block", "fault_message", "fault_time", "step_size", "start_time",
+                                       "state_size", "initialize", "step", "derivatives", "outputs", "fault", "next_grid_time", "zeros"};
+  auto taken = [&](const std::string& name) {
+    const bool like_a_buffer = name.size() > 1 && std::strchr("sbc", name[0]) && std::isdigit(static_cast<unsigned char>(name[1]));
+    return reserved.count(name) || name.back() == '_' || like_a_buffer;
+  };
+  std::vector<std::string> members;
+  w.section(ModelWriter::Section::outputs);
+  for (const LoggedSignal& l : d.diagram().logs()) {
+    const Shape shape = d.shape(l.signal);
+    std::string member = identifier(l.name);
+    while (taken(member) || std::count(members.begin(), members.end(), member)) member = "logged_" + member;
+    members.push_back(member);
+    channels.push_back({l.name, shape, l.signal, {}});
+    const std::string zero = fixed_size(shape) ? eigen_type(shape) + "::Zero()" : "Eigen::MatrixXd::Zero(" + std::to_string(shape.rows) + ", " + std::to_string(shape.cols) + ")";
+    m.logged += "  " + eigen_type(shape) + " " + member + " = " + zero + ";  // " + l.name + "\n";
+    m.outputs += "  " + copy_code("this->" + member + ".data()", w.buffer(l.signal), shape.size()) + "\n";
+  }
+  return members;
+}
+
+// NAME_params, each state's initial value, and x(0) from it.
+void write_initial_values(const ModelWriter& w, CompiledDiagram& d, ModelText& m) {
+  for (const auto& v : w.initial_values()) {
+    const std::string rows = std::to_string(v.shape.rows), cols = std::to_string(v.shape.cols);
+    m.params += "  " + eigen_type(v.shape) + " " + v.member + (fixed_size(v.shape) ? "" : " = Eigen::MatrixXd(" + rows + ", " + cols + ")") + ";  // " +
+                d.describe_block(v.block) + "\n";
+    if (!fixed_size(v.shape))
+      m.initial_state += "  if (p." + v.member + ".rows() != " + rows + " || p." + v.member + ".cols() != " + cols + ") return fault(\"@MODEL@_params\", \"params." +
+                         v.member + " is not " + v.shape.str() + "\");\n";
+    m.initial_state += "  std::copy(p." + v.member + ".data(), p." + v.member + ".data() + " + std::to_string(v.shape.size()) + ", x_ + " +
+                       std::to_string(d.context(v.block).state_offset(StatePort{v.state})) + ");\n";
+  }
 }
 
 }  // namespace
@@ -62,124 +136,39 @@ std::vector<GeneratedFile> generate_code(CompiledDiagram& d, const SimulationSet
   if (!solver.tableau || solver.adaptive)
     throw std::invalid_argument("generated code steps with a fixed-step explicit Runge-Kutta method (ode1, ode2, ode3, ode4, ode5, ode8); " +
                                 settings.solver + " is not one: give --solver");
-  const ButcherTableau& tableau = *solver.tableau;
-  const double h = settings.solver_options.step;
-
-  std::vector<Diagnostic> unsupported;
-  for (int b : d.algebraic_blocks())
-    unsupported.push_back({d.diagram().block(b).info.location, d.describe_block(b) + " is an algebraic unknown; generated code solves no algebraic loop"});
-  for (int b = 0; b < d.diagram().size(); ++b)
-    if (d.sample_time(b).is_discrete())
-      unsupported.push_back({d.diagram().block(b).info.location, d.describe_block(b) + " has a discrete rate; generated code has no sample hits yet"});
-  if (!unsupported.empty()) throw DiagramError(unsupported);
-
+  check_supported(d);
   // The engine's own first evaluation: the constants' values, and every block prepared.
   Vector x0, xdot(d.state_size());
   d.initial_state(x0);
   d.evaluate(settings.start, x0.data(), xdot.data());
 
+  ModelText m;
+  m.name = name;
+  m.source = source.empty() ? "a diagram" : source;
+  m.state_size = d.state_size();
+  m.state_buffer_size = std::max<Index>(d.state_size(), 1);
+  m.stages = solver.tableau->stages();
+  m.step = settings.solver_options.step;
+  m.start = settings.start;
+  m.step_code = step_code(*solver.tableau, d.state_size());
   ModelWriter w(d);
-  std::string time_only, rest, states, outputs, initial;
-  std::set<std::pair<int, int>> scheduled;
-  const auto& schedule = d.derivative_schedule();
-  for (int i = 0; i < static_cast<int>(schedule.size()); ++i) {
-    const CompiledDiagram::Step& s = schedule[static_cast<size_t>(i)];
-    scheduled.insert({s.block_id, s.order});
-    const bool on_t_alone = i < d.time_only_node_count();
-    w.section(on_t_alone ? ModelWriter::Section::time_only : ModelWriter::Section::derivatives);
-    (on_t_alone ? time_only : rest) += w.node({s.block_id, s.order});
-  }
-  w.section(ModelWriter::Section::derivatives);
-  for (int b : d.stateful_blocks()) {
-    states += w.state_derivative(b);
-    initial += w.initial_state(b);
-  }
-  w.section(ModelWriter::Section::outputs);
-  for (const CompiledDiagram::Node& n : d.evaluation_order())
-    if (!scheduled.count({n.block, n.order})) outputs += w.node(n);
-
-  // What a failed evaluation reports: the first signal dx/dt needs, in order, holding NaN or Inf.
-  std::string non_finite;
-  w.section(ModelWriter::Section::derivatives);
-  for (const CompiledDiagram::Step& s : schedule) {
-    const DiagramBlock& b = d.diagram().block(s.block_id);
-    for (int p = 0; p < b.block->output_count(); ++p) {
-      const SignalRef ref{s.block_id, p, s.order};
-      const std::string buffer = w.buffer(ref);
-      if (buffer[0] == '(' || d.shape(ref).sparse) continue;  // a state, checked before
-      non_finite += "  for (long k = 0; k < " + std::to_string(d.shape(ref).size()) + "; ++k)\n    if (!std::isfinite(" + buffer +
-                    "[k])) return fault(" + quoted(d.describe_block(s.block_id)) + ", " +
-                    quoted(d.diagram().signal_name(ref) + " holds NaN or Inf") + ");\n";
-    }
-  }
-
-  // The logged signals, members of the model under their logged names.
-  // Not the model's own names, nor its buffers' and blocks' members (s3_0, b7_lu, c0_0, ...).
-  const std::set<std::string> reserved{"time", "stop_time", "status", "fault_block", "fault_message", "fault_time", "step_size",
-                                       "start_time", "state_size", "initialize", "step", "derivatives", "outputs", "fault",
-                                       "next_grid_time", "zeros"};
-  auto taken = [&](const std::string& m) {
-    return reserved.count(m) || m.back() == '_' || (m.size() > 1 && (m[0] == 's' || m[0] == 'b' || m[0] == 'c') && std::isdigit(static_cast<unsigned char>(m[1])));
-  };
+  write_nodes(w, d, m);
   std::vector<LogChannel> channels;
-  std::string logged_members, logged_copies;
-  std::set<std::string> logged_names;
-  std::vector<std::string> logged;
-  w.section(ModelWriter::Section::outputs);
-  for (const LoggedSignal& l : d.diagram().logs()) {
-    const Shape shape = d.shape(l.signal);
-    std::string member = identifier(l.name);
-    while (taken(member) || logged_names.count(member)) member = "logged_" + member;
-    logged_names.insert(member);
-    logged.push_back(member);
-    channels.push_back({l.name, shape, l.signal, {}});
-    logged_members += "  " + eigen_type(shape) + " " + member + (fixed_size(shape) ? " = " + eigen_type(shape) + "::Zero()" : " = Eigen::MatrixXd::Zero(" + std::to_string(shape.rows) + ", " + std::to_string(shape.cols) + ")") + ";  // " + l.name + "\n";
-    logged_copies += "  " + copy_code("this->" + member + ".data()", w.buffer(l.signal), shape.size()) + "\n";
-  }
+  const std::vector<std::string> logged = write_logged(w, d, m, channels);
   if (!w.problems().empty()) throw DiagramError(w.problems());
-
-  const Index n = std::max<Index>(d.state_size(), 1);
-  std::string params;
-  std::string copy_params;
-  for (const auto& v : w.initial_values())
-    params += "  " + eigen_type(v.shape) + " " + v.member +
-              (fixed_size(v.shape) ? "" : " = Eigen::MatrixXd(" + std::to_string(v.shape.rows) + ", " + std::to_string(v.shape.cols) + ")") + ";  // " +
-              d.describe_block(v.block) + "\n";
-  // x(0) from the parameters: each state's initial value, where the block wrote it.
-  for (const auto& v : w.initial_values()) {
-    const std::string size = std::to_string(v.shape.size());
-    if (!fixed_size(v.shape))
-      copy_params += "  if (p." + v.member + ".rows() != " + std::to_string(v.shape.rows) + " || p." + v.member + ".cols() != " +
-                     std::to_string(v.shape.cols) + ") return fault(\"@MODEL@_params\", \"params." + v.member + " is not " + v.shape.str() + "\");\n";
-    copy_params += "  std::copy(p." + v.member + ".data(), p." + v.member + ".data() + " + size + ", x_ + " +
-                   std::to_string(d.context(v.block).state_offset(StatePort{v.state})) + ");\n";
-  }
-
+  write_initial_values(w, d, m);
+  m.constants = w.constant_definitions();
+  m.locals = w.local_declarations();
+  m.buffers = w.buffer_declarations();
+  m.members = w.member_declarations();
   std::set<std::string> includes{"<Eigen/Core>", "<algorithm>", "<array>", "<cmath>", "<limits>", "<memory>"};
   includes.insert(w.includes().begin(), w.includes().end());
-  std::vector<GeneratedFile> files;
-  const std::string from = source.empty() ? "a diagram" : source;
+  m.includes = include_lines(includes);
 
-  ModelText text{name, from, include_lines(includes), params, logged_members, w.buffer_declarations(), w.member_declarations(),
-                 n, tableau.stages(), h, settings.start, d.state_size()};
-  files.push_back({name + ".hpp", model_header(text)});
-  std::string body = model_source_start(text) + w.constant_definitions() + "}  // namespace\n\n";
-  body += "@MODEL@_params @MODEL@_default_params() {\n  @MODEL@_params p;\n" + initial + "  return p;\n}\n\n";
-  body += "int @MODEL@_model::initialize(const @MODEL@_params& p) {\n  time = " + literal(settings.start) +
-          ";\n  status = 0;\n  fault_block = fault_message = nullptr;\n  time_only_t_ = std::numeric_limits<double>::quiet_NaN();\n" + copy_params +
-          "  if (derivatives(time, x_, k_[0]) != 0) return status;\n  return outputs(time, x_);\n}\n\n";
-  body += "int @MODEL@_model::step() {\n" + step_code(tableau, d.state_size()) + "}\n\n";
-  body += "int @MODEL@_model::derivatives(double t, const double* x, double* xdot) {\n  evaluation_time_ = t;\n" + w.local_declarations();
-  if (!time_only.empty())
-    body += "  if (!(t == time_only_t_)) {  // the nodes on t alone, unless computed at this t\n    time_only_t_ = std::numeric_limits<double>::quiet_NaN();\n" +
-            indent(time_only) + "    time_only_t_ = t;\n  }\n";
-  body += rest + states;
-  body += "  for (long k = 0; k < " + std::to_string(d.state_size()) + "; ++k)\n    if (!std::isfinite(xdot[k])) goto not_finite;\n  return 0;\n";
-  body += "not_finite:  // the first signal, in order, that holds NaN or Inf\n" + non_finite + "  return fault(\"the state derivative\", \"holds NaN or Inf\");\n}\n\n";
-  body += "int @MODEL@_model::outputs(double t, const double* x) {\n  evaluation_time_ = t;\n  (void)x;\n" + outputs + logged_copies + "  return 0;\n}\n";
-  files.push_back({name + ".cpp", replace_name(body, name)});
-  files.push_back({name + "_main.cpp", driver_source(text, csv_header(channels), logged, settings)});
-  files.push_back({"CMakeLists.txt", cmake_lists(name, w.libraries())});
+  std::vector<GeneratedFile> files{{name + ".hpp", model_header(m)},
+                                   {name + ".cpp", model_source(m)},
+                                   {name + "_main.cpp", driver_source(m, csv_header(channels), logged, settings)},
+                                   {"CMakeLists.txt", cmake_lists(name, w.libraries())}};
   for (const std::string& h : includes) {
     if (h[0] == '<') continue;
     const std::string* shipped = shipped_file(h);
