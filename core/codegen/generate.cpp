@@ -77,11 +77,12 @@ void write_nodes(ModelWriter& w, CompiledDiagram& d, ModelText& m) {
     m.default_params += w.initial_state(b);
   }
   // What a failed evaluation reports: the first signal dx/dt needs, in order, holding NaN or Inf.
+  std::set<std::string> checked;
   for (const CompiledDiagram::Step& s : schedule)
     for (int p = 0; p < d.diagram().block(s.block_id).block->output_count(); ++p) {
       const SignalRef ref{s.block_id, p, s.order};
       const std::string buffer = w.buffer(ref);
-      if (buffer[0] == '(') continue;  // a state, checked before
+      if (buffer[0] == '(' || !checked.insert(buffer).second) continue;  // a state, checked before; a signal written once for two
       m.non_finite += "  for (long k = 0; k < " + std::to_string(d.shape(ref).size()) + "; ++k)\n    if (!std::isfinite(" + buffer + "[k])) return fault(" +
                       quoted(d.describe_block(s.block_id)) + ", " + quoted(d.diagram().signal_name(ref) + " holds NaN or Inf") + ");\n";
     }

@@ -35,6 +35,21 @@ std::string eigen_type(const Shape& s) {
 }
 
 namespace {
+// `text` with each occurrence of the identifier `name` (not as part of a longer one) replaced.
+std::string replace_identifier(const std::string& text, const std::string& name, const std::string& by) {
+  auto part_of_identifier = [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'; };
+  std::string out;
+  size_t from = 0;
+  for (size_t at = text.find(name); at != std::string::npos; at = text.find(name, at + 1)) {
+    const bool starts = at == 0 || !part_of_identifier(text[at - 1]);
+    const bool ends = at + name.size() == text.size() || !part_of_identifier(text[at + name.size()]);
+    if (!starts || !ends) continue;
+    out += text.substr(from, at - from) + by;
+    from = at + name.size();
+  }
+  return out + text.substr(from);
+}
+
 // The lines of `code`, each indented by `by` spaces.
 std::string indented(const std::string& code, int by) {
   std::string out, pad(static_cast<size_t>(by), ' ');
@@ -131,6 +146,10 @@ bool ModelWriter::lent(SignalRef s) const {
 }
 
 std::string ModelWriter::buffer(SignalRef s) {
+  if (auto same = same_as_.find({s.block, s.port, s.order}); same != same_as_.end()) {
+    const auto [block, port, order] = same->second;
+    s = {block, port, order};
+  }
   const Block& block = *diagram_.diagram().block(s.block).block;
   if (lent(s)) {
     Block::Integration ports;
@@ -171,8 +190,24 @@ std::string ModelWriter::node(const CompiledDiagram::Node& n) {
   Block::Integration ports;
   if (n.order == 0 && diagram_.diagram().block(n.block).block->integrates(ports)) return "";  // y is x
   const std::string code = emit(n.block, {Emission::Kind::output, n.order});
-  const std::string what = n.order == 0 ? "" : "d" + std::to_string(n.order) + " of ";
-  return "  // " + what + describe(n.block) + "\n  {\n" + indented(code, 4) + "  }\n";
+  const std::string what = "  // " + std::string(n.order == 0 ? "" : "d" + std::to_string(n.order) + " of ") + describe(n.block);
+  // The code with its own outputs' names as placeholders: the same for the same computation.
+  std::string signature = code;
+  std::vector<std::tuple<int, int, int>> outputs;
+  for (int p = 0; p < diagram_.diagram().block(n.block).block->output_count(); ++p) {
+    const auto key = std::make_tuple(n.block, p, n.order);
+    outputs.push_back(key);
+    if (auto it = buffers_.find(key); it != buffers_.end()) signature = replace_identifier(signature, it->second.name, "@" + std::to_string(p) + "@");
+  }
+  auto [earlier, first] = written_.try_emplace(signature, outputs);
+  if (first || code.empty()) return what + "\n  {\n" + indented(code, 4) + "  }\n";
+  for (size_t p = 0; p < outputs.size(); ++p) {
+    buffers_.erase(outputs[p]);
+    same_as_[outputs[p]] = earlier->second[p];
+    if (section_ != Section::derivatives)
+      if (auto it = buffers_.find(earlier->second[p]); it != buffers_.end()) it->second.local = false;
+  }
+  return what + ": the same as " + describe(std::get<0>(earlier->second[0])) + "'s\n";
 }
 
 std::string ModelWriter::state_derivative(int block) {

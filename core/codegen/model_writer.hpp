@@ -19,7 +19,9 @@ class ModelWriter {
   explicit ModelWriter(CompiledDiagram& diagram);
 
   // The code of one node (the block's outputs at an order), of one stateful block's dx/dt or
-  // x(0); "" and a diagnostic where the block has none.
+  // x(0); "" and a diagnostic where the block has none. A node whose code is an earlier node's,
+  // but for the names of its outputs (the same block on the same inputs: Y(1:6) twice), is not
+  // written again: its outputs are the earlier node's buffers.
   std::string node(const CompiledDiagram::Node& n);
   std::string state_derivative(int block);
   std::string initial_state(int block);
@@ -72,6 +74,9 @@ class ModelWriter {
 
   CompiledDiagram& diagram_;
   std::map<std::tuple<int, int, int>, Buffer> buffers_;  // [block, port, order]
+  // The code of each node written so far, its outputs' names replaced, and those names.
+  std::map<std::string, std::vector<std::tuple<int, int, int>>> written_;
+  std::map<std::tuple<int, int, int>, std::tuple<int, int, int>> same_as_;  // a node's outputs: an earlier's
   std::map<std::tuple<int, int, int>, std::string> constants_;
   Index zeros_ = 0;  // the zeros' size: the largest derivative known to be 0 that is read
   struct Member {

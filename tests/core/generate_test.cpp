@@ -71,6 +71,20 @@ TEST(Generate, WritesTheModelItsDriverItsBuildAndTheEnginesKernels) {
   EXPECT_EQ(slurp((out / "CMakeLists.txt").string()).find("orocos_kdl"), std::string::npos);
 }
 
+// A node whose code is an earlier node's but for its outputs' names is written once: the planner
+// of section 4 selects Y(1:6) twice (for the integrator and as dtheta) and forms r* - f twice (in
+// v and as position_error). generate.puma560_rmp shows the values the same as the engine's.
+TEST(Generate, ASubExpressionWrittenTwiceIsComputedOnce) {
+  const auto out = scratch_directory("generate") / "puma";
+  const auto r = run_cli("generate " + std::string(TERMINUS_SOURCE_DIR) + "/diagrams/puma560_rmp.tdl --out " + out.string() + " --name puma");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string source = slurp((out / "puma.cpp").string());
+  EXPECT_NE(source.find("index 'dtheta' (" + std::string(TERMINUS_SOURCE_DIR) + "/diagrams/puma560_rmp.tdl:31): the same as index 'Y(1:6)'"),
+            std::string::npos);
+  EXPECT_NE(source.find("sum 'position_error' (" + std::string(TERMINUS_SOURCE_DIR) + "/diagrams/puma560_rmp.tdl:32): the same as sum '(r_star - robot.f)'"),
+            std::string::npos);
+}
+
 // Every constant of the generated code reads back as the double it stands for.
 TEST(Emitter, LiteralsReadBackAsTheSameDouble) {
   std::mt19937_64 bits(7);
