@@ -40,6 +40,13 @@ std::string call(const std::string& name, std::initializer_list<std::string> arg
   return text + ")";
 }
 
+// An exponent in generated code: a member of the model, not a literal, so that the compiler
+// calls pow with it as the engine does (with a literal exponent it may take pow(a, 0.5) as
+// sqrt(a), which can differ in the last bit).
+std::string exponent(Emitter& g, double p) {
+  return g.member("double", "exponent", "= " + literal(p));
+}
+
 // Slopes that are infinite at 0 (|e|^r with r < 1) are evaluated at max(|e|, epsilon); the
 // block reports how often that happened.
 class SlopeCap {
@@ -115,11 +122,11 @@ class ActivationBlock final : public Activation {
     const std::string n = std::to_string(g.input_shape(e_).size());
     const std::string e = g.in(e_);
     if (what.order == 0) {
-      g.line("for (int i = 0; i < " + n + "; ++i) " + g.out(y_) + "[i] = " + law_.value_code(e + "[i]") + ";");
+      g.line("for (int i = 0; i < " + n + "; ++i) " + g.out(y_) + "[i] = " + law_.value_code(g, e + "[i]") + ";");
     } else if (is_linear) {
       g.line("for (int i = 0; i < " + n + "; ++i) " + g.out(y_, what.order) + "[i] = " + g.in(e_, what.order) + "[i];");
     } else {
-      g.line("for (int i = 0; i < " + n + "; ++i) " + g.out(y_, 1) + "[i] = " + law_.slope_code(e + "[i]") + " * " + g.in(e_, 1) + "[i];");
+      g.line("for (int i = 0; i < " + n + "; ++i) " + g.out(y_, 1) + "[i] = " + law_.slope_code(g, e + "[i]") + " * " + g.in(e_, 1) + "[i];");
     }
     return true;
   }
@@ -175,8 +182,8 @@ struct Linear {
   explicit Linear(const Params&) {}
   double value(double e) const { return kernels::linear_value(e); }
   double slope(double e) const { return kernels::linear_slope(e); }
-  std::string value_code(const std::string& e) const { return call("linear_value", {e}); }
-  std::string slope_code(const std::string& e) const { return call("linear_slope", {e}); }
+  std::string value_code(Emitter&, const std::string& e) const { return call("linear_value", {e}); }
+  std::string slope_code(Emitter&, const std::string& e) const { return call("linear_slope", {e}); }
 };
 TERMINUS_REGISTER_ACTIVATION(Linear);
 
@@ -191,8 +198,8 @@ struct Power {
   }
   double value(double e) const { return kernels::power_value(e, p); }
   double slope(double e) const { return kernels::power_slope(p < 1 ? cap(e) : std::abs(e), p); }
-  std::string value_code(const std::string& e) const { return call("power_value", {e, literal(p)}); }
-  std::string slope_code(const std::string& e) const { return call("power_slope", {p < 1 ? cap.code(e) : "std::abs(" + e + ")", literal(p)}); }
+  std::string value_code(Emitter& g, const std::string& e) const { return call("power_value", {e, exponent(g, p)}); }
+  std::string slope_code(Emitter& g, const std::string& e) const { return call("power_slope", {p < 1 ? cap.code(e) : "std::abs(" + e + ")", exponent(g, p)}); }
   // For 0 < p < 1, e = |w|^(1/p) sgn(w) and S(phi(w)) = w.
   const SquareRootCoordinates* coordinates() const { return p < 1 ? &square_root : nullptr; }
 
@@ -209,8 +216,8 @@ struct BipolarSigmoid {
       : xi(p.scalar("xi", 4.0, Range::closed(1.0, 100.0), "steepness")), scale((1 + std::exp(-xi)) / (1 - std::exp(-xi))) {}
   double value(double e) const { return kernels::bipolar_sigmoid_value(e, xi, scale); }
   double slope(double e) const { return kernels::bipolar_sigmoid_slope(e, xi, scale); }
-  std::string value_code(const std::string& e) const { return call("bipolar_sigmoid_value", {e, literal(xi), literal(scale)}); }
-  std::string slope_code(const std::string& e) const { return call("bipolar_sigmoid_slope", {e, literal(xi), literal(scale)}); }
+  std::string value_code(Emitter&, const std::string& e) const { return call("bipolar_sigmoid_value", {e, literal(xi), literal(scale)}); }
+  std::string slope_code(Emitter&, const std::string& e) const { return call("bipolar_sigmoid_slope", {e, literal(xi), literal(scale)}); }
 
   double xi, scale;
 };
@@ -227,11 +234,11 @@ struct PowerSigmoid {
   }
   double value(double e) const { return kernels::power_sigmoid_value(e, xi, static_cast<double>(p), scale); }
   double slope(double e) const { return kernels::power_sigmoid_slope(e, xi, static_cast<double>(p), scale); }
-  std::string value_code(const std::string& e) const {
-    return call("power_sigmoid_value", {e, literal(xi), literal(static_cast<double>(p)), literal(scale)});
+  std::string value_code(Emitter& g, const std::string& e) const {
+    return call("power_sigmoid_value", {e, literal(xi), exponent(g, static_cast<double>(p)), literal(scale)});
   }
-  std::string slope_code(const std::string& e) const {
-    return call("power_sigmoid_slope", {e, literal(xi), literal(static_cast<double>(p)), literal(scale)});
+  std::string slope_code(Emitter& g, const std::string& e) const {
+    return call("power_sigmoid_slope", {e, literal(xi), exponent(g, static_cast<double>(p)), literal(scale)});
   }
 
   double xi;
@@ -246,8 +253,8 @@ struct HyperbolicSine {
   explicit HyperbolicSine(const Params& p) : xi(p.scalar("xi", 1.0, Range{0.0, 50.0, true, false}, "steepness")) {}
   double value(double e) const { return kernels::hyperbolic_sine_value(e, xi); }
   double slope(double e) const { return kernels::hyperbolic_sine_slope(e, xi); }
-  std::string value_code(const std::string& e) const { return call("hyperbolic_sine_value", {e, literal(xi)}); }
-  std::string slope_code(const std::string& e) const { return call("hyperbolic_sine_slope", {e, literal(xi)}); }
+  std::string value_code(Emitter&, const std::string& e) const { return call("hyperbolic_sine_value", {e, literal(xi)}); }
+  std::string slope_code(Emitter&, const std::string& e) const { return call("hyperbolic_sine_slope", {e, literal(xi)}); }
 
   double xi;
 };
@@ -259,8 +266,8 @@ struct PowerSum {
   explicit PowerSum(const Params& p) : terms(p.integer("n", 2, 1, 50, "number of terms")) {}
   double value(double e) const { return kernels::power_sum_value(e, terms); }
   double slope(double e) const { return kernels::power_sum_slope(e, terms); }
-  std::string value_code(const std::string& e) const { return call("power_sum_value", {e, std::to_string(terms)}); }
-  std::string slope_code(const std::string& e) const { return call("power_sum_slope", {e, std::to_string(terms)}); }
+  std::string value_code(Emitter&, const std::string& e) const { return call("power_sum_value", {e, std::to_string(terms)}); }
+  std::string slope_code(Emitter&, const std::string& e) const { return call("power_sum_slope", {e, std::to_string(terms)}); }
 
   long terms;
 };
@@ -273,8 +280,8 @@ struct SignBiPower {
   explicit SignBiPower(const Params& p) : r(p.scalar("r", 0.5, Range::open(0.0, 1.0), "exponent")), cap(p) {}
   double value(double e) const { return kernels::sign_bi_power_value(e, r); }
   double slope(double e) const { return kernels::sign_bi_power_slope(cap(e), r); }
-  std::string value_code(const std::string& e) const { return call("sign_bi_power_value", {e, literal(r)}); }
-  std::string slope_code(const std::string& e) const { return call("sign_bi_power_slope", {cap.code(e), literal(r)}); }
+  std::string value_code(Emitter& g, const std::string& e) const { return call("sign_bi_power_value", {e, exponent(g, r)}); }
+  std::string slope_code(Emitter& g, const std::string& e) const { return call("sign_bi_power_slope", {cap.code(e), exponent(g, r)}); }
   // e = |w|^(1/r) sgn(w): S(phi(w)) = (w + |w|^(1/r^2) sgn(w)) / 2.
   const SquareRootCoordinates* coordinates() const { return &square_root; }
 
@@ -296,11 +303,11 @@ struct WeightedSignBiPower {
         cap(p) {}
   double value(double e) const { return kernels::weighted_sign_bi_power_value(e, r, k1, k2, k3); }
   double slope(double e) const { return kernels::weighted_sign_bi_power_slope(k1 > 0 ? cap(e) : std::abs(e), r, k1, k2, k3); }
-  std::string value_code(const std::string& e) const {
-    return call("weighted_sign_bi_power_value", {e, literal(r), literal(k1), literal(k2), literal(k3)});
+  std::string value_code(Emitter& g, const std::string& e) const {
+    return call("weighted_sign_bi_power_value", {e, exponent(g, r), literal(k1), literal(k2), literal(k3)});
   }
-  std::string slope_code(const std::string& e) const {
-    return call("weighted_sign_bi_power_slope", {k1 > 0 ? cap.code(e) : "std::abs(" + e + ")", literal(r), literal(k1), literal(k2), literal(k3)});
+  std::string slope_code(Emitter& g, const std::string& e) const {
+    return call("weighted_sign_bi_power_slope", {k1 > 0 ? cap.code(e) : "std::abs(" + e + ")", exponent(g, r), literal(k1), literal(k2), literal(k3)});
   }
 
   double r, k1, k2, k3;
@@ -319,8 +326,8 @@ struct Tunable {
         cap(p) {}
   double value(double e) const { return kernels::tunable_value(e, r, k1, k2); }
   double slope(double e) const { return kernels::tunable_slope(cap(e), r, k1, k2); }
-  std::string value_code(const std::string& e) const { return call("tunable_value", {e, literal(r), literal(k1), literal(k2)}); }
-  std::string slope_code(const std::string& e) const { return call("tunable_slope", {cap.code(e), literal(r), literal(k1), literal(k2)}); }
+  std::string value_code(Emitter& g, const std::string& e) const { return call("tunable_value", {e, exponent(g, r), literal(k1), literal(k2)}); }
+  std::string slope_code(Emitter& g, const std::string& e) const { return call("tunable_slope", {cap.code(e), exponent(g, r), literal(k1), literal(k2)}); }
 
   double r, k1, k2;
   SlopeCap cap;
@@ -333,8 +340,8 @@ struct Saturation {
   explicit Saturation(const Params& p) : limit(p.scalar("limit", 1.0, Range::positive(), "the largest |S|")) {}
   double value(double e) const { return kernels::saturation_value(e, limit); }
   double slope(double e) const { return kernels::saturation_slope(e, limit); }
-  std::string value_code(const std::string& e) const { return call("saturation_value", {e, literal(limit)}); }
-  std::string slope_code(const std::string& e) const { return call("saturation_slope", {e, literal(limit)}); }
+  std::string value_code(Emitter&, const std::string& e) const { return call("saturation_value", {e, literal(limit)}); }
+  std::string slope_code(Emitter&, const std::string& e) const { return call("saturation_slope", {e, literal(limit)}); }
 
   double limit;
 };
@@ -351,8 +358,8 @@ struct Terminal {
       : delta(p.scalar("delta", 0.5, Range::open(0.0, 1.0), "shape")), inverse_delta(1.0 / delta), cap(p), square_root(inverse_delta) {}
   double value(double e) const { return kernels::terminal_value(e, inverse_delta); }
   double slope(double e) const { return kernels::terminal_slope(cap(e), inverse_delta); }
-  std::string value_code(const std::string& e) const { return call("terminal_value", {e, literal(inverse_delta)}); }
-  std::string slope_code(const std::string& e) const { return call("terminal_slope", {cap.code(e), literal(inverse_delta)}); }
+  std::string value_code(Emitter&, const std::string& e) const { return call("terminal_value", {e, literal(inverse_delta)}); }
+  std::string slope_code(Emitter&, const std::string& e) const { return call("terminal_slope", {cap.code(e), literal(inverse_delta)}); }
   const SquareRootCoordinates* coordinates() const { return &square_root; }
 
   // e = phi(w) = w|w|, so S(phi(w)) = w / sqrt(w^2 + 1/delta): smooth, with slope 1/sqrt(1/delta) at 0.

@@ -302,6 +302,44 @@ class StateSpace : public Block {
     if (direct_ && !c.din_is_zero(u_, order)) c.dout(y_, order).noalias() += d_ * c.din(u_, order);
   }
   int derivative_order() const override { return any_order; }
+  // The same Eigen products, with A, B, C, D and the work vectors as members of the model.
+  bool emit(Emitter& g, const Emission& what) const override {
+    const Index n = a_.rows();
+    auto constant = [&](const Matrix& m, const char* stem) {
+      return g.member("Eigen::MatrixXd", stem, "= [] {\n  static constexpr double value[] = " + literal_list(m) + ";\n  return Eigen::MatrixXd(" +
+                                                 matrix_view("value", m.rows(), m.cols()) + ");\n}()");
+    };
+    const std::string x = matrix_view(g.state(x_), n, 1);
+    switch (what.kind) {
+      case Emission::Kind::initial_state:
+        return g.line("{\n  static constexpr double initial[] = " + literal_list(initial_) + ";\n  " + copy_code(g.initial_state(x_), "initial", n) + "\n}"), true;
+      case Emission::Kind::state_derivative: {
+        const std::string dx = writable_matrix_view(g.dstate(x_), n, 1);
+        g.line(dx + ".noalias() = " + constant(a_, "A") + " * " + x + ";");
+        g.line(dx + ".noalias() += " + constant(b_, "B") + " * " + matrix_view(g.in(u_), b_.cols(), 1) + ";");
+        return true;
+      }
+      case Emission::Kind::output: break;
+    }
+    const std::string y = writable_matrix_view(g.out(y_, what.order), c_.rows(), 1);
+    if (what.order == 0) {
+      g.line(y + ".noalias() = " + constant(c_, "C") + " * " + x + ";");
+      if (direct_) g.line(y + ".noalias() += " + constant(d_, "D") + " * " + matrix_view(g.in(u_), b_.cols(), 1) + ";");
+      return true;
+    }
+    const std::string w0 = g.member("Eigen::VectorXd", "x_k", "(" + std::to_string(n) + ")");
+    const std::string w1 = g.member("Eigen::VectorXd", "next", "(" + std::to_string(n) + ")");
+    g.line(w0 + " = " + x + ";");
+    for (int k = 1; k <= what.order; ++k) {
+      g.line(w1 + ".noalias() = " + constant(a_, "A") + " * " + w0 + ";");
+      if (!(k - 1 > 0 && g.din_is_zero(u_, k - 1))) g.line(w1 + ".noalias() += " + constant(b_, "B") + " * " + matrix_view(g.in(u_, k - 1), b_.cols(), 1) + ";");
+      g.line(w0 + ".swap(" + w1 + ");");
+    }
+    g.line(y + ".noalias() = " + constant(c_, "C") + " * " + w0 + ";");
+    if (direct_ && !g.din_is_zero(u_, what.order))
+      g.line(y + ".noalias() += " + constant(d_, "D") + " * " + matrix_view(g.in(u_, what.order), b_.cols(), 1) + ";");
+    return true;
+  }
   // Linear in (x, u): the tangent rules are the block's own equations.
   bool has_tangent_rule() const override { return true; }
   void output_tangent(const Context&, const Context& tangent) override { output(tangent); }

@@ -126,6 +126,12 @@ class Ramp final : public Block {
     c.dout(y_, order)(0, 0) = order == 1 && c.time() > start_ ? slope_ : 0.0;
   }
   int derivative_order() const override { return any_order; }
+  bool emit(Emitter& g, const Emission& what) const override {
+    const std::string t = g.time(), start = literal(start_), slope = literal(slope_);
+    if (what.order == 0) g.line(g.out(y_) + "[0] = " + literal(initial_) + " + " + slope + " * std::max(0.0, " + t + " - " + start + ");");
+    else g.line(g.out(y_, what.order) + "[0] = " + (what.order == 1 ? t + " > " + start + " ? " + slope + " : 0.0" : std::string("0.0")) + ";");
+    return true;
+  }
   bool depends_on_time() const override { return true; }
 
  private:

@@ -57,6 +57,12 @@ foreach(diagram ${TERMINUS_SHIPPED_DIAGRAMS})
                    ${CMAKE_CURRENT_BINARY_DIR}/generated/${name} ${diagram} --log-step 1e-3)
   list(APPEND TERMINUS_GENERATE_TESTS generate.${name})
 endforeach()
+# Every other block with generated code, in one network (a filter, a ramp, each activation law
+# and element-wise function, products, right divisions and solves with their derivatives).
+add_test(NAME generate.every_emitter
+         COMMAND sh ${PROJECT_SOURCE_DIR}/tests/codegen/generated_model_test.sh $<TARGET_FILE:terminus_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/generated/every_emitter ${PROJECT_SOURCE_DIR}/tests/codegen/data/every_emitter.tdl --log-step 1e-3)
+list(APPEND TERMINUS_GENERATE_TESTS generate.every_emitter)
 foreach(solver ode1 ode2 ode3 ode5 ode8)
   add_test(NAME generate.right_inverse_terminal.${solver}
            COMMAND sh ${PROJECT_SOURCE_DIR}/tests/codegen/generated_model_test.sh $<TARGET_FILE:terminus_cli> ${PROJECT_SOURCE_DIR}
