@@ -110,19 +110,24 @@ void EngineRk4(benchmark::State& state) {
   state.counters["logged_samples"] = static_cast<double>(samples);
 }
 
-// The generated model (terminus generate), stepped range(0) times: its step includes the outputs
-// (J = |E|, X_true) and the copies of the logged signals into the model's members.
-void GeneratedRk4(benchmark::State& state) {
+// A generated model (terminus generate), initialised and stepped range(0) times each iteration;
+// its step includes its outputs and the copies of the logged signals into its members.
+template <class Model, class Initialize, class Step>
+void step_generated(benchmark::State& state, Model& m, Initialize initialize, Step step) {
   const long steps = state.range(0);
-  static figure2_model m;
   for (auto _ : state) {
-    figure2_initialize(m);
-    for (long i = 0; i < steps; ++i) figure2_step(m);
+    initialize(m);
+    for (long i = 0; i < steps; ++i) step(m);
     if (m.status != 0) state.SkipWithError(m.fault_message);
-    benchmark::DoNotOptimize(m.X.data());
+    benchmark::ClobberMemory();
   }
+}
+
+void GeneratedRk4(benchmark::State& state) {
+  static figure2_model m;
+  step_generated(state, m, [](figure2_model& model) { return figure2_initialize(model); }, figure2_step);
   state.counters["ns_per_evaluation"] =
-      benchmark::Counter(static_cast<double>(4 * steps) * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+      benchmark::Counter(static_cast<double>(4 * state.range(0)) * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   Eigen::Matrix2d exact;  // X* = A(t)'
   exact << std::sin(3 * m.time), -std::cos(3 * m.time), std::cos(3 * m.time), std::sin(3 * m.time);
   state.counters["final_error_norm"] = (m.X - exact).norm();
@@ -131,16 +136,10 @@ void GeneratedRk4(benchmark::State& state) {
 // The PUMA560 planner of section 4 (diagrams/puma560_rmp.tdl), ode4 at 1e-4 over its 6 s:
 // generated and through the engine, the time per step.
 void GeneratedPuma560Rk4(benchmark::State& state) {
-  const long steps = state.range(0);
   static puma560_model m;
-  for (auto _ : state) {
-    puma560_initialize(m);
-    for (long i = 0; i < steps; ++i) puma560_step(m);
-    if (m.status != 0) state.SkipWithError(m.fault_message);
-    benchmark::DoNotOptimize(m.theta.data());
-  }
+  step_generated(state, m, [](puma560_model& model) { return puma560_initialize(model); }, puma560_step);
   state.counters["time_per_step"] =
-      benchmark::Counter(static_cast<double>(steps) * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+      benchmark::Counter(static_cast<double>(state.range(0)) * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["final_position_error"] = m.position_error.norm();
 }
 void EnginePuma560Rk4(benchmark::State& state) {
