@@ -101,9 +101,9 @@ target_compile_options(terminus_solvers PRIVATE ${TERMINUS_WARNINGS})
 # Blocks register themselves from static initialisers, so every object file is
 # linked (WHOLE_ARCHIVE) even though nothing names a block directly.
 file(GLOB TERMINUS_BLOCK_SOURCES CONFIGURE_DEPENDS blocks/*.cpp blocks/*/*.cpp)
-# The kernels (blocks/kernels/), which the blocks call and generated code includes: their text
+# The kernels (kernels/), which the blocks and linear/ call and generated code includes: their text
 # is embedded, for `terminus generate` to write beside the code.
-file(GLOB TERMINUS_KERNELS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} blocks/kernels/*.hpp)
+file(GLOB TERMINUS_KERNELS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} kernels/*.hpp)
 set(TERMINUS_SHIPPED ${PROJECT_BINARY_DIR}/generated/shipped_kernels.cpp)
 list(TRANSFORM TERMINUS_KERNELS PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE TERMINUS_KERNEL_PATHS)
 string(REPLACE ";" "|" TERMINUS_KERNEL_LIST "${TERMINUS_KERNELS}")
@@ -193,6 +193,7 @@ install(TARGETS terminus_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY diagrams/lib/ DESTINATION ${CMAKE_INSTALL_DATADIR}/terminus/lib FILES_MATCHING PATTERN "*.tdl")
 install(DIRECTORY core/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/core FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY blocks/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/blocks FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY kernels/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/kernels FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY solvers/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/solvers FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY linear/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/terminus/linear FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT terminusTargets NAMESPACE terminus:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terminus)

@@ -8,7 +8,7 @@
 // block's documentation off the law, so adding an activation is adding a law to this file
 // (and its formula to the tests).
 #include "blocks/activation.hpp"
-#include "blocks/kernels/activation_laws.hpp"
+#include "kernels/activation_laws.hpp"
 #include "core/codegen/emitter.hpp"
 #include "core/operating_point.hpp"
 #include "core/registry.hpp"
@@ -29,7 +29,7 @@ struct ActivationText {
   const char* derivative_rule;
 };
 
-// "terminus::kernels::name(a, b, ...)": a law's kernel (blocks/kernels/activation_laws.hpp), in generated code.
+// "terminus::kernels::name(a, b, ...)": a law's kernel (kernels/activation_laws.hpp), in generated code.
 std::string call(const std::string& name, std::initializer_list<std::string> arguments) {
   std::string text = std::string(kernel_prefix) + name + "(";
   bool first = true;
@@ -118,7 +118,7 @@ class ActivationBlock final : public Activation {
   int derivative_order() const override { return is_linear ? any_order : 1; }
   // The same loops, element by element, calling the law's kernels.
   bool emit(Emitter& g, const Emission& what) const override {
-    g.include("blocks/kernels/activation_laws.hpp");
+    g.include("kernels/activation_laws.hpp");
     const std::string n = std::to_string(g.input_shape(e_).size());
     const std::string e = g.in(e_);
     if (what.order == 0) {

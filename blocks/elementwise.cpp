@@ -1,7 +1,7 @@
 // Element-wise functions of a signal: sin, cos, exp, ... each with its derivatives
 // (f', f'', and up to the fourth where they have a closed form), so der() passes through
 // them by the chain rule (Faa di Bruno's formula) to second order, or fourth.
-#include "blocks/kernels/elementwise_functions.hpp"
+#include "kernels/elementwise_functions.hpp"
 #include "core/codegen/emitter.hpp"
 #include "core/registry.hpp"
 
@@ -21,7 +21,7 @@ struct ElementwiseFunction {
   void (*with_first)(double u, double& f, double& first) = nullptr;
 };
 
-// Each entry's functions are the kernels named after it (blocks/kernels/elementwise_functions.hpp),
+// Each entry's functions are the kernels named after it (kernels/elementwise_functions.hpp),
 // which generated code calls by that name.
 #define TERMINUS_FUNCTION(f, formula) \
   #f, formula, kernels::f##_value, kernels::f##_first, kernels::f##_second
@@ -88,7 +88,7 @@ class Elementwise final : public Block {
   // The same: output() keeps f' in a memo where the function gives it with f, which a
   // derivative at the same u reads.
   bool emit(Emitter& g, const Emission& what) const override {
-    g.include("blocks/kernels/elementwise_functions.hpp");
+    g.include("kernels/elementwise_functions.hpp");
     const std::string k = std::string(kernel_prefix) + f_.name, n = std::to_string(g.input_shape(u_).size()), u = g.in(u_);
     const std::string loop = "for (int i = 0; i < " + n + "; ++i) ";
     if (what.order == 0) {

@@ -1,6 +1,6 @@
 // Matrix algebra: sum, product (matmul or scalar gain), gain, hadamard, transpose,
 // concatenation, element selection.
-#include "blocks/kernels/small_product.hpp"
+#include "kernels/small_product.hpp"
 #include "blocks/leibniz.hpp"
 #include "blocks/sparse_patterns.hpp"
 #include "core/codegen/emitter.hpp"
@@ -286,7 +286,7 @@ class MatrixProduct final : public Block {
   // output() and the Leibniz sum of output_derivative(), each term by dense_product()'s kernel.
   bool emit(Emitter& g, const Emission& what) const override {
     if (kernel_ == Kernel::none) return false;  // a sparse operand
-    g.include("blocks/kernels/small_product.hpp");
+    g.include("kernels/small_product.hpp");
     const int order = what.order;
     const std::string y = g.out(y_, order);
     bool written = false;

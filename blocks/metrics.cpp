@@ -1,7 +1,7 @@
 // Metrics: the error monitor, which follows an error signal's norm and measures its settling
 // time beside the prediction of the design formula; and each element's settling time.
 #include "blocks/activation.hpp"
-#include "blocks/kernels/norms.hpp"
+#include "kernels/norms.hpp"
 #include "blocks/settling_time.hpp"
 #include "core/codegen/emitter.hpp"
 #include "core/operating_point.hpp"
@@ -61,7 +61,7 @@ class ErrorMonitor final : public Block {
   int derivative_order() const override { return 1; }
   // |E| and its derivative; what it records at major steps is the run summary's, not the model's.
   bool emit(Emitter& g, const Emission& what) const override {
-    g.include("blocks/kernels/norms.hpp");
+    g.include("kernels/norms.hpp");
     const std::string e = g.in(e_), n = std::to_string(g.input_shape(e_).size()), k = kernel_prefix;
     if (what.order == 0) {
       g.line(g.out(y_) + "[0] = " + (largest_element_ ? k + "largest_abs(" : k + "frobenius_norm(") + e + ", " + n + ");");

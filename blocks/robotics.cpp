@@ -1,5 +1,5 @@
 // Robotics: serial-chain kinematics (Orocos KDL) and a closed polygonal path source.
-#include "blocks/kernels/polygon_path.hpp"
+#include "kernels/polygon_path.hpp"
 #include "core/codegen/emitter.hpp"
 #include "core/registry.hpp"
 
@@ -178,7 +178,7 @@ class PolygonPath final : public Block {
   int derivative_order() const override { return any_order; }
   bool depends_on_time() const override { return true; }
   bool emit(Emitter& g, const Emission& what) const override {
-    g.include("blocks/kernels/polygon_path.hpp");
+    g.include("kernels/polygon_path.hpp");
     g.line("{\n  static constexpr double vertices[] = " + literal_list(vertices_) + ";\n  " + kernel_prefix + "polygon_path(" + g.time() + ", " +
            std::to_string(what.order) + ", vertices, " + std::to_string(vertices_.rows()) + ", " + std::to_string(vertices_.cols()) + ", " +
            literal(period_) + ", " + literal(side_time_) + ", " + g.out(r_, what.order) + ");\n}");

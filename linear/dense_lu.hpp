@@ -5,7 +5,7 @@
 // From order 256 on the LU is linear/blocked_lu's, which an interrupt can stop.
 #pragma once
 
-#include "blocks/kernels/lu_condition.hpp"
+#include "kernels/lu_condition.hpp"
 #include "core/value.hpp"
 
 #include <algorithm>

@@ -14,7 +14,7 @@ std::optional<DenseLuCode> DenseLuCode::make(Emitter& g, Index n, double rcond_m
   const DenseLuKind kind = dense_lu_kind(n);
   if (kind == DenseLuKind::blocked) return std::nullopt;
   g.include("<Eigen/LU>");
-  g.include("blocks/kernels/lu_condition.hpp");
+  g.include("kernels/lu_condition.hpp");
   const bool fixed = kind == DenseLuKind::fixed;
   const std::string type = "Eigen::PartialPivLU<" + (fixed ? fixed_type(n, n) : std::string("Eigen::MatrixXd")) + ">";
   return DenseLuCode(g.member(type, stem, "(" + std::to_string(n) + ")"), n, fixed, rcond_min);

@@ -1,6 +1,6 @@
 // A dense LU in generated code (core/codegen/emitter.hpp, `terminus generate`): the LU that
 // make_dense_lu() picks for the order, on the generated model's buffers, judged singular by the
-// same rule (blocks/kernels/lu_condition.hpp), so that the model and the engine give the same
+// same rule (kernels/lu_condition.hpp), so that the model and the engine give the same
 // bits and stop at the same matrix. For solve, B / M and inv.
 #pragma once
 

@@ -3,7 +3,7 @@
 // The generated model holds every signal in a buffer of its own, column-major, of the shape
 // the compiler inferred; a block's code reads and writes them by the names the emitter gives.
 // A block writes the same arithmetic, in the same order, as its interpreter code (or calls the
-// same kernel, blocks/kernels/), so that generated code and engine give the same bits.
+// same kernel, kernels/), so that generated code and engine give the same bits.
 #pragma once
 
 #include "core/block.hpp"
@@ -53,7 +53,7 @@ class Emitter {
   // `if (condition) fail with message`: the step stops there and returns a fault naming the block.
   virtual void fault_if(const std::string& condition, const std::string& message) = 0;
   // A header the code needs: a standard or Eigen header ("<cmath>"), or a kernel header the
-  // generator ships with the code ("blocks/kernels/small_product.hpp").
+  // generator ships with the code ("kernels/small_product.hpp").
   virtual void include(const std::string& header) = 0;
   // A library the code links: its CMake package and the variables or targets to link, as the
   // generated CMakeLists.txt writes them (KDL: "orocos_kdl", "${orocos_kdl_LIBRARIES}").
@@ -78,7 +78,7 @@ std::string scatter_code(const std::string& y, const std::string& u, const std::
 std::string matrix_view(const std::string& data, Index rows, Index cols);
 std::string writable_matrix_view(const std::string& data, Index rows, Index cols);
 
-// "terminus::kernels::" for a call into the kernels (blocks/kernels/).
+// "terminus::kernels::" for a call into the kernels (kernels/).
 inline const char* const kernel_prefix = "terminus::kernels::";
 
 }  // namespace terminus

@@ -4,7 +4,7 @@
 //                            NAME_terminate(model); the logged signals as fixed-size Eigen members
 //   NAME_main.cpp            a driver that runs it and writes the CSV `terminus run --out` writes
 //   CMakeLists.txt           both, with the compile options the bitwise comparison assumes
-//   blocks/kernels/*.hpp     the kernels the blocks' code calls, the engine's own
+//   kernels/*.hpp     the kernels the blocks' code calls, the engine's own
 // Each block writes its own code (Block::emit); the generator lays out the buffers, folds the
 // constants, orders the nodes as the engine does and writes the diagram's fixed-step
 // Runge-Kutta method from its tableau. After NAME_initialize nothing allocates and nothing

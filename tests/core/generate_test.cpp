@@ -66,7 +66,7 @@ TEST(Generate, WritesTheModelItsDriverItsBuildAndTheEnginesKernels) {
   EXPECT_NE(slurp((out / "figure2_main.cpp").string()).find("int main("), std::string::npos);
   // The kernels the blocks' code calls are the engine's own files, verbatim.
   for (const char* kernel : {"activation_laws.hpp", "small_product.hpp", "elementwise_functions.hpp", "lu_condition.hpp", "norms.hpp"})
-    EXPECT_EQ(slurp((out / "blocks/kernels" / kernel).string()), slurp(std::string(TERMINUS_SOURCE_DIR) + "/blocks/kernels/" + kernel)) << kernel;
+    EXPECT_EQ(slurp((out / "kernels" / kernel).string()), slurp(std::string(TERMINUS_SOURCE_DIR) + "/kernels/" + kernel)) << kernel;
   // No KDL where no block needs it.
   EXPECT_EQ(slurp((out / "CMakeLists.txt").string()).find("orocos_kdl"), std::string::npos);
 }

@@ -374,9 +374,9 @@ def test_generate_writes_a_model_that_runs_to_the_same_doubles(tmp_path):
     CMakeLists.txt, runs to the doubles Model.run gives, at every sample."""
     model = terminus.load(diagram("inverse_terminal"))
     written = model.generate(str(tmp_path / "model"), name="figure2", solver="ode2", step=1e-3)
-    assert sorted(os.path.relpath(p, tmp_path / "model") for p in written)[:5] == [
-        "CMakeLists.txt", "blocks/kernels/activation_laws.hpp", "blocks/kernels/elementwise_functions.hpp",
-        "blocks/kernels/lu_condition.hpp", "blocks/kernels/norms.hpp"]
+    assert {os.path.relpath(p, tmp_path / "model") for p in written} == {
+        "figure2.hpp", "figure2.cpp", "figure2_main.cpp", "CMakeLists.txt", "kernels/activation_laws.hpp",
+        "kernels/elementwise_functions.hpp", "kernels/lu_condition.hpp", "kernels/norms.hpp", "kernels/small_product.hpp"}
     build = tmp_path / "build"
     subprocess.run(["cmake", "-S", str(tmp_path / "model"), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release"], check=True,
                    capture_output=True)
