@@ -127,7 +127,6 @@ std::string driver_source(const ModelText& m, const std::string& header, const s
   t += "  if (!written) {\n    std::fprintf(stderr, \"%s: cannot write %s\\n\", argv[0], out ? out : \"the output\");\n    return 3;\n  }\n";
   t += "  if (status != 0) {\n    std::fprintf(stderr, \"%s: t = %.17g: %s: %s\\n\", argv[0], m.fault_time, m.fault_block, m.fault_message);\n    return 1;\n  }\n";
   t += "  return 0;\n}\n";
-  (void)m;
   return replace_name(t, m.name);
 }
 

@@ -133,29 +133,26 @@ class ModelWriter::BlockEmitter final : public Emitter {
 ModelWriter::ModelWriter(CompiledDiagram& diagram) : diagram_(diagram) {}
 
 void ModelWriter::problem(int block, const std::string& message) {
-  const DiagramBlock& b = diagram_.diagram().block(block);
-  for (const Diagnostic& d : problems_)
-    if (d.message.rfind(describe(block), 0) == 0) return;  // one per block
-  problems_.push_back({b.info.location, describe(block) + " " + message});
+  if (!reported_.insert(block).second) return;  // one per block
+  problems_.push_back({diagram_.diagram().block(block).info.location, describe(block) + " " + message});
 }
 
 // An integrator's output is its state (as the engine lends it, core/shared_buffers.cpp).
-bool ModelWriter::lent(SignalRef s) const {
+bool ModelWriter::lent(SignalRef s, Index* offset) const {
   Block::Integration ports;
-  return s.order == 0 && diagram_.diagram().block(s.block).block->integrates(ports) && ports.output.index == s.port;
+  if (s.order != 0 || !diagram_.diagram().block(s.block).block->integrates(ports) || ports.output.index != s.port) return false;
+  if (offset) *offset = diagram_.context(s.block).state_offset(ports.state);
+  return true;
 }
+
+std::string ModelWriter::expression(const Buffer& b) { return b.size > largest_held_buffer ? b.name + ".get()" : b.name; }
 
 std::string ModelWriter::buffer(SignalRef s) {
   if (auto same = same_as_.find({s.block, s.port, s.order}); same != same_as_.end()) {
     const auto [block, port, order] = same->second;
     s = {block, port, order};
   }
-  const Block& block = *diagram_.diagram().block(s.block).block;
-  if (lent(s)) {
-    Block::Integration ports;
-    block.integrates(ports);
-    return "(x + " + std::to_string(diagram_.context(s.block).state_offset(ports.state)) + ")";
-  }
+  if (Index offset = 0; lent(s, &offset)) return "(x + " + std::to_string(offset) + ")";
   const Shape shape = diagram_.shape(s);
   if (shape.sparse) problem(s.block, "has a sparse output, which generated code does not hold");
   const auto key = std::make_tuple(s.block, s.port, s.order);
@@ -169,12 +166,11 @@ std::string ModelWriter::buffer(SignalRef s) {
   }
   auto it = buffers_.find(key);
   if (it == buffers_.end()) {
-    std::string name = "s" + std::to_string(s.block) + "_" + std::to_string(s.port) + (s.order ? "_d" + std::to_string(s.order) : "");
-    if (shape.size() > largest_held_buffer) name += ".get()";
+    const std::string name = "s" + std::to_string(s.block) + "_" + std::to_string(s.port) + (s.order ? "_d" + std::to_string(s.order) : "");
     it = buffers_.emplace(key, Buffer{name, shape.size()}).first;
   }
   if (section_ != Section::derivatives) it->second.local = false;
-  return it->second.name;
+  return expression(it->second);
 }
 
 std::string ModelWriter::emit(int block, const Emission& what) {
@@ -220,20 +216,19 @@ std::string ModelWriter::initial_state(int block) { return indented(emit(block, 
 std::string ModelWriter::local_declarations() const {
   std::string text;
   for (const auto& [key, b] : buffers_)
-    if (!member(b)) text += "  alignas(16) double " + b.name + "[" + std::to_string(std::max<Index>(b.size, 1)) + "];\n";
+    if (!held_by_model(b)) text += "  alignas(16) double " + b.name + "[" + std::to_string(std::max<Index>(b.size, 1)) + "];\n";
   return text;
 }
 
 std::string ModelWriter::buffer_declarations() const {
   std::string text;
   for (const auto& [key, b] : buffers_) {
-    if (!member(b)) continue;
+    if (!held_by_model(b)) continue;
     const auto [block, port, order] = key;
     const std::string what = "  // " + std::string(order ? "d" + std::to_string(order) + " of " : "") +
                              diagram_.diagram().signal_name({block, port, 0}) + "\n";
     if (b.size > largest_held_buffer) {
-      const std::string name = b.name.substr(0, b.name.size() - 6);  // without ".get()"
-      text += what + "  std::unique_ptr<double[]> " + name + " = std::make_unique<double[]>(" + std::to_string(b.size) + ");\n";
+      text += what + "  std::unique_ptr<double[]> " + b.name + " = std::make_unique<double[]>(" + std::to_string(b.size) + ");\n";
     } else {
       text += what + "  alignas(16) double " + b.name + "[" + std::to_string(std::max<Index>(b.size, 1)) + "] = {};\n";
     }

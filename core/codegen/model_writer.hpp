@@ -66,11 +66,14 @@ class ModelWriter {
     Index size;
     bool local = true;  // only the derivatives' nodes on the state use it
   };
-  bool member(const Buffer& b) const { return !b.local || b.size > largest_local; }
+  // A buffer as the code reads it: a held array by its name, an allocated one through its pointer.
+  static std::string expression(const Buffer& b);
+  bool held_by_model(const Buffer& b) const { return !b.local || b.size > largest_local; }
   static constexpr Index largest_local = 1 << 10;
   Section section_ = Section::derivatives;
   std::string emit(int block, const Emission& what);
-  bool lent(SignalRef s) const;
+  // An integrator's output, lent its state (core/shared_buffers.cpp): where in x it is.
+  bool lent(SignalRef s, Index* offset = nullptr) const;
 
   CompiledDiagram& diagram_;
   std::map<std::tuple<int, int, int>, Buffer> buffers_;  // [block, port, order]
@@ -88,6 +91,7 @@ class ModelWriter {
   std::vector<Library> libraries_;
   std::vector<InitialValue> initial_values_;
   std::vector<Diagnostic> problems_;
+  std::set<int> reported_;  // the blocks problems_ names
 };
 
 // "name" as a C++ string literal.
